@@ -1,0 +1,32 @@
+#include <iostream>
+#include <opencv2/core.hpp>
+
+#include "commands.h"
+#include "multiscope/common/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"multiscope: vision for micromanipulation through several magnifications"};
+  app.require_subcommand(1);
+  multiscope::cli::add_match_command(app);
+  multiscope::cli::add_example_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "multiscope: " << e.what() << "\n";
+    return 2;
+  } catch (const multiscope::InputError& e) {
+    std::cerr << "multiscope: " << e.what() << "\n";
+    return 2;
+  } catch (const cv::Exception& e) {
+    std::cerr << "multiscope: " << e.err << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "multiscope: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

@@ -1,0 +1,15 @@
+add_library(multiscope_core
+  image/grey.cpp
+  image/pyramid.cpp
+  image/synthetic.cpp
+  match/angle_range.cpp
+  match/corr_kernel.cpp
+  match/template_variant.cpp
+  match/pose_refiner.cpp
+  match/ncc_model.cpp
+  match/ncc_search.cpp
+  match/overlap.cpp
+)
+add_library(multiscope::core ALIAS multiscope_core)
+target_include_directories(multiscope_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(multiscope_core PUBLIC ${OpenCV_LIBS})

@@ -1,0 +1,66 @@
+#pragma once
+// The NCC model: made once from a grey image (and optional mask), searched
+// many times. It holds the box pyramid of the model and, per level, the
+// template variants rotated over the angle range it was made for.
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "multiscope/match/angle_range.h"
+#include "multiscope/match/pose_refiner.h"
+#include "multiscope/match/template_variant.h"
+
+namespace multiscope::match {
+
+struct ModelOptions {
+  AngleRange angles;   // the angles the model will be searched over
+  int max_level = -1;  // top pyramid level; -1 = automatic (coarsest with >= 64 model pixels)
+};
+
+// One pyramid level of the model.
+struct ModelLevel {
+  int level = 0;
+  cv::Mat values;  // CV_32F model at this level
+  cv::Mat mask;    // CV_8U, 255 = model pixel
+  double center_x = 0, center_y = 0;
+  double angle_step_deg = 0;
+  std::vector<double> angles_deg;         // the searched angles at this level
+  std::vector<TemplateVariant> variants;  // one per angle; empty = made on demand
+  bool wraps = false;                     // angle neighbours wrap around (full circle)
+
+  // Index of the searched angle nearest to a (degrees).
+  int nearest_angle(double a) const;
+};
+
+class NccModel {
+ public:
+  // image: any depth/colour image::to_grey8 accepts. mask: same size, non-zero
+  // = model pixel (empty = all). Throws InputError on an empty, flat (zero
+  // variance) or too small model, a mask of another size, or bad options.
+  static NccModel create(const cv::Mat& image, const cv::Mat& mask = {}, const ModelOptions& options = {});
+
+  // The versioned model file (docs/match.md): source image, mask and options;
+  // the pyramid and variants are rebuilt on load, deterministically.
+  std::string serialize() const;
+  static NccModel deserialize(const std::string& bytes, const std::string& what = "model");
+  void save(const std::string& path) const;
+  static NccModel load(const std::string& path);
+  // True when the bytes start like a model file (and not an image).
+  static bool looks_like_model_file(const std::string& path);
+
+  int width() const;
+  int height() const;
+  const cv::Mat& image() const;  // 8-bit grey source
+  const cv::Mat& mask() const;   // 8-bit, 255 = model pixel
+  const ModelOptions& options() const;
+  int top_level() const;         // the automatic (or requested) top level
+  const ModelLevel& level(int l) const;
+  const PoseRefiner& refiner() const;
+
+ private:
+  struct Data;
+  std::shared_ptr<const Data> d_;
+};
+
+}  // namespace multiscope::match

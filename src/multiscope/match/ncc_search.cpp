@@ -1,0 +1,411 @@
+#include "multiscope/match/ncc_search.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+#include "multiscope/common/error.h"
+#include "multiscope/image/grey.h"
+#include "multiscope/image/pyramid.h"
+#include "multiscope/match/overlap.h"
+
+namespace multiscope::match {
+
+namespace {
+
+constexpr double kInvalid = -2.0;
+// A candidate must keep r >= r_min * kLevelDecay^level at coarse levels, where
+// blur and the angle step lower the score of a true match.
+constexpr double kLevelDecay = 0.9;
+// ... and stay within this much (plus kMarginPerLevel per level) of the
+// max_results-th best candidate of its level: the global best survives even
+// when a periodic scene makes many near-matches.
+constexpr double kMarginBase = 0.1;
+constexpr double kMarginPerLevel = 0.05;
+constexpr size_t kMaxCandidates = 4096;
+constexpr int kMaxClimbSteps = 8;
+
+// An image level with 16 zero bytes after each row: the kernel reads whole
+// 16-pixel chunks past a template's last column.
+struct LevelImage {
+  cv::Mat buf;
+  int w = 0, h = 0;
+};
+LevelImage padded(const cv::Mat& src) {
+  LevelImage li;
+  li.w = src.cols;
+  li.h = src.rows;
+  li.buf = cv::Mat::zeros(src.rows, src.cols + 16, CV_8UC1);
+  src.copyTo(li.buf(cv::Rect(0, 0, src.cols, src.rows)));
+  return li;
+}
+
+struct Candidate {
+  int kx = 0, ky = 0;  // integer centre key: centre = key + the level's fractional centre
+  int k = -1;          // variant index at its level; -1 = made on demand
+  double angle = 0;    // the variant's angle, degrees
+  double r = kInvalid;
+  double sx = 0, sy = 0, sa = 0;  // sub-pixel offsets: px, px, angle steps
+};
+
+double parabola_peak(double a, double b, double c) {
+  const double den = a - 2 * b + c;
+  if (!(den < 0) || a <= kInvalid || c <= kInvalid) return 0.0;
+  return std::clamp(0.5 * (a - c) / den, -0.5, 0.5);
+}
+
+// The angles a search may use: the search range, with half a level step of
+// slack at coarse levels so that its ends are reachable.
+struct AngleWindow {
+  AngleRange range;
+  bool in(double a, double tol) const {
+    if (range.full_circle()) return true;
+    double d = std::fmod(a - range.min_deg + tol, 360.0);
+    if (d < 0) d += 360.0;
+    return d <= (range.max_deg - range.min_deg) + 2 * tol + 1e-9;
+  }
+  double clamp(double a) const {
+    if (in(a, 0)) return range.max_deg - range.min_deg == 0 ? range.min_deg : a;
+    auto dist = [](double x, double y) { return std::abs(wrap_deg(x - y)); };
+    return dist(a, range.min_deg) <= dist(a, range.max_deg) ? range.min_deg : range.max_deg;
+  }
+};
+
+class LevelSearch {
+ public:
+  LevelSearch(const ModelLevel& ml, const LevelImage& img, cv::Rect2d centre_box, bool exact_region,
+              const AngleWindow& win, CorrSumsFn fn)
+      : ml_(ml), img_(img), box_(centre_box), exact_(exact_region), fn_(fn) {
+    frac_x_ = ml.center_x - std::floor(ml.center_x);
+    frac_y_ = ml.center_y - std::floor(ml.center_y);
+    ok_.resize(ml.angles_deg.size());
+    for (size_t k = 0; k < ok_.size(); ++k) ok_[k] = win.in(ml.angles_deg[k], ml.level == 0 ? 1e-9 : ml.angle_step_deg / 2);
+  }
+
+  double frac_x() const { return frac_x_; }
+  double frac_y() const { return frac_y_; }
+  bool angle_ok(int k) const { return ok_[size_t(k)]; }
+  int angles() const { return int(ok_.size()); }
+
+  bool centre_allowed(int kx, int ky) const {
+    const double cx = kx + frac_x_, cy = ky + frac_y_;
+    if (exact_) {
+      const double px = std::floor(cx + 0.5), py = std::floor(cy + 0.5);
+      return px >= box_.x && px < box_.x + box_.width && py >= box_.y && py < box_.y + box_.height;
+    }
+    return cx >= box_.x - 1 && cx <= box_.x + box_.width + 1 && cy >= box_.y - 1 && cy <= box_.y + box_.height + 1;
+  }
+
+  double eval(const TemplateVariant& v, int kx, int ky) const {
+    const int x = kx - int(std::floor(v.center_x)), y = ky - int(std::floor(v.center_y));
+    if (x < 0 || y < 0 || x + v.width > img_.w || y + v.height > img_.h) return kInvalid;
+    if (!centre_allowed(kx, ky)) return kInvalid;
+    const CorrSums s = fn_(v.coef.data(), v.mask.data(), v.stride, v.height, img_.buf.ptr<uint8_t>(y) + x,
+                           std::ptrdiff_t(img_.buf.step[0]));
+    return v.ncc(s);
+  }
+
+  // Key range where variant v fits the image, as [lo, hi] per axis.
+  void key_range(const TemplateVariant& v, int& x0, int& x1, int& y0, int& y1) const {
+    const int fx = int(std::floor(v.center_x)), fy = int(std::floor(v.center_y));
+    x0 = fx, x1 = img_.w - v.width + fx;
+    y0 = fy, y1 = img_.h - v.height + fy;
+    x0 = std::max(x0, int(std::floor(box_.x - 1 - frac_x_)));
+    x1 = std::min(x1, int(std::ceil(box_.x + box_.width + 1 - frac_x_)));
+    y0 = std::max(y0, int(std::floor(box_.y - 1 - frac_y_)));
+    y1 = std::min(y1, int(std::ceil(box_.y + box_.height + 1 - frac_y_)));
+  }
+
+  int wrap_k(int k) const {
+    const int n = angles();
+    if (ml_.wraps) return ((k % n) + n) % n;
+    return k;
+  }
+  bool valid_k(int k) const { return k >= 0 && k < angles() && ok_[size_t(k)]; }
+
+ private:
+  const ModelLevel& ml_;
+  const LevelImage& img_;
+  cv::Rect2d box_;
+  bool exact_;
+  CorrSumsFn fn_;
+  double frac_x_ = 0, frac_y_ = 0;
+  std::vector<char> ok_;
+};
+
+// Exhaustive search of the top level: local maxima of r over (x, y, angle).
+std::vector<Candidate> search_top(const ModelLevel& ml, const LevelSearch& ls, double thresh) {
+  const int nk = ls.angles();
+  int W = 0, H = 0;
+  for (const auto& v : ml.variants) W = std::max(W, v.width), H = std::max(H, v.height);
+  // Scores indexed by centre key; keys span the level image (plus slack).
+  int kx_min = 1 << 30, kx_max = -(1 << 30), ky_min = 1 << 30, ky_max = -(1 << 30);
+  std::vector<std::array<int, 4>> ranges(static_cast<size_t>(nk));
+  for (int k = 0; k < nk; ++k) {
+    auto& r = ranges[size_t(k)];
+    ls.key_range(ml.variants[size_t(k)], r[0], r[1], r[2], r[3]);
+    if (!ls.angle_ok(k) || r[0] > r[1] || r[2] > r[3]) continue;
+    kx_min = std::min(kx_min, r[0]), kx_max = std::max(kx_max, r[1]);
+    ky_min = std::min(ky_min, r[2]), ky_max = std::max(ky_max, r[3]);
+  }
+  std::vector<Candidate> out;
+  if (kx_min > kx_max) return out;
+  const int gw = kx_max - kx_min + 3, gh = ky_max - ky_min + 3;  // one cell of border
+  std::vector<float> vol(size_t(nk) * gw * gh, float(kInvalid));
+  auto at = [&](int k, int kx, int ky) -> float& {
+    return vol[(size_t(k) * gh + size_t(ky - ky_min + 1)) * gw + size_t(kx - kx_min + 1)];
+  };
+  for (int k = 0; k < nk; ++k) {
+    const auto& r = ranges[size_t(k)];
+    if (!ls.angle_ok(k) || r[0] > r[1] || r[2] > r[3]) continue;
+    const TemplateVariant& v = ml.variants[size_t(k)];
+    for (int ky = r[2]; ky <= r[3]; ++ky)
+      for (int kx = r[0]; kx <= r[1]; ++kx) at(k, kx, ky) = float(ls.eval(v, kx, ky));
+  }
+  for (int k = 0; k < nk; ++k) {
+    if (!ls.angle_ok(k)) continue;
+    const int kp = ls.wrap_k(k - 1), kn = ls.wrap_k(k + 1);
+    const bool has_p = kp >= 0 && kp < nk && kp != k, has_n = kn >= 0 && kn < nk && kn != k;
+    for (int ky = ky_min; ky <= ky_max; ++ky)
+      for (int kx = kx_min; kx <= kx_max; ++kx) {
+        const float r = at(k, kx, ky);
+        if (r < thresh || r <= kInvalid) continue;
+        bool peak = true;
+        for (int dy = -1; dy <= 1 && peak; ++dy)
+          for (int dx = -1; dx <= 1 && peak; ++dx) {
+            if ((dx || dy) && at(k, kx + dx, ky + dy) > r) peak = false;
+            if (has_p && at(kp, kx + dx, ky + dy) > r) peak = false;
+            if (has_n && at(kn, kx + dx, ky + dy) > r) peak = false;
+          }
+        if (!peak) continue;
+        Candidate c;
+        c.kx = kx, c.ky = ky, c.k = k, c.angle = ml.angles_deg[size_t(k)], c.r = r;
+        c.sx = parabola_peak(at(k, kx - 1, ky), r, at(k, kx + 1, ky));
+        c.sy = parabola_peak(at(k, kx, ky - 1), r, at(k, kx, ky + 1));
+        if (has_p && has_n) c.sa = parabola_peak(at(kp, kx, ky), r, at(kn, kx, ky));
+        out.push_back(c);
+      }
+  }
+  return out;
+}
+
+// Hill-climbs from a predicted pose at a finer level: 3x3 positions, then the
+// neighbouring angles, until neither moves.
+Candidate climb(const ModelLevel& ml, const LevelSearch& ls, const std::vector<TemplateVariant>& variants,
+                Candidate c) {
+  std::unordered_map<int64_t, double> memo;
+  auto score = [&](int k, int kx, int ky) {
+    const int64_t key = (int64_t(k + 1) << 42) ^ (int64_t(kx + (1 << 20)) << 21) ^ int64_t(ky + (1 << 20));
+    auto it = memo.find(key);
+    if (it != memo.end()) return it->second;
+    const double r = ls.eval(variants[size_t(k < 0 ? 0 : k)], kx, ky);
+    memo.emplace(key, r);
+    return r;
+  };
+  const bool multi = c.k >= 0 && ls.angles() > 1;
+  c.r = score(c.k, c.kx, c.ky);
+  for (int step = 0; step < kMaxClimbSteps; ++step) {
+    int bx = c.kx, by = c.ky;
+    double best = c.r;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const double r = score(c.k, c.kx + dx, c.ky + dy);
+        if (r > best) best = r, bx = c.kx + dx, by = c.ky + dy;
+      }
+    if (bx != c.kx || by != c.ky) {
+      c.kx = bx, c.ky = by, c.r = best;
+      continue;
+    }
+    if (!multi) break;
+    int bk = c.k;
+    for (int dk : {-1, 1}) {
+      const int k2 = ls.wrap_k(c.k + dk);
+      if (!ls.valid_k(k2) || k2 == c.k) continue;
+      const double r = score(k2, c.kx, c.ky);
+      if (r > best) best = r, bk = k2;
+    }
+    if (bk == c.k) break;
+    c.k = bk, c.r = best;
+  }
+  c.sx = parabola_peak(score(c.k, c.kx - 1, c.ky), c.r, score(c.k, c.kx + 1, c.ky));
+  c.sy = parabola_peak(score(c.k, c.kx, c.ky - 1), c.r, score(c.k, c.kx, c.ky + 1));
+  c.sa = 0;
+  if (multi) {
+    const int kp = ls.wrap_k(c.k - 1), kn = ls.wrap_k(c.k + 1);
+    if (ls.valid_k(kp) && ls.valid_k(kn) && kp != c.k && kn != c.k)
+      c.sa = parabola_peak(score(kp, c.kx, c.ky), c.r, score(kn, c.kx, c.ky));
+  }
+  if (c.k >= 0) c.angle = ml.angles_deg[size_t(c.k)];
+  return c;
+}
+
+// Keeps the candidates worth refining: above the level's threshold, near the
+// max_results-th best, one per pose.
+void prune(std::vector<Candidate>& cs, double thresh, int max_results, double margin, double angle_step) {
+  std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) { return a.r > b.r; });
+  std::vector<Candidate> kept;
+  for (const Candidate& c : cs) {
+    if (c.r < thresh || c.r <= kInvalid) break;
+    bool dup = false;
+    for (const Candidate& k : kept)
+      if (std::abs(k.kx - c.kx) <= 1 && std::abs(k.ky - c.ky) <= 1 &&
+          std::abs(wrap_deg(k.angle - c.angle)) <= 1.5 * angle_step + 1e-9) {
+        dup = true;
+        break;
+      }
+    if (dup) continue;
+    kept.push_back(c);
+    if (kept.size() >= kMaxCandidates) break;
+  }
+  if (int(kept.size()) > max_results) {
+    const double floor_r = kept[size_t(max_results) - 1].r - margin;
+    while (!kept.empty() && kept.back().r < floor_r) kept.pop_back();
+  }
+  cs.swap(kept);
+}
+
+}  // namespace
+
+std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, const SearchOptions& opt) {
+  const cv::Mat image = image::to_grey8(image_in, "image");
+  if (model.width() > image.cols || model.height() > image.rows)
+    throw InputError("model " + std::to_string(model.width()) + "x" + std::to_string(model.height()) +
+                     " is larger than the image " + std::to_string(image.cols) + "x" + std::to_string(image.rows));
+  if (!(opt.min_score >= 0.0 && opt.min_score <= 100.0)) throw InputError("min score: must be within 0..100");
+  if (opt.max_results < 1) throw InputError("max results: must be at least 1");
+  if (!(opt.max_overlap >= 0.0 && opt.max_overlap <= 1.0)) throw InputError("max overlap: must be within 0..1");
+  validate(opt.angles, "search angles");
+  if (!model.options().angles.covers(opt.angles))
+    throw InputError("search angles: the model was made for " + std::to_string(model.options().angles.min_deg) + ":" +
+                     std::to_string(model.options().angles.max_deg) + " degrees, which does not cover the request");
+  if (opt.top_level < -1 || opt.top_level > model.top_level())
+    throw InputError("top level: must be -1 (automatic) or 0.." + std::to_string(model.top_level()));
+
+  // Where the model centre may lie, in image pixels.
+  cv::Rect region(0, 0, image.cols, image.rows);
+  if (opt.region) {
+    const cv::Rect r = *opt.region;
+    if (r.width <= 0 || r.height <= 0) throw InputError("region: width and height must be positive");
+    region = r & cv::Rect(0, 0, image.cols, image.rows);
+    if (region.area() == 0) throw InputError("region: lies outside the image");
+  }
+  // Crop to what the region can reach: a tracking window costs what it covers.
+  const int top_req = opt.top_level >= 0 ? opt.top_level : model.top_level();
+  const int reach = int(std::ceil(std::hypot(model.width(), model.height()) / 2.0)) + (2 << top_req);
+  const cv::Rect crop = cv::Rect(region.x - reach, region.y - reach, region.width + 2 * reach,
+                                 region.height + 2 * reach) &
+                        cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Mat work = image(crop);
+
+  // Image pyramid (box means), padded for the kernel.
+  std::vector<cv::Mat> pyr{work};
+  for (int l = 1; l <= top_req; ++l) {
+    cv::Mat half;
+    image::box_halve(pyr.back(), half);
+    if (half.empty()) break;
+    pyr.push_back(half);
+  }
+  // Start at the coarsest level where some variant fits.
+  int top = std::min(top_req, int(pyr.size()) - 1);
+  auto fits = [&](int l) {
+    const ModelLevel& ml = model.level(l);
+    if (ml.variants.empty()) return ml.values.cols <= pyr[size_t(l)].cols && ml.values.rows <= pyr[size_t(l)].rows;
+    for (const auto& v : ml.variants)
+      if (v.width <= pyr[size_t(l)].cols && v.height <= pyr[size_t(l)].rows) return true;
+    return false;
+  };
+  while (top > 0 && (model.level(top).variants.empty() || !fits(top))) --top;
+  std::vector<LevelImage> levels;
+  for (int l = 0; l <= top; ++l) levels.push_back(padded(pyr[size_t(l)]));
+
+  const AngleWindow win{opt.angles};
+  const double r_min = std::sqrt(opt.min_score / 100.0);
+  const CorrSumsFn fn = best_corr_sums();
+  auto centre_box = [&](int l) {
+    // Continuous centre interval of the region at level l.
+    const double x0 = image::from_level0(region.x - crop.x - 0.5, l);
+    const double x1 = image::from_level0(region.x - crop.x + region.width - 0.5, l);
+    const double y0 = image::from_level0(region.y - crop.y - 0.5, l);
+    const double y1 = image::from_level0(region.y - crop.y + region.height - 0.5, l);
+    return l == 0 ? cv::Rect2d(region.x - crop.x, region.y - crop.y, region.width, region.height)
+                  : cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
+  };
+
+  std::vector<Candidate> cands;
+  {
+    const ModelLevel& ml = model.level(top);
+    LevelSearch ls(ml, levels[size_t(top)], centre_box(top), top == 0, win, fn);
+    if (ml.variants.empty()) {
+      // Level 0 as the top with on-demand rotation cannot happen: such models
+      // always have a coarser level; fall through with no candidates.
+    } else {
+      cands = search_top(ml, ls, r_min * std::pow(kLevelDecay, top));
+    }
+    prune(cands, r_min * std::pow(kLevelDecay, top), opt.max_results, kMarginBase + kMarginPerLevel * top,
+          ml.angle_step_deg);
+  }
+  for (int l = top - 1; l >= 0; --l) {
+    const ModelLevel& coarse = model.level(l + 1);
+    const ModelLevel& fine = model.level(l);
+    LevelSearch ls(fine, levels[size_t(l)], centre_box(l), l == 0, win, fn);
+    const double cfx = coarse.center_x - std::floor(coarse.center_x), cfy = coarse.center_y - std::floor(coarse.center_y);
+    std::vector<Candidate> next;
+    for (const Candidate& c : cands) {
+      const double cx = 2.0 * (c.kx + cfx + c.sx) + 0.5, cy = 2.0 * (c.ky + cfy + c.sy) + 0.5;
+      const double step = c.k >= 0 ? coarse.angle_step_deg : 0.0;
+      const double angle = win.clamp(c.angle + c.sa * step);
+      Candidate start;
+      start.kx = int(std::lround(cx - ls.frac_x()));
+      start.ky = int(std::lround(cy - ls.frac_y()));
+      if (fine.variants.empty()) {
+        // Wide range at full resolution: rotate the model to this one angle.
+        std::vector<TemplateVariant> one{
+            make_variant(rotate_model(fine.values, fine.mask, fine.center_x, fine.center_y, angle), angle)};
+        start.k = -1;
+        start.angle = angle;
+        next.push_back(climb(fine, ls, one, start));
+      } else {
+        start.k = fine.nearest_angle(angle);
+        if (!ls.valid_k(start.k)) start.k = fine.nearest_angle(win.clamp(angle));
+        next.push_back(climb(fine, ls, fine.variants, start));
+      }
+    }
+    cands.swap(next);
+    prune(cands, r_min * std::pow(kLevelDecay, l), l == 0 ? 1 << 30 : opt.max_results,
+          kMarginBase + kMarginPerLevel * l, fine.angle_step_deg);
+  }
+
+  // Full resolution: sub-pixel pose, exact score.
+  const ModelLevel& l0 = model.level(0);
+  const bool single_angle = opt.angles.min_deg == opt.angles.max_deg;
+  const double frac_x = l0.center_x - std::floor(l0.center_x), frac_y = l0.center_y - std::floor(l0.center_y);
+  const double step1 = top >= 1 ? model.level(1).angle_step_deg : l0.angle_step_deg;
+  std::vector<Match> found;
+  for (const Candidate& c : cands) {
+    Pose p{c.kx + frac_x, c.ky + frac_y, c.angle};
+    if (opt.subpixel) {
+      p.x += c.sx, p.y += c.sy;
+      if (c.k >= 0 && !single_angle) p.angle_deg = c.angle + c.sa * l0.angle_step_deg;
+      if (auto q = model.refiner().refine(work, p, !single_angle, 1.5, std::max(2.0 * l0.angle_step_deg, step1)))
+        p = *q;
+    }
+    p.angle_deg = wrap_deg(win.clamp(p.angle_deg));
+    if (single_angle) p.angle_deg = opt.angles.min_deg;
+    const RotatedModel rm = rotate_model(l0.values, l0.mask, l0.center_x, l0.center_y, p.angle_deg);
+    if (rm.values.empty()) continue;
+    const int left = std::clamp(int(std::lround(p.x - rm.center_x)), 0, work.cols - rm.values.cols);
+    const int topy = std::clamp(int(std::lround(p.y - rm.center_y)), 0, work.rows - rm.values.rows);
+    if (left < 0 || topy < 0) continue;
+    Match m;
+    m.x = p.x + crop.x;
+    m.y = p.y + crop.y;
+    m.angle_deg = p.angle_deg;
+    m.r = exact_ncc(rm, work, left, topy);
+    m.score = std::max(m.r, 0.0) * std::max(m.r, 0.0) * 100.0;
+    if (m.score + 1e-9 >= opt.min_score) found.push_back(m);
+  }
+  return suppress_overlaps(found, model.width(), model.height(), opt.max_overlap, opt.max_results);
+}
+
+}  // namespace multiscope::match

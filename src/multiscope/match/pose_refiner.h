@@ -1,0 +1,42 @@
+#pragma once
+// Sub-pixel, sub-degree pose refinement at full resolution: inverse-
+// compositional Gauss-Newton on the model's highest-gradient pixels, with the
+// image's gain and offset fitted at every step, so it converges to the pose of
+// maximum normalised correlation without interpolating the score surface.
+// Quadratic fits of the discrete score (what pyramid matchers usually do) are
+// biased by the peak's shape; this is not.
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+namespace multiscope::match {
+
+struct Pose {
+  double x = 0, y = 0;      // model centre in the image, px
+  double angle_deg = 0;     // counter-clockwise on screen
+};
+
+class PoseRefiner {
+ public:
+  PoseRefiner() = default;
+  // values32f/mask8: the full-resolution model; (cx, cy) its centre.
+  PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy, int max_points = 4096);
+
+  // Refines `start` on img8. With `with_angle` false only x, y move. Returns
+  // nothing when it does not converge, leaves the image, or wanders further
+  // than `max_shift_px` / `max_turn_deg` from the start (then the caller keeps
+  // its discrete estimate).
+  std::optional<Pose> refine(const cv::Mat& img8, const Pose& start, bool with_angle, double max_shift_px,
+                             double max_turn_deg) const;
+
+  std::size_t points() const { return dx_.size(); }
+
+ private:
+  // Per selected model pixel: offset from the centre, value, steepest-descent row.
+  std::vector<float> dx_, dy_, t_, jx_, jy_, jt_;
+  double t_mean_ = 0;
+  cv::Matx22d h2_inv_;
+  cv::Matx33d h3_inv_;
+};
+
+}  // namespace multiscope::match
