@@ -1,1 +1,26 @@
+include(GoogleTest)
 
+# Real images from Debian packages are unpacked here by scripts/fetch-test-data.sh
+# (`make testdata`); tests that need them skip with a message when absent.
+set(MULTISCOPE_TESTDATA_DIR "${PROJECT_BINARY_DIR}/testdata" CACHE PATH "Unpacked test images")
+
+function(multiscope_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE multiscope::core GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    MULTISCOPE_BIN="$<TARGET_FILE:multiscope>"
+    MULTISCOPE_TESTDATA_DEFAULT="${MULTISCOPE_TESTDATA_DIR}")
+  add_dependencies(${name} multiscope)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+multiscope_test(test_image image/grey_test.cpp image/pyramid_test.cpp)
+multiscope_test(test_match
+  match/corr_kernel_test.cpp
+  match/angle_range_test.cpp
+  match/ncc_search_test.cpp
+  match/ncc_model_test.cpp
+  match/real_images_test.cpp
+)
+multiscope_test(test_cli match/cli_test.cpp)

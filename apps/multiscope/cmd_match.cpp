@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "quiet_stderr.h"
 #include "multiscope/common/error.h"
 #include "multiscope/image/grey.h"
 #include "multiscope/match/ncc_search.h"
@@ -45,15 +46,16 @@ void run_match(const MatchArgs& a) {
   if (!a.region.empty()) so.region = parse_region(a.region);
   if (a.repeat < 1) throw InputError("--repeat: must be at least 1");
 
-  const cv::Mat img = image::read_grey8(a.image);
+  const auto read = [](const std::string& path) { return quietly([&] { return image::read_grey8(path); }); };
+  const cv::Mat img = read(a.image);
   const auto t0 = Clock::now();
   match::NccModel model = [&] {
     if (match::NccModel::looks_like_model_file(a.model)) {
       if (!a.mask.empty()) throw InputError("--mask: a saved model file carries its own mask");
       return match::NccModel::load(a.model);
     }
-    const cv::Mat src = image::read_grey8(a.model);
-    const cv::Mat mask = a.mask.empty() ? cv::Mat() : image::read_grey8(a.mask);
+    const cv::Mat src = read(a.model);
+    const cv::Mat mask = a.mask.empty() ? cv::Mat() : read(a.mask);
     match::ModelOptions mo;
     mo.angles = so.angles;
     return match::NccModel::create(src, mask, mo);

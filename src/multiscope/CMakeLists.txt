@@ -1,4 +1,5 @@
 add_library(multiscope_core
+  common/base64.cpp
   image/grey.cpp
   image/pyramid.cpp
   image/synthetic.cpp
@@ -9,7 +10,10 @@ add_library(multiscope_core
   match/ncc_model.cpp
   match/ncc_search.cpp
   match/overlap.cpp
+  match/placement_scan.cpp
 )
 add_library(multiscope::core ALIAS multiscope_core)
 target_include_directories(multiscope_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(multiscope_core PUBLIC ${OpenCV_LIBS})
+target_link_libraries(multiscope_core PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json)
+# Vectorisation hints (#pragma omp simd) only; no OpenMP runtime.
+target_compile_options(multiscope_core PRIVATE -fopenmp-simd)

@@ -21,7 +21,7 @@ cv::Mat to_grey8(const cv::Mat& src, const std::string& what) {
   }
   switch (grey.depth()) {
     case CV_8U:
-      return grey.isContinuous() && grey.data != src.data ? grey : grey.clone();
+      return grey;  // shares the caller's pixels: the library never writes to its input
     case CV_16U: {
       cv::Mat out;
       grey.convertTo(out, CV_8U, 255.0 / 65535.0);

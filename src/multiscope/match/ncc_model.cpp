@@ -1,10 +1,13 @@
 #include "multiscope/match/ncc_model.h"
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "multiscope/common/base64.h"
 #include "multiscope/common/error.h"
 #include "multiscope/image/grey.h"
 #include "multiscope/image/pyramid.h"
@@ -118,6 +121,7 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
 
   const double cx0 = (d->image.cols - 1) / 2.0, cy0 = (d->image.rows - 1) / 2.0;
   const bool rotating = !(options.angles.min_deg == options.angles.max_deg);
+  d->levels.reserve(size_t(d->top) + 1);  // ModelLevel moves may copy (cv::Mat's move is not noexcept)
   for (int l = 0; l <= d->top; ++l) {
     ModelLevel lv;
     lv.level = l;
@@ -150,41 +154,66 @@ const ModelLevel& NccModel::level(int l) const { return d_->levels.at(size_t(l))
 const PoseRefiner& NccModel::refiner() const { return d_->refiner; }
 
 std::string NccModel::serialize() const {
-  cv::FileStorage fs(".json", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::BASE64);
-  fs << "format" << kFormat << "version" << kVersion;
-  fs << "width" << width() << "height" << height();
-  fs << "angle_min_deg" << d_->options.angles.min_deg << "angle_max_deg" << d_->options.angles.max_deg;
-  fs << "max_level" << d_->options.max_level;
-  fs << "image" << d_->image << "mask" << d_->mask;
-  return fs.releaseAndGetString();
+  auto pixels = [](const cv::Mat& m) {
+    const cv::Mat c = m.isContinuous() ? m : m.clone();
+    return base64_encode(std::string(reinterpret_cast<const char*>(c.data), c.total()));
+  };
+  const nlohmann::json j = {{"format", kFormat},
+                            {"version", kVersion},
+                            {"width", width()},
+                            {"height", height()},
+                            {"angle_min_deg", d_->options.angles.min_deg},
+                            {"angle_max_deg", d_->options.angles.max_deg},
+                            {"max_level", d_->options.max_level},
+                            {"image", pixels(d_->image)},
+                            {"mask", pixels(d_->mask)}};
+  return j.dump(1);
 }
 
 NccModel NccModel::deserialize(const std::string& bytes, const std::string& what) {
-  cv::Mat img, mask;
+  nlohmann::json j = nlohmann::json::parse(bytes, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) throw InputError(what + ": not a model file (corrupt or not JSON)");
+  if (!j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != kFormat)
+    throw InputError(what + ": not a multiscope model file");
+  if (!j.contains("version") || !j["version"].is_number_integer())
+    throw InputError(what + ": model file has no version");
+  const int version = j["version"].get<int>();
+  if (version != kVersion)
+    throw InputError(what + ": model file version " + std::to_string(version) + " is not supported (this build reads " +
+                     std::to_string(kVersion) + ")");
+  auto number = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_number()) throw InputError(what + ": corrupt model file (missing '" + std::string(key) + "')");
+    return j[key].get<double>();
+  };
+  const double wd = number("width"), hd = number("height");
+  if (wd < 1 || hd < 1 || wd > 65536 || hd > 65536 || wd != std::floor(wd) || hd != std::floor(hd))
+    throw InputError(what + ": corrupt model file (bad width or height)");
+  const int w = int(wd), h = int(hd);
   ModelOptions opt;
+  opt.angles.min_deg = number("angle_min_deg");
+  opt.angles.max_deg = number("angle_max_deg");
+  const double max_level = number("max_level");
+  if (max_level < -1 || max_level > 30 || max_level != std::floor(max_level))
+    throw InputError(what + ": corrupt model file (bad max_level)");
+  opt.max_level = int(max_level);
+  auto pixels = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_string())
+      throw InputError(what + ": corrupt model file (missing '" + std::string(key) + "')");
+    const auto raw = base64_decode(j[key].get<std::string>());
+    if (!raw) throw InputError(what + ": corrupt model file ('" + std::string(key) + "' is not valid base64)");
+    if (raw->size() != size_t(w) * size_t(h))
+      throw InputError(what + ": corrupt model file ('" + std::string(key) + "' has " + std::to_string(raw->size()) +
+                       " bytes for a " + std::to_string(w) + "x" + std::to_string(h) + " model)");
+    cv::Mat m(h, w, CV_8UC1);
+    std::memcpy(m.data, raw->data(), raw->size());
+    return m;
+  };
+  const cv::Mat img = pixels("image"), mask = pixels("mask");
   try {
-    cv::FileStorage fs(bytes, cv::FileStorage::READ | cv::FileStorage::MEMORY);
-    if (!fs.isOpened()) throw InputError(what + ": not a model file");
-    std::string format;
-    fs["format"] >> format;
-    if (format != kFormat) throw InputError(what + ": not a multiscope model file");
-    int version = 0;
-    fs["version"] >> version;
-    if (version != kVersion)
-      throw InputError(what + ": model file version " + std::to_string(version) + " is not supported (this build reads " +
-                       std::to_string(kVersion) + ")");
-    fs["angle_min_deg"] >> opt.angles.min_deg;
-    fs["angle_max_deg"] >> opt.angles.max_deg;
-    fs["max_level"] >> opt.max_level;
-    fs["image"] >> img;
-    fs["mask"] >> mask;
-  } catch (const cv::Exception& e) {
-    throw InputError(what + ": corrupt model file (" + e.err + ")");
+    return create(img, mask, opt);
+  } catch (const InputError& e) {
+    throw InputError(what + ": " + e.what());
   }
-  if (img.empty() || img.type() != CV_8UC1) throw InputError(what + ": model file has no 8-bit model image");
-  if (mask.empty() || mask.type() != CV_8UC1 || mask.size() != img.size())
-    throw InputError(what + ": model file has no valid mask");
-  return create(img, mask, opt);
 }
 
 void NccModel::save(const std::string& path) const {

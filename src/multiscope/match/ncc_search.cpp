@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <unordered_map>
 
@@ -9,6 +12,7 @@
 #include "multiscope/image/grey.h"
 #include "multiscope/image/pyramid.h"
 #include "multiscope/match/overlap.h"
+#include "multiscope/match/placement_scan.h"
 
 namespace multiscope::match {
 
@@ -18,27 +22,35 @@ constexpr double kInvalid = -2.0;
 // A candidate must keep r >= r_min * kLevelDecay^level at coarse levels, where
 // blur and the angle step lower the score of a true match.
 constexpr double kLevelDecay = 0.9;
-// ... and stay within this much (plus kMarginPerLevel per level) of the
-// max_results-th best candidate of its level: the global best survives even
-// when a periodic scene makes many near-matches.
+// When a crowd of candidates passes (a periodic scene), those further than
+// this (plus kMarginPerLevel per level) below the max_results-th best are
+// dropped; the margin is wide so that the global best survives.
 constexpr double kMarginBase = 0.1;
 constexpr double kMarginPerLevel = 0.05;
 constexpr size_t kMaxCandidates = 4096;
+// Candidates kept below the threshold in a scene without a strong match,
+// and how far above the threshold a strong match stands.
+constexpr size_t kWeakCandidates = 16;
+constexpr double kStrongMargin = 0.25;
+// Top-level maxima this far below the threshold are not candidates at all.
+constexpr double kTopFloorBelowThreshold = 0.3;
+// Above this many passing candidates the margin rule thins them.
+constexpr size_t kCrowd = 64;
 constexpr int kMaxClimbSteps = 8;
+// Half a pixel cell, a hair less so that rounding keeps the placement.
+constexpr double kCellHalf = 0.4999;
 
-// An image level with 16 zero bytes after each row: the kernel reads whole
-// 16-pixel chunks past a template's last column.
+// An image level as the kernel reads it. The kernel reads whole 16-pixel
+// chunks past a template's last column (multiplied by zero coefficients);
+// `limit` is the end of memory that may be read, and placements whose reads
+// would pass it are copied to a zero-padded scratch first.
 struct LevelImage {
-  cv::Mat buf;
+  cv::Mat mat;
+  const uint8_t* limit = nullptr;
   int w = 0, h = 0;
 };
-LevelImage padded(const cv::Mat& src) {
-  LevelImage li;
-  li.w = src.cols;
-  li.h = src.rows;
-  li.buf = cv::Mat::zeros(src.rows, src.cols + 16, CV_8UC1);
-  src.copyTo(li.buf(cv::Rect(0, 0, src.cols, src.rows)));
-  return li;
+LevelImage level_image(const cv::Mat& m, const uint8_t* limit) {
+  return {m, limit, m.cols, m.rows};
 }
 
 struct Candidate {
@@ -47,6 +59,7 @@ struct Candidate {
   double angle = 0;    // the variant's angle, degrees
   double r = kInvalid;
   double sx = 0, sy = 0, sa = 0;  // sub-pixel offsets: px, px, angle steps
+  bool predicted = false;         // pose predicted from the coarser level, not climbed here
 };
 
 double parabola_peak(double a, double b, double c) {
@@ -101,9 +114,32 @@ class LevelSearch {
     const int x = kx - int(std::floor(v.center_x)), y = ky - int(std::floor(v.center_y));
     if (x < 0 || y < 0 || x + v.width > img_.w || y + v.height > img_.h) return kInvalid;
     if (!centre_allowed(kx, ky)) return kInvalid;
-    const CorrSums s = fn_(v.coef.data(), v.mask.data(), v.stride, v.height, img_.buf.ptr<uint8_t>(y) + x,
-                           std::ptrdiff_t(img_.buf.step[0]));
-    return v.ncc(s);
+    return v.ncc(sums(v, x, y));
+  }
+
+  // The kernel's sums for variant v with its box's top-left at (x, y).
+  CorrSums sums(const TemplateVariant& v, int x, int y) const {
+    const std::ptrdiff_t step = std::ptrdiff_t(img_.mat.step[0]);
+    const uint8_t* p = img_.mat.ptr<uint8_t>(y) + x;
+    if (p + (v.height - 1) * step + v.stride <= img_.limit) return fn_(v.coef.data(), v.mask.data(), v.stride, v.height, p, step);
+    scratch_.assign(size_t(v.height) * v.stride, 0);
+    const int cols = std::min(v.stride, img_.w - x);
+    for (int r = 0; r < v.height; ++r) std::memcpy(&scratch_[size_t(r) * v.stride], p + r * step, size_t(cols));
+    return fn_(v.coef.data(), v.mask.data(), v.stride, v.height, scratch_.data(), v.stride);
+  }
+
+  // The nearest key whose centre the region allows.
+  void clamp_key(int& kx, int& ky) const {
+    int x0, x1, y0, y1;
+    if (exact_) {
+      x0 = int(std::ceil(box_.x - frac_x_ - 0.5)), x1 = int(std::ceil(box_.x + box_.width - frac_x_ - 0.5)) - 1;
+      y0 = int(std::ceil(box_.y - frac_y_ - 0.5)), y1 = int(std::ceil(box_.y + box_.height - frac_y_ - 0.5)) - 1;
+    } else {
+      x0 = int(std::ceil(box_.x - 1 - frac_x_)), x1 = int(std::floor(box_.x + box_.width + 1 - frac_x_));
+      y0 = int(std::ceil(box_.y - 1 - frac_y_)), y1 = int(std::floor(box_.y + box_.height + 1 - frac_y_));
+    }
+    if (x0 <= x1) kx = std::clamp(kx, x0, x1);
+    if (y0 <= y1) ky = std::clamp(ky, y0, y1);
   }
 
   // Key range where variant v fits the image, as [lo, hi] per axis.
@@ -132,10 +168,12 @@ class LevelSearch {
   CorrSumsFn fn_;
   double frac_x_ = 0, frac_y_ = 0;
   std::vector<char> ok_;
+  mutable std::vector<uint8_t> scratch_;
 };
 
-// Exhaustive search of the top level: local maxima of r over (x, y, angle).
-std::vector<Candidate> search_top(const ModelLevel& ml, const LevelSearch& ls, double thresh) {
+// Exhaustive search of the top level: every local maximum of r over
+// (x, y, angle); prune() decides which are worth refining.
+std::vector<Candidate> search_top(const ModelLevel& ml, const LevelSearch& ls, const cv::Mat& img8, float floor_r) {
   const int nk = ls.angles();
   int W = 0, H = 0;
   for (const auto& v : ml.variants) W = std::max(W, v.width), H = std::max(H, v.height);
@@ -156,12 +194,19 @@ std::vector<Candidate> search_top(const ModelLevel& ml, const LevelSearch& ls, d
   auto at = [&](int k, int kx, int ky) -> float& {
     return vol[(size_t(k) * gh + size_t(ky - ky_min + 1)) * gw + size_t(kx - kx_min + 1)];
   };
+  const ScanImage scan = make_scan_image(img8);
+  std::vector<float> block;
   for (int k = 0; k < nk; ++k) {
     const auto& r = ranges[size_t(k)];
     if (!ls.angle_ok(k) || r[0] > r[1] || r[2] > r[3]) continue;
     const TemplateVariant& v = ml.variants[size_t(k)];
+    const int fx = int(std::floor(v.center_x)), fy = int(std::floor(v.center_y));
+    const int nx = r[1] - r[0] + 1;
+    block.resize(size_t(nx) * (r[3] - r[2] + 1));
+    scan_placements(scan, v, r[0] - fx, r[1] - fx, r[2] - fy, r[3] - fy, block.data());
     for (int ky = r[2]; ky <= r[3]; ++ky)
-      for (int kx = r[0]; kx <= r[1]; ++kx) at(k, kx, ky) = float(ls.eval(v, kx, ky));
+      for (int kx = r[0]; kx <= r[1]; ++kx)
+        at(k, kx, ky) = ls.centre_allowed(kx, ky) ? block[size_t(ky - r[2]) * nx + (kx - r[0])] : float(kInvalid);
   }
   for (int k = 0; k < nk; ++k) {
     if (!ls.angle_ok(k)) continue;
@@ -170,7 +215,7 @@ std::vector<Candidate> search_top(const ModelLevel& ml, const LevelSearch& ls, d
     for (int ky = ky_min; ky <= ky_max; ++ky)
       for (int kx = kx_min; kx <= kx_max; ++kx) {
         const float r = at(k, kx, ky);
-        if (r < thresh || r <= kInvalid) continue;
+        if (r < floor_r) continue;
         bool peak = true;
         for (int dy = -1; dy <= 1 && peak; ++dy)
           for (int dx = -1; dx <= 1 && peak; ++dx) {
@@ -240,13 +285,32 @@ Candidate climb(const ModelLevel& ml, const LevelSearch& ls, const std::vector<T
   return c;
 }
 
-// Keeps the candidates worth refining: above the level's threshold, near the
-// max_results-th best, one per pose.
+// The discrete climb at full resolution with the model rotated to the
+// candidate's one angle (wide angle ranges keep no level-0 rotations).
+Candidate climb_on_demand(const ModelLevel& ml, const LevelSearch& ls, Candidate c) {
+  std::vector<TemplateVariant> one{
+      make_variant(rotate_model(ml.values, ml.mask, ml.center_x, ml.center_y, c.angle), c.angle)};
+  c.k = -1;
+  c.predicted = false;
+  return climb(ml, ls, one, c);
+}
+
+// Keeps the candidates worth refining: one per pose, those above the
+// level's threshold and, unless the scene is clearly strong (its
+// max_results-th best well above the threshold), the best few below it too:
+// a coarse level ranks weak matches poorly, and the global best must survive.
+// Only a crowd of passing candidates is thinned by the margin rule.
 void prune(std::vector<Candidate>& cs, double thresh, int max_results, double margin, double angle_step) {
   std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) { return a.r > b.r; });
+  const size_t nth = std::min(cs.size(), size_t(max_results));
+  const bool strong = nth > 0 && cs[nth - 1].r >= thresh + kStrongMargin;
+  const size_t weak_quota = strong ? 0 : std::max<size_t>(kWeakCandidates, size_t(max_results));
   std::vector<Candidate> kept;
+  size_t passing = 0, weak = 0;
   for (const Candidate& c : cs) {
-    if (c.r < thresh || c.r <= kInvalid) break;
+    if (c.r <= kInvalid) break;
+    const bool passes = c.r >= thresh;
+    if (!passes && weak >= weak_quota) break;
     bool dup = false;
     for (const Candidate& k : kept)
       if (std::abs(k.kx - c.kx) <= 1 && std::abs(k.ky - c.ky) <= 1 &&
@@ -256,11 +320,12 @@ void prune(std::vector<Candidate>& cs, double thresh, int max_results, double ma
       }
     if (dup) continue;
     kept.push_back(c);
+    (passes ? passing : weak) += 1;
     if (kept.size() >= kMaxCandidates) break;
   }
-  if (int(kept.size()) > max_results) {
+  if (passing > kCrowd && passing > size_t(max_results)) {
     const double floor_r = kept[size_t(max_results) - 1].r - margin;
-    while (!kept.empty() && kept.back().r < floor_r) kept.pop_back();
+    while (kept.size() > kCrowd && kept.back().r < floor_r) kept.pop_back();
   }
   cs.swap(kept);
 }
@@ -317,7 +382,7 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
   };
   while (top > 0 && (model.level(top).variants.empty() || !fits(top))) --top;
   std::vector<LevelImage> levels;
-  for (int l = 0; l <= top; ++l) levels.push_back(padded(pyr[size_t(l)]));
+  for (int l = 0; l <= top; ++l) levels.push_back(level_image(pyr[size_t(l)], l == 0 ? image.dataend : pyr[size_t(l)].dataend));
 
   const AngleWindow win{opt.angles};
   const double r_min = std::sqrt(opt.min_score / 100.0);
@@ -340,7 +405,9 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
       // Level 0 as the top with on-demand rotation cannot happen: such models
       // always have a coarser level; fall through with no candidates.
     } else {
-      cands = search_top(ml, ls, r_min * std::pow(kLevelDecay, top));
+      cands = search_top(ml, ls, levels[size_t(top)].mat,
+                         float(std::max(0.0, r_min * std::pow(kLevelDecay, top) - kTopFloorBelowThreshold)));
+      if (std::getenv("MS_DEBUG_SEARCH")) std::fprintf(stderr, "top %d: %zu candidates\n", top, cands.size());
     }
     prune(cands, r_min * std::pow(kLevelDecay, top), opt.max_results, kMarginBase + kMarginPerLevel * top,
           ml.angle_step_deg);
@@ -358,13 +425,22 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
       Candidate start;
       start.kx = int(std::lround(cx - ls.frac_x()));
       start.ky = int(std::lround(cy - ls.frac_y()));
+      ls.clamp_key(start.kx, start.ky);
       if (fine.variants.empty()) {
-        // Wide range at full resolution: rotate the model to this one angle.
-        std::vector<TemplateVariant> one{
-            make_variant(rotate_model(fine.values, fine.mask, fine.center_x, fine.center_y, angle), angle)};
+        // Wide range at full resolution: no precomputed rotations. The pose
+        // refiner starts from this prediction; the discrete climb with the
+        // model rotated to this angle is the fallback when it does not converge.
         start.k = -1;
         start.angle = angle;
-        next.push_back(climb(fine, ls, one, start));
+        start.r = c.r;
+        start.sx = cx - ls.frac_x() - start.kx;
+        start.sy = cy - ls.frac_y() - start.ky;
+        start.predicted = true;
+        if (opt.subpixel) {
+          next.push_back(start);
+        } else {
+          next.push_back(climb_on_demand(fine, ls, start));
+        }
       } else {
         start.k = fine.nearest_angle(angle);
         if (!ls.valid_k(start.k)) start.k = fine.nearest_angle(win.clamp(angle));
@@ -372,6 +448,8 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
       }
     }
     cands.swap(next);
+    if (l == 0 && fine.variants.empty() && opt.subpixel) break;  // scored below, after refinement
+    if (std::getenv("MS_DEBUG_SEARCH")) std::fprintf(stderr, "level %d: %zu candidates\n", l, cands.size());
     prune(cands, r_min * std::pow(kLevelDecay, l), l == 0 ? 1 << 30 : opt.max_results,
           kMarginBase + kMarginPerLevel * l, fine.angle_step_deg);
   }
@@ -381,27 +459,65 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
   const bool single_angle = opt.angles.min_deg == opt.angles.max_deg;
   const double frac_x = l0.center_x - std::floor(l0.center_x), frac_y = l0.center_y - std::floor(l0.center_y);
   const double step1 = top >= 1 ? model.level(1).angle_step_deg : l0.angle_step_deg;
+  const TemplateVariant* exact0 =
+      l0.variants.size() == 1 && l0.variants[0].exact ? &l0.variants[0] : nullptr;
+  LevelSearch ls0(l0, levels[0], centre_box(0), true, win, fn);
   std::vector<Match> found;
   for (const Candidate& c : cands) {
     Pose p{c.kx + frac_x, c.ky + frac_y, c.angle};
     if (opt.subpixel) {
       p.x += c.sx, p.y += c.sy;
       if (c.k >= 0 && !single_angle) p.angle_deg = c.angle + c.sa * l0.angle_step_deg;
-      if (auto q = model.refiner().refine(work, p, !single_angle, 1.5, std::max(2.0 * l0.angle_step_deg, step1)))
+      const double max_shift = c.predicted ? 2.5 : 1.5;
+      const double turn = std::max(2.0 * l0.angle_step_deg, step1);
+      const Pose grid{c.kx + frac_x, c.ky + frac_y, p.angle_deg};
+      auto q = model.refiner().refine(work, p, !single_angle, max_shift, turn);
+      // A climbed pose is the best of its pixel cell's neighbours: the refined
+      // optimum belongs in that cell (it leaves it only across a near-tie),
+      // so it is kept there and r stays that of the best placement.
+      if (q && !c.predicted) {
+        if (std::abs(q->x - grid.x) > 1.0 || std::abs(q->y - grid.y) > 1.0) {
+          q.reset();
+        } else {
+          q->x = std::clamp(q->x, grid.x - kCellHalf, grid.x + kCellHalf);
+          q->y = std::clamp(q->y, grid.y - kCellHalf, grid.y + kCellHalf);
+        }
+      }
+      if (q) {
         p = *q;
+      } else if (c.predicted) {
+        const Candidate d = climb_on_demand(l0, ls0, c);
+        p = Pose{d.kx + frac_x + d.sx, d.ky + frac_y + d.sy, d.angle};
+        auto q2 = model.refiner().refine(work, p, !single_angle, 1.5, turn);
+        if (q2 && std::abs(q2->x - (d.kx + frac_x)) <= 1.0 && std::abs(q2->y - (d.ky + frac_y)) <= 1.0) {
+          p = *q2;
+          p.x = std::clamp(p.x, d.kx + frac_x - kCellHalf, d.kx + frac_x + kCellHalf);
+          p.y = std::clamp(p.y, d.ky + frac_y - kCellHalf, d.ky + frac_y + kCellHalf);
+        }
+      }
+      // The region bounds the reported centre: the pixel containing it.
+      const double rx0 = region.x - crop.x - 0.5, ry0 = region.y - crop.y - 0.5;
+      p.x = std::clamp(p.x, rx0, rx0 + region.width - 1e-6);
+      p.y = std::clamp(p.y, ry0, ry0 + region.height - 1e-6);
     }
     p.angle_deg = wrap_deg(win.clamp(p.angle_deg));
     if (single_angle) p.angle_deg = opt.angles.min_deg;
-    const RotatedModel rm = rotate_model(l0.values, l0.mask, l0.center_x, l0.center_y, p.angle_deg);
-    if (rm.values.empty()) continue;
-    const int left = std::clamp(int(std::lround(p.x - rm.center_x)), 0, work.cols - rm.values.cols);
-    const int topy = std::clamp(int(std::lround(p.y - rm.center_y)), 0, work.rows - rm.values.rows);
-    if (left < 0 || topy < 0) continue;
     Match m;
     m.x = p.x + crop.x;
     m.y = p.y + crop.y;
     m.angle_deg = p.angle_deg;
-    m.r = exact_ncc(rm, work, left, topy);
+    if (exact0 && wrap_deg(exact0->angle_deg) == wrap_deg(p.angle_deg)) {
+      // The unresampled model: the kernel's integer sums are eq. 3.4 exactly.
+      const int left = std::clamp(int(std::lround(p.x - exact0->center_x)), 0, work.cols - exact0->width);
+      const int topy = std::clamp(int(std::lround(p.y - exact0->center_y)), 0, work.rows - exact0->height);
+      m.r = exact0->ncc(ls0.sums(*exact0, left, topy));
+    } else {
+      const RotatedModel rm = rotate_model(l0.values, l0.mask, l0.center_x, l0.center_y, p.angle_deg);
+      if (rm.values.empty() || rm.values.cols > work.cols || rm.values.rows > work.rows) continue;
+      const int left = std::clamp(int(std::lround(p.x - rm.center_x)), 0, work.cols - rm.values.cols);
+      const int topy = std::clamp(int(std::lround(p.y - rm.center_y)), 0, work.rows - rm.values.rows);
+      m.r = exact_ncc(rm, work, left, topy);
+    }
     m.score = std::max(m.r, 0.0) * std::max(m.r, 0.0) * 100.0;
     if (m.score + 1e-9 >= opt.min_score) found.push_back(m);
   }

@@ -3,11 +3,89 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace multiscope::match {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+// A step below this (px, at the model's rim for turns) ends the iteration:
+// Gauss-Newton converges quadratically, so the error left is far smaller.
+constexpr double kConverged_px = 1e-3;
+
+struct RowSums {
+  float m_v, m_vv, t_v, jx_v, jy_v;
+};
+
+// One model row of the dense translation step: bilinear samples with shared
+// weights, and the five sums the step needs.
+RowSums dense_row_portable(const uchar* r0, const uchar* r1, const float* m, const float* t, const float* jx,
+                           const float* jy, int w, float w00, float w01, float w10, float w11) {
+  float a = 0, b = 0, c = 0, e = 0, f = 0;
+#pragma omp simd reduction(+ : a, b, c, e, f)
+  for (int x = 0; x < w; ++x) {
+    const float v = w00 * float(r0[x]) + w01 * float(r0[x + 1]) + w10 * float(r1[x]) + w11 * float(r1[x + 1]);
+    const float mv = m[x] * v;
+    a += mv;
+    b += mv * v;
+    c += t[x] * v;
+    e += jx[x] * v;
+    f += jy[x] * v;
+  }
+  return {a, b, c, e, f};
+}
+
+#if defined(__x86_64__)
+__attribute__((target("avx2,fma"))) inline float hsum8(__m256 v) {
+  __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+  s = _mm_add_ss(s, _mm_shuffle_ps(s, s, 1));
+  return _mm_cvtss_f32(s);
+}
+
+__attribute__((target("avx2,fma"))) inline __m256 load8_u8(const uchar* p) {
+  return _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
+}
+
+__attribute__((target("avx2,fma"))) RowSums dense_row_avx2(const uchar* r0, const uchar* r1, const float* m,
+                                                          const float* t, const float* jx, const float* jy, int w,
+                                                          float w00, float w01, float w10, float w11) {
+  const __m256 W00 = _mm256_set1_ps(w00), W01 = _mm256_set1_ps(w01), W10 = _mm256_set1_ps(w10),
+               W11 = _mm256_set1_ps(w11);
+  __m256 A = _mm256_setzero_ps(), B = A, C = A, E = A, F = A;
+  int x = 0;
+  for (; x + 8 <= w; x += 8) {
+    const __m256 v = _mm256_fmadd_ps(
+        W00, load8_u8(r0 + x),
+        _mm256_fmadd_ps(W01, load8_u8(r0 + x + 1),
+                        _mm256_fmadd_ps(W10, load8_u8(r1 + x), _mm256_mul_ps(W11, load8_u8(r1 + x + 1)))));
+    const __m256 mv = _mm256_mul_ps(_mm256_loadu_ps(m + x), v);
+    A = _mm256_add_ps(A, mv);
+    B = _mm256_fmadd_ps(mv, v, B);
+    C = _mm256_fmadd_ps(_mm256_loadu_ps(t + x), v, C);
+    E = _mm256_fmadd_ps(_mm256_loadu_ps(jx + x), v, E);
+    F = _mm256_fmadd_ps(_mm256_loadu_ps(jy + x), v, F);
+  }
+  if (x == w) return {hsum8(A), hsum8(B), hsum8(C), hsum8(E), hsum8(F)};
+  const RowSums tail = dense_row_portable(r0 + x, r1 + x, m + x, t + x, jx + x, jy + x, w - x, w00, w01, w10, w11);
+  return {hsum8(A) + tail.m_v, hsum8(B) + tail.m_vv, hsum8(C) + tail.t_v, hsum8(E) + tail.jx_v,
+          hsum8(F) + tail.jy_v};
+}
+#endif
+
+using DenseRowFn = RowSums (*)(const uchar*, const uchar*, const float*, const float*, const float*, const float*,
+                               int, float, float, float, float);
+DenseRowFn dense_row() {
+#if defined(__x86_64__)
+  static const DenseRowFn fn =  // a fact about the CPU, fixed at first use
+      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? dense_row_avx2 : dense_row_portable;
+  return fn;
+#else
+  return dense_row_portable;
+#endif
+}
 }
 
 PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy, int max_points) {
@@ -53,6 +131,41 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
     tsum += values32f.at<float>(c.y, c.x);
   }
   t_mean_ = cands.empty() ? 0 : tsum / double(cands.size());
+  reach_ = 0;
+  for (std::size_t k = 0; k < dx_.size(); ++k) {
+    reach_ = std::max(reach_, std::hypot(double(dx_[k]), double(dy_[k])) + 1.0);
+    dx_min_ = std::min(dx_min_, double(dx_[k])), dx_max_ = std::max(dx_max_, double(dx_[k]));
+    dy_min_ = std::min(dy_min_, double(dy_[k])), dy_max_ = std::max(dy_max_, double(dy_[k]));
+    const double j[3] = {jx_[k], jy_[k], jt_[k]};
+    for (int a = 0; a < 3; ++a) sum_j_[a] += j[a], sum_jt_[a] += j[a] * t_[k];
+  }
+  // The dense form, over every interior model pixel.
+  {
+    Dense& d = dense_;
+    d.w = w, d.h = h, d.cx = cx, d.cy = cy;
+    const size_t np = size_t(w) * h;
+    d.m.assign(np, 0.f), d.t.assign(np, 0.f), d.jx.assign(np, 0.f), d.jy.assign(np, 0.f);
+    cv::Matx22d hd = cv::Matx22d::zeros();
+    double ts = 0;
+    for (int y = 1; y + 1 < h; ++y)
+      for (int x = 1; x + 1 < w; ++x) {
+        bool ok = true;
+        for (int j = -1; j <= 1 && ok; ++j)
+          for (int i = -1; i <= 1 && ok; ++i) ok = mask8.at<uchar>(y + j, x + i) != 0;
+        if (!ok) continue;
+        const size_t k = size_t(y) * w + x;
+        const float t = values32f.at<float>(y, x);
+        const float gx = 0.5f * (values32f.at<float>(y, x + 1) - values32f.at<float>(y, x - 1));
+        const float gy = 0.5f * (values32f.at<float>(y + 1, x) - values32f.at<float>(y - 1, x));
+        d.m[k] = 1.f, d.t[k] = t, d.jx[k] = gx, d.jy[k] = gy;
+        d.n += 1, ts += t;
+        d.sum_jx += gx, d.sum_jy += gy, d.sum_jxt += double(gx) * t, d.sum_jyt += double(gy) * t;
+        hd(0, 0) += double(gx) * gx, hd(0, 1) += double(gx) * gy, hd(1, 1) += double(gy) * gy;
+      }
+    hd(1, 0) = hd(0, 1);
+    d.t_mean = d.n > 0 ? ts / d.n : 0;
+    d.h_inv = std::abs(cv::determinant(hd)) > 1e-12 ? hd.inv() : cv::Matx22d::zeros();
+  }
   cv::Matx22d h2(h3(0, 0), h3(0, 1), h3(1, 0), h3(1, 1));
   h2_inv_ = std::abs(cv::determinant(h2)) > 1e-12 ? h2.inv() : cv::Matx22d::zeros();
   h3_inv_ = std::abs(cv::determinant(h3)) > 1e-12 ? h3.inv() : cv::Matx33d::zeros();
@@ -60,45 +173,58 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
 
 std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, bool with_angle,
                                         double max_shift_px, double max_turn_deg) const {
+  if (!with_angle && start.angle_deg == 0.0) return refine_translation(img8, start, max_shift_px);
   const std::size_t n = dx_.size();
   if (n < 8) return std::nullopt;
   if (with_angle ? h3_inv_(0, 0) == 0 : h2_inv_(0, 0) == 0) return std::nullopt;
   double tx = start.x, ty = start.y, th = start.angle_deg * kPi / 180.0;
   const int w = img8.cols, h = img8.rows;
-  std::vector<float> iv(n);
+  const std::ptrdiff_t step = std::ptrdiff_t(img8.step[0]);
+  const uchar* base = img8.data;
+  const double dn = double(n);
   double last_step = 1e9;
   for (int it = 0; it < 20; ++it) {
-    const double c = std::cos(th), s = std::sin(th);
-    // Sample the image at the warped model pixels (bilinear).
-    double si = 0, sii = 0, sti = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double px = tx + c * dx_[k] + s * dy_[k];
-      const double py = ty - s * dx_[k] + c * dy_[k];
-      const int x0 = int(std::floor(px)), y0 = int(std::floor(py));
-      if (x0 < 0 || y0 < 0 || x0 + 1 >= w || y0 + 1 >= h) return std::nullopt;
-      const float fx = float(px - x0), fy = float(py - y0);
-      const uchar* r0 = img8.ptr<uchar>(y0) + x0;
-      const uchar* r1 = r0 + img8.step[0];
-      const float top = r0[0] + fx * (float(r0[1]) - float(r0[0]));
-      const float bot = r1[0] + fx * (float(r1[1]) - float(r1[0]));
-      const float v = top + fy * (bot - top);
-      iv[k] = v;
-      si += v;
-      sii += double(v) * v;
-      sti += double(v) * t_[k];
+    const float c = float(std::cos(th)), s = float(std::sin(th));
+    // The whole point set must stay inside the image (one check, not n).
+    {
+      // The corners of the selected points' box, turned, bound the samples.
+      double ex = 0, ey = 0;
+      for (double u : {dx_min_, dx_max_})
+        for (double v : {dy_min_, dy_max_}) {
+          ex = std::max(ex, std::abs(c * u + s * v));
+          ey = std::max(ey, std::abs(-s * u + c * v));
+        }
+      if (tx - ex < 0 || ty - ey < 0 || tx + ex + 1 >= w || ty + ey + 1 >= h) return std::nullopt;
     }
-    const double dn = double(n);
+    const float ftx = float(tx), fty = float(ty);
+    // Sample the image at the warped model pixels (bilinear) and gather the
+    // sums the gain/offset fit and the Gauss-Newton step need in one pass:
+    // b = sum J (alpha I + beta - T) = alpha sum J I + beta sum J - sum J T.
+    double si = 0, sii = 0, sti = 0, sjxi = 0, sjyi = 0, sjti = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const float px = ftx + c * dx_[k] + s * dy_[k];
+      const float py = fty - s * dx_[k] + c * dy_[k];
+      const int x0 = int(px), y0 = int(py);  // inside the image: truncation is floor
+      const float fx = px - float(x0), fy = py - float(y0);
+      const uchar* r0 = base + y0 * step + x0;
+      const uchar* r1 = r0 + step;
+      const float top = float(r0[0]) + fx * (float(r0[1]) - float(r0[0]));
+      const float bot = float(r1[0]) + fx * (float(r1[1]) - float(r1[0]));
+      const float v = top + fy * (bot - top);
+      si += v;
+      sii += v * v;
+      sti += v * t_[k];
+      sjxi += v * jx_[k];
+      sjyi += v * jy_[k];
+      sjti += v * jt_[k];
+    }
     const double mi = si / dn, vi = sii - si * mi;
     if (vi <= 1e-9 * dn) return std::nullopt;
     // Least-squares gain and offset mapping the image samples onto the model.
     const double alpha = (sti - mi * t_mean_ * dn) / vi, beta = t_mean_ - alpha * mi;
-    double b0 = 0, b1 = 0, b2 = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const double e = alpha * iv[k] + beta - t_[k];
-      b0 += jx_[k] * e;
-      b1 += jy_[k] * e;
-      b2 += jt_[k] * e;
-    }
+    const double b0 = alpha * sjxi + beta * sum_j_[0] - sum_jt_[0];
+    const double b1 = alpha * sjyi + beta * sum_j_[1] - sum_jt_[1];
+    const double b2 = alpha * sjti + beta * sum_j_[2] - sum_jt_[2];
     double ddx, ddy, dth = 0;
     if (with_angle) {
       const cv::Vec3d d = h3_inv_ * cv::Vec3d(b0, b1, b2);
@@ -115,12 +241,51 @@ std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, 
     if (std::hypot(tx - start.x, ty - start.y) > max_shift_px ||
         std::abs(th * 180.0 / kPi - start.angle_deg) > max_turn_deg)
       return std::nullopt;
-    last_step = std::hypot(ddx, ddy) + std::abs(dth) * 64.0;
-    if (last_step < 1e-4) break;
+    // Step size in px at the model's rim.
+    last_step = std::hypot(ddx, ddy) + std::abs(dth) * reach_;
+    if (last_step < kConverged_px) break;
   }
   // Noise can leave a tiny limit cycle; a step that small is converged enough.
   if (last_step > 1e-2) return std::nullopt;
   return Pose{tx, ty, th * 180.0 / kPi};
+}
+
+std::optional<Pose> PoseRefiner::refine_translation(const cv::Mat& img8, const Pose& start,
+                                                    double max_shift_px) const {
+  const Dense& d = dense_;
+  if (d.n < 8 || d.h_inv(0, 0) == 0) return std::nullopt;
+  double tx = start.x, ty = start.y, last_step = 1e9;
+  const DenseRowFn row_fn = dense_row();
+  const std::ptrdiff_t step = std::ptrdiff_t(img8.step[0]);
+  for (int it = 0; it < 20; ++it) {
+    // Model pixel (x, y) lands on image (tx - cx + x, ty - cy + y): one
+    // integer offset and one fractional part for all pixels.
+    const double ox = tx - d.cx, oy = ty - d.cy;
+    const int x0 = int(std::floor(ox)), y0 = int(std::floor(oy));
+    if (x0 < 0 || y0 < 0 || x0 + d.w + 1 > img8.cols || y0 + d.h + 1 > img8.rows) return std::nullopt;
+    const float fx = float(ox - x0), fy = float(oy - y0);
+    const float w00 = (1 - fx) * (1 - fy), w01 = fx * (1 - fy), w10 = (1 - fx) * fy, w11 = fx * fy;
+    double si = 0, sii = 0, sti = 0, sjxi = 0, sjyi = 0;
+    for (int y = 0; y < d.h; ++y) {
+      const uchar* r0 = img8.data + (y0 + y) * step + x0;
+      const uchar* r1 = r0 + step;
+      const size_t k0 = size_t(y) * d.w;
+      const RowSums rs = row_fn(r0, r1, &d.m[k0], &d.t[k0], &d.jx[k0], &d.jy[k0], d.w, w00, w01, w10, w11);
+      si += rs.m_v, sii += rs.m_vv, sti += rs.t_v, sjxi += rs.jx_v, sjyi += rs.jy_v;
+    }
+    const double mi = si / d.n, vi = sii - si * mi;
+    if (vi <= 1e-9 * d.n) return std::nullopt;
+    const double alpha = (sti - mi * d.t_mean * d.n) / vi, beta = d.t_mean - alpha * mi;
+    const double b0 = alpha * sjxi + beta * d.sum_jx - d.sum_jxt;
+    const double b1 = alpha * sjyi + beta * d.sum_jy - d.sum_jyt;
+    const cv::Vec2d dd = d.h_inv * cv::Vec2d(b0, b1);
+    tx -= dd[0], ty -= dd[1];
+    if (std::hypot(tx - start.x, ty - start.y) > max_shift_px) return std::nullopt;
+    last_step = std::hypot(dd[0], dd[1]);
+    if (last_step < kConverged_px) break;
+  }
+  if (last_step > 1e-2) return std::nullopt;
+  return Pose{tx, ty, 0.0};
 }
 
 }  // namespace multiscope::match

@@ -32,9 +32,26 @@ class PoseRefiner {
   std::size_t points() const { return dx_.size(); }
 
  private:
+  std::optional<Pose> refine_translation(const cv::Mat& img8, const Pose& start, double max_shift_px) const;
+
+  // Dense form for the unrotated model (translation searches): every interior
+  // model pixel, row by row, so the bilinear samples share one set of weights
+  // and the loop vectorises.
+  struct Dense {
+    int w = 0, h = 0;
+    double cx = 0, cy = 0;
+    std::vector<float> m, t, jx, jy;  // weight (0/1), value, gradient; 0 off the support
+    double n = 0, t_mean = 0, sum_jx = 0, sum_jy = 0, sum_jxt = 0, sum_jyt = 0;
+    cv::Matx22d h_inv;
+  } dense_;
+
   // Per selected model pixel: offset from the centre, value, steepest-descent row.
   std::vector<float> dx_, dy_, t_, jx_, jy_, jt_;
   double t_mean_ = 0;
+  double reach_ = 0;                      // farthest selected pixel from the centre, + 1 px
+  double dx_min_ = 0, dx_max_ = 0, dy_min_ = 0, dy_max_ = 0;  // box of the selected offsets
+  double sum_j_[3] = {0, 0, 0};           // sum of each steepest-descent column
+  double sum_jt_[3] = {0, 0, 0};          // ... times the model value
   cv::Matx22d h2_inv_;
   cv::Matx33d h3_inv_;
 };

@@ -42,15 +42,39 @@ RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double
 
   // Box -> model (inverse map): d = [c -s; s c] q.
   cv::Matx23d inv(c, -s, cx - (c * bcx - s * bcy), s, c, cy - (s * bcx + c * bcy));
+  const int flags = cv::INTER_LINEAR | cv::WARP_INVERSE_MAP;
+  cv::Mat valid(bh, bw, CV_8UC1), values(bh, bw, CV_32FC1);
+  if (cv::countNonZero(mask8) == int(mask8.total())) {
+    // No mask: the support is the rotated model rectangle itself, and
+    // replicating the border equals interpolating from inside pixels only.
+    cv::Mat wv;
+    cv::warpAffine(values32f, wv, inv, cv::Size(bw, bh), flags, cv::BORDER_REPLICATE);
+    const float hi_u = float(values32f.cols) - 0.5f, hi_v = float(values32f.rows) - 0.5f;
+    const float du = float(inv(0, 0)), dv = float(inv(1, 0));
+    for (int y = 0; y < bh; ++y) {
+      const float* pv = wv.ptr<float>(y);
+      uchar* pvalid = valid.ptr<uchar>(y);
+      float* out = values.ptr<float>(y);
+      const float u0 = float(inv(0, 1) * y + inv(0, 2)), v0 = float(inv(1, 1) * y + inv(1, 2));
+#pragma omp simd
+      for (int x = 0; x < bw; ++x) {
+        const float u = u0 + du * float(x), v = v0 + dv * float(x);
+        const bool ok = u >= -0.5f && u <= hi_u && v >= -0.5f && v <= hi_v;
+        pvalid[x] = ok ? 255 : 0;
+        out[x] = ok ? pv[x] : 0.f;
+      }
+    }
+    return trimmed(values, valid, bcx, bcy);
+  }
+  // With a mask, normalised interpolation: sum(w T M) / sum(w M), valid where
+  // most of the interpolation weight falls on model pixels.
   cv::Mat m32, vm32;
   mask8.convertTo(m32, CV_32F, 1.0 / 255.0);
   cv::threshold(m32, m32, 0.0, 1.0, cv::THRESH_BINARY);
   cv::multiply(values32f, m32, vm32);
   cv::Mat wv, wm;
-  const int flags = cv::INTER_LINEAR | cv::WARP_INVERSE_MAP;
   cv::warpAffine(vm32, wv, inv, cv::Size(bw, bh), flags, cv::BORDER_CONSTANT, 0);
   cv::warpAffine(m32, wm, inv, cv::Size(bw, bh), flags, cv::BORDER_CONSTANT, 0);
-  cv::Mat valid(bh, bw, CV_8UC1), values(bh, bw, CV_32FC1);
   for (int y = 0; y < bh; ++y) {
     const float* pv = wv.ptr<float>(y);
     const float* pm = wm.ptr<float>(y);
@@ -77,62 +101,80 @@ TemplateVariant make_variant(const RotatedModel& rm, double angle_deg) {
   v.mask.assign(size_t(v.stride) * v.height, 0);
   if (v.width == 0) return v;
 
-  double sum = 0;
+  double sum = 0, lo = 1e30, hi = -1e30;
   int64_t n = 0;
-  for (int y = 0; y < v.height; ++y)
+  bool integral = true;
+  for (int y = 0; y < v.height; ++y) {
+    const float* t = rm.values.ptr<float>(y);
+    const uchar* m = rm.valid.ptr<uchar>(y);
     for (int x = 0; x < v.width; ++x)
-      if (rm.valid.at<uchar>(y, x)) sum += rm.values.at<float>(y, x), ++n;
-  const double mean = n ? sum / double(n) : 0.0;
-  double max_dev = 0;
-  for (int y = 0; y < v.height; ++y)
-    for (int x = 0; x < v.width; ++x)
-      if (rm.valid.at<uchar>(y, x)) max_dev = std::max(max_dev, std::abs(rm.values.at<float>(y, x) - mean));
-  // r does not depend on the scale, so use as much of the int16 range as the
-  // kernel's overflow bound allows.
-  const double scale = max_dev > 0 ? std::min(16.0, kMaxCoef / max_dev) : 1.0;
+      if (m[x]) {
+        sum += t[x], ++n;
+        lo = std::min(lo, double(t[x])), hi = std::max(hi, double(t[x]));
+        integral = integral && t[x] == std::floor(t[x]);
+      }
+  }
+  integral = integral && lo >= 0 && hi <= 255;
+  // An unresampled 8-bit model keeps its grey levels as coefficients: then the
+  // kernel's integer sums give r exactly (an exact copy scores exactly 100).
+  // Otherwise zero-mean values are scaled to use the int16 range.
+  const double mean = integral ? 0.0 : (n ? sum / double(n) : 0.0);
+  const double max_dev = std::max(hi - mean, mean - lo);
+  const double scale = integral ? 1.0 : (max_dev > 0 ? std::min(16.0, kMaxCoef / max_dev) : 1.0);
+  v.exact = integral;
   int64_t cs = 0, cq = 0;
-  for (int y = 0; y < v.height; ++y)
-    for (int x = 0; x < v.width; ++x) {
-      if (!rm.valid.at<uchar>(y, x)) continue;
-      const int q = int(std::lround((rm.values.at<float>(y, x) - mean) * scale));
-      v.coef[size_t(y) * v.stride + x] = int16_t(q);
-      v.mask[size_t(y) * v.stride + x] = -1;
+  for (int y = 0; y < v.height; ++y) {
+    const float* t = rm.values.ptr<float>(y);
+    const uchar* m = rm.valid.ptr<uchar>(y);
+    int16_t* pc = &v.coef[size_t(y) * v.stride];
+    int16_t* pm = &v.mask[size_t(y) * v.stride];
+    int run_start = -1;
+    for (int x = 0; x <= v.width; ++x) {
+      const bool on = x < v.width && m[x];
+      if (on && run_start < 0) run_start = x;
+      if (!on && run_start >= 0) v.runs.push_back({y, run_start, x}), run_start = -1;
+      if (!on) continue;
+      const int q = int(std::nearbyint((t[x] - mean) * scale));
+      pc[x] = int16_t(q);
+      pm[x] = -1;
+      if (q != 0) v.taps.push_back({x, y, float(q)});
       cs += q;
       cq += int64_t(q) * q;
     }
+  }
   v.count = n;
   v.coef_sum = cs;
   v.coef_var = double(n) * double(cq) - double(cs) * double(cs);
   return v;
 }
 
+namespace {
+struct NccSums {
+  double t = 0, i = 0, tt = 0, ii = 0, ti = 0, n = 0;
+};
+// One row of exact_ncc's sums; row sums in float are exact enough for
+// interpolated models (unresampled ones are scored by the integer kernel).
+__attribute__((target_clones("avx2", "default"))) void ncc_row(const float* t, const uchar* m, const uchar* p, int w,
+                                                              NccSums& s) {
+  float st = 0, si = 0, stt = 0, sii = 0, sti = 0, n = 0;
+#pragma omp simd reduction(+ : st, si, stt, sii, sti, n)
+  for (int x = 0; x < w; ++x) {
+    const float on = m[x] ? 1.f : 0.f;
+    const float a = t[x] * on, b = float(p[x]) * on;
+    st += a, si += b, stt += a * a, sii += b * b, sti += a * b, n += on;
+  }
+  s.t += st, s.i += si, s.tt += stt, s.ii += sii, s.ti += sti, s.n += n;
+}
+}  // namespace
+
 double exact_ncc(const RotatedModel& rm, const cv::Mat& img8, int left, int top) {
-  // Two passes (means, then centred sums) so an exact copy gives r = 1 to the
-  // last digit rather than 1 - cancellation error.
-  double st = 0, si = 0;
-  int64_t n = 0;
-  for (int y = 0; y < rm.values.rows; ++y) {
-    const float* t = rm.values.ptr<float>(y);
-    const uchar* m = rm.valid.ptr<uchar>(y);
-    const uchar* p = img8.ptr<uchar>(top + y) + left;
-    for (int x = 0; x < rm.values.cols; ++x)
-      if (m[x]) st += t[x], si += p[x], ++n;
-  }
-  if (n == 0) return 0.0;
-  const double mt = st / double(n), mi = si / double(n);
-  double stt = 0, sii = 0, sti = 0;
-  for (int y = 0; y < rm.values.rows; ++y) {
-    const float* t = rm.values.ptr<float>(y);
-    const uchar* m = rm.valid.ptr<uchar>(y);
-    const uchar* p = img8.ptr<uchar>(top + y) + left;
-    for (int x = 0; x < rm.values.cols; ++x) {
-      if (!m[x]) continue;
-      const double a = t[x] - mt, b = p[x] - mi;
-      stt += a * a, sii += b * b, sti += a * b;
-    }
-  }
-  if (stt <= 1e-9 * double(n) || sii <= 1e-9 * double(n)) return 0.0;
-  return std::clamp(sti / std::sqrt(stt * sii), -1.0, 1.0);
+  NccSums s;
+  for (int y = 0; y < rm.values.rows; ++y)
+    ncc_row(rm.values.ptr<float>(y), rm.valid.ptr<uchar>(y), img8.ptr<uchar>(top + y) + left, rm.values.cols, s);
+  if (s.n == 0) return 0.0;
+  const double vt = s.tt - s.t * s.t / s.n, vi = s.ii - s.i * s.i / s.n;
+  if (vt <= 1e-6 * s.n || vi <= 1e-6 * s.n) return 0.0;
+  return std::clamp((s.ti - s.t * s.i / s.n) / std::sqrt(vt * vi), -1.0, 1.0);
 }
 
 }  // namespace multiscope::match

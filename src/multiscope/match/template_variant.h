@@ -2,6 +2,8 @@
 // A model (or one pyramid level of it) rotated to one angle, in the two forms
 // the matcher needs: float values for exact scoring, and quantised int16 rows
 // for the SIMD kernel.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -27,6 +29,16 @@ struct RotatedModel {
 RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy,
                           double angle_deg);
 
+// One support pixel of a variant, for kernels that sweep positions.
+struct TemplateTap {
+  int dx, dy;
+  float coef;
+};
+// A run of support pixels in one row: x in [x0, x1).
+struct TemplateRun {
+  int dy, x0, x1;
+};
+
 // The kernel form of a RotatedModel.
 struct TemplateVariant {
   double angle_deg = 0;
@@ -38,6 +50,9 @@ struct TemplateVariant {
   int64_t count = 0;          // support pixels
   int64_t coef_sum = 0;       // sum of coef (not exactly 0 after rounding)
   double coef_var = 0;        // count * sum coef^2 - coef_sum^2
+  bool exact = false;         // coef are the model's grey levels: ncc() is eq. 3.4 exactly
+  std::vector<TemplateTap> taps;  // the non-zero coefficients
+  std::vector<TemplateRun> runs;  // the support, row by row
 
   // Normalised correlation r (eq. 3.4) from the kernel's sums; 0 on a flat patch.
   double ncc(const CorrSums& s) const {
@@ -45,7 +60,7 @@ struct TemplateVariant {
     const double d = n * double(s.sum_sq) - double(s.sum) * double(s.sum);
     if (d <= 0.0 || coef_var <= 0.0) return 0.0;
     const double num = n * double(s.dot) - double(coef_sum) * double(s.sum);
-    return num / std::sqrt(coef_var * d);
+    return std::clamp(num / (std::sqrt(coef_var) * std::sqrt(d)), -1.0, 1.0);
   }
 };
 

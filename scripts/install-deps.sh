@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian packages multiscope needs, only those that are missing.
+# Idempotent: with everything present it changes nothing and asks no mirror.
+set -euo pipefail
+
+packages=(
+  g++ cmake ninja-build make pkg-config
+  libopencv-dev          # images, I/O, warps, DFT
+  libcli11-dev           # command line
+  nlohmann-json3-dev     # JSON output and files
+  libgtest-dev libgmock-dev  # tests
+  libbenchmark-dev       # benchmarks
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
