@@ -24,3 +24,8 @@ multiscope_test(test_match
   match/real_images_test.cpp
 )
 multiscope_test(test_cli match/cli_test.cpp)
+
+# The whole matcher suite again on the portable kernels (SSE2 and plain C++),
+# as an x86-64 without AVX2 would run it.
+add_test(NAME test_match_portable_simd COMMAND test_match)
+set_tests_properties(test_match_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE_SIMD=sse2")

@@ -1,10 +1,14 @@
 #include <iostream>
 #include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
 
 #include "commands.h"
 #include "multiscope/common/error.h"
 
 int main(int argc, char** argv) {
+  // The library works on small images where OpenCV's worker threads cost more
+  // in wake-ups than they save; one thread also makes timings repeatable.
+  cv::setNumThreads(1);
   CLI::App app{"multiscope: vision for micromanipulation through several magnifications"};
   app.require_subcommand(1);
   multiscope::cli::add_match_command(app);

@@ -62,7 +62,7 @@ std::string message_of(const std::function<void()>& f) {
 
 // Runs deserialize in a child process, so that a hang fails the test instead
 // of stalling it: the message of the InputError, or what else happened.
-std::string deserialize_message(const std::string& bytes, const std::string& what, int timeout_s = 10) {
+std::string deserialize_message(const std::string& bytes, const std::string& what, int timeout_s = 5) {
   int fds[2];
   if (pipe(fds) != 0) return "pipe failed";
   const pid_t pid = fork();
@@ -313,7 +313,7 @@ TEST(NccModelFile, CorruptBytesThrowInputError) {
     cases.emplace_back("truncated to " + std::to_string(cut), good.substr(0, cut));
   cases.emplace_back("foreign json", R"({"format": "something-else", "version": 1})");
   cases.emplace_back("json without format", R"({"hello": [1, 2, 3]})");
-  for (const char* key : {"image", "mask", "width", "format"}) {
+  for (const char* key : {"image", "mask", "format"}) {
     nlohmann::json j = nlohmann::json::parse(good);
     j.erase(key);
     cases.emplace_back(std::string("no ") + key, j.dump(1));

@@ -374,6 +374,40 @@ TEST(NccSearchRotation, FindsAnyAngleOverTheFullCircle) {
   RecordProperty("rotation_worst_deg", std::to_string(worst_ang));
 }
 
+// Seeded random poses (any angle, any sub-pixel position) of an odd,
+// non-square model, rendered the same way.
+TEST(NccSearchRotation, RandomPosesOfAnOddModel) {
+  const int k = 4;
+  const cv::Size small(180, 170);
+  const cv::Mat big = image::random_texture({small.width * k, small.height * k}, 6, 2.5 * k);
+  const cv::Rect box(62, 61, 57, 45);
+  const double cx = box.x + 28.0, cy = box.y + 22.0;
+  ModelOptions mo;
+  mo.angles = kFullCircle;
+  const NccModel model = NccModel::create(box_down(big, k)(box).clone(), {}, mo);
+  SearchOptions so;
+  so.angles = kFullCircle;
+  auto to_big = [&](double p) { return k * p + (k - 1) / 2.0; };
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> angle(-180.0, 180.0), pos(-6.0, 6.0);
+  double worst_pos = 0, worst_ang = 0;
+  for (int i = 0; i < 40; ++i) {
+    const double a = angle(rng), x = 90.0 + pos(rng), y = 85.0 + pos(rng);
+    SCOPED_TRACE(::testing::Message() << "truth " << x << "," << y << " angle " << a);
+    const cv::Mat scene = box_down(image::place(big, big.size(), to_big(cx), to_big(cy), to_big(x), to_big(y), a), k);
+    const auto found = find_matches(model, scene, so);
+    ASSERT_EQ(found.size(), 1u);
+    const double pe = std::hypot(found[0].x - x, found[0].y - y), ae = angle_error(found[0].angle_deg, a);
+    worst_pos = std::max(worst_pos, pe), worst_ang = std::max(worst_ang, ae);
+    EXPECT_LE(pe, 0.1) << "found " << found[0].x << "," << found[0].y << " angle " << found[0].angle_deg;
+    EXPECT_LE(ae, 0.05) << "found " << found[0].x << "," << found[0].y << " angle " << found[0].angle_deg;
+  }
+  std::cout << "[ figures  ] rotation, 40 random poses of a 57x45 model: worst position error " << worst_pos
+            << " px, worst angle error " << worst_ang << " deg\n";
+  RecordProperty("rotation_random_worst_px", std::to_string(worst_pos));
+  RecordProperty("rotation_random_worst_deg", std::to_string(worst_ang));
+}
+
 // A narrow range searches only that range, and finds a pose inside it.
 TEST(NccSearchRotation, NarrowRangeFindsTheAngleInside) {
   const int k = 4;

@@ -105,6 +105,14 @@ __attribute__((target("avx2"))) CorrSums corr_sums_avx2(const int16_t* coef, con
 }
 
 bool cpu_has_avx2() { return __builtin_cpu_supports("avx2"); }
+bool use_avx2_fma() {
+  static const bool ok = [] {  // a fact about the CPU and the environment, fixed at first use
+    const char* force = std::getenv("MULTISCOPE_SIMD");
+    if (force && (std::strcmp(force, "sse2") == 0 || std::strcmp(force, "scalar") == 0)) return false;
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  }();
+  return ok;
+}
 #else
 CorrSums corr_sums_sse2(const int16_t* coef, const int16_t* mask, int stride, int rows,
                         const uint8_t* img, std::ptrdiff_t img_stride) {
@@ -115,6 +123,7 @@ CorrSums corr_sums_avx2(const int16_t* coef, const int16_t* mask, int stride, in
   return corr_sums_scalar(coef, mask, stride, rows, img, img_stride);
 }
 bool cpu_has_avx2() { return false; }
+bool use_avx2_fma() { return false; }
 #endif
 
 namespace {
@@ -127,7 +136,7 @@ Choice choose() {
   if (force && std::strcmp(force, "scalar") == 0) return {corr_sums_scalar, "scalar"};
 #ifdef MULTISCOPE_X86
   if (force && std::strcmp(force, "sse2") == 0) return {corr_sums_sse2, "sse2"};
-  if (cpu_has_avx2()) return {corr_sums_avx2, "avx2"};
+  if (use_avx2_fma()) return {corr_sums_avx2, "avx2"};
   return {corr_sums_sse2, "sse2"};
 #else
   return {corr_sums_scalar, "scalar"};

@@ -31,6 +31,10 @@ CorrSums corr_sums_avx2(const int16_t* coef, const int16_t* mask, int stride, in
                         const uint8_t* img, std::ptrdiff_t img_stride);
 
 bool cpu_has_avx2();
+// True when the AVX2+FMA kernels may run: the CPU has them and MULTISCOPE_SIMD
+// does not force a narrower path (sse2 or scalar, for tests of the portable
+// code on any machine). Every dispatcher of the matcher asks this.
+bool use_avx2_fma();
 // The fastest kernel this CPU runs; set MULTISCOPE_SIMD=sse2 or scalar to force one.
 CorrSumsFn best_corr_sums();
 const char* best_corr_sums_name();

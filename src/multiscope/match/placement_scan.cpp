@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "multiscope/match/corr_kernel.h"
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -109,7 +111,7 @@ using ScanRowFn = void (*)(const ScanImage&, const TemplateVariant&, int, int, i
 ScanRowFn scan_row() {
 #if defined(__x86_64__)
   static const ScanRowFn fn =  // a fact about the CPU, fixed at first use
-      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? scan_row_avx2 : scan_row_portable;
+      use_avx2_fma() ? scan_row_avx2 : scan_row_portable;
   return fn;
 #else
   return scan_row_portable;

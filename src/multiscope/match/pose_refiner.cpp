@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include "multiscope/match/corr_kernel.h"
 #include <numeric>
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -80,7 +82,7 @@ using DenseRowFn = RowSums (*)(const uchar*, const uchar*, const float*, const f
 DenseRowFn dense_row() {
 #if defined(__x86_64__)
   static const DenseRowFn fn =  // a fact about the CPU, fixed at first use
-      __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? dense_row_avx2 : dense_row_portable;
+      use_avx2_fma() ? dense_row_avx2 : dense_row_portable;
   return fn;
 #else
   return dense_row_portable;
