@@ -11,6 +11,9 @@ add_library(multiscope_core
   match/ncc_search.cpp
   match/overlap.cpp
   match/placement_scan.cpp
+  rig/view_geometry.cpp
+  rig/rig_config.cpp
+  rig/calibration.cpp
 )
 add_library(multiscope::core ALIAS multiscope_core)
 target_include_directories(multiscope_core PUBLIC ${PROJECT_SOURCE_DIR}/src)

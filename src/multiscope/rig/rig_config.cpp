@@ -1,0 +1,254 @@
+#include "multiscope/rig/rig_config.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "multiscope/common/error.h"
+
+namespace multiscope::rig {
+
+namespace {
+using nlohmann::json;
+constexpr const char* kFormat = "multiscope-rig";
+constexpr int kVersion = 1;
+// The paper: 1000 um of stage travel is 69.5 px at zoom 1.0.
+constexpr double kPaperUmPerPxAtZoom1 = 14.39;
+
+// Reads one JSON object, checking every key against the allowed set and every
+// value's type, so that a typo or a bad value is named instead of ignored.
+class Reader {
+ public:
+  Reader(const json& j, std::string path) : j_(j), path_(std::move(path)) {
+    if (!j_.is_object()) fail("expected an object");
+  }
+  void allow(std::initializer_list<const char*> keys) {
+    std::set<std::string> ok(keys.begin(), keys.end());
+    for (auto it = j_.begin(); it != j_.end(); ++it)
+      if (!ok.count(it.key())) throw InputError(path_ + ": unknown key '" + it.key() + "'");
+  }
+  bool has(const char* k) const { return j_.contains(k); }
+  const json& at(const char* k) const {
+    if (!j_.contains(k)) throw InputError(path_ + "." + k + ": missing");
+    return j_.at(k);
+  }
+  double number(const char* k) const {
+    const json& v = at(k);
+    if (!v.is_number() || !std::isfinite(v.get<double>())) throw InputError(key(k) + ": expected a number");
+    return v.get<double>();
+  }
+  double number_or(const char* k, double d) const { return has(k) ? number(k) : d; }
+  std::string text(const char* k) const {
+    const json& v = at(k);
+    if (!v.is_string()) throw InputError(key(k) + ": expected a string");
+    return v.get<std::string>();
+  }
+  std::string text_or(const char* k, const std::string& d) const { return has(k) ? text(k) : d; }
+  bool flag_or(const char* k, bool d) const {
+    if (!has(k)) return d;
+    if (!at(k).is_boolean()) throw InputError(key(k) + ": expected true or false");
+    return at(k).get<bool>();
+  }
+  std::vector<double> numbers(const char* k, size_t n) const {
+    const json& v = at(k);
+    if (!v.is_array() || v.size() != n) throw InputError(key(k) + ": expected " + std::to_string(n) + " numbers");
+    std::vector<double> out;
+    for (const json& e : v) {
+      if (!e.is_number() || !std::isfinite(e.get<double>()))
+        throw InputError(key(k) + ": expected " + std::to_string(n) + " numbers");
+      out.push_back(e.get<double>());
+    }
+    return out;
+  }
+  std::string key(const char* k) const { return path_ + "." + k; }
+  [[noreturn]] void fail(const std::string& what) const { throw InputError(path_ + ": " + what); }
+
+ private:
+  const json& j_;
+  std::string path_;
+};
+
+CameraConfig camera_from_json(const json& j, const std::string& path) {
+  Reader r(j, path);
+  r.allow({"name", "source", "zoom", "size_px", "geometry", "pipeline", "calibrated"});
+  CameraConfig c;
+  c.name = r.text("name");
+  c.source = r.text_or("source", "sim");
+  const bool known = c.source == "sim" || c.source.rfind("file:", 0) == 0 || c.source.rfind("video:", 0) == 0 ||
+                     c.source.rfind("device:", 0) == 0;
+  if (!known) throw InputError(r.key("source") + ": '" + c.source + "' is not sim, file:PATTERN, video:PATH or device:N");
+  const double zoom = r.number("zoom");
+  if (!(zoom > 0)) throw InputError(r.key("zoom") + ": must be positive");
+  const auto size = r.numbers("size_px", 2);
+  if (size[0] < 16 || size[1] < 16 || size[0] > 65536 || size[1] > 65536 || size[0] != std::floor(size[0]) ||
+      size[1] != std::floor(size[1]))
+    throw InputError(r.key("size_px") + ": expected two whole numbers of pixels, 16..65536");
+  c.pipeline = r.text_or("pipeline", "");
+  c.calibrated = r.flag_or("calibrated", false);
+  Reader g(r.at("geometry"), r.key("geometry"));
+  const cv::Size sz{int(size[0]), int(size[1])};
+  if (g.has("affine")) {
+    g.allow({"affine", "um_per_px", "rotation_deg", "center_px"});
+    const json& a = g.at("affine");
+    if (!a.is_array() || a.size() != 2 || !a[0].is_array() || !a[1].is_array() || a[0].size() != 3 || a[1].size() != 3)
+      throw InputError(g.key("affine") + ": expected [[a, b, c], [d, e, f]] (pixel = A * um + t)");
+    cv::Matx23d m;
+    for (int i = 0; i < 2; ++i)
+      for (int k = 0; k < 3; ++k) {
+        if (!a[size_t(i)][size_t(k)].is_number()) throw InputError(g.key("affine") + ": expected numbers");
+        m(i, k) = a[size_t(i)][size_t(k)].get<double>();
+      }
+    if (!(std::abs(m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0)) > 1e-12))
+      throw InputError(g.key("affine") + ": singular (no scale)");
+    c.geometry.name = c.name, c.geometry.zoom = zoom, c.geometry.size_px = sz, c.geometry.px_from_um = m;
+  } else {
+    g.allow({"um_per_px", "rotation_deg", "center_px"});
+    const double upp = g.number("um_per_px");
+    if (!(upp > 0)) throw InputError(g.key("um_per_px") + ": must be positive");
+    const double rot = g.number_or("rotation_deg", 0.0);
+    const auto ctr = g.has("center_px") ? g.numbers("center_px", 2)
+                                        : std::vector<double>{(sz.width - 1) / 2.0, (sz.height - 1) / 2.0};
+    c.geometry = ViewGeometry::from_parameters(c.name, zoom, sz, upp, rot, {ctr[0], ctr[1]});
+  }
+  return c;
+}
+
+json camera_to_json(const CameraConfig& c) {
+  const ViewGeometry& g = c.geometry;
+  json geometry = {{"um_per_px", g.um_per_px()},
+                   {"rotation_deg", g.rotation_deg()},
+                   {"center_px", {g.center_px().x, g.center_px().y}}};
+  if (c.calibrated) {
+    const auto& m = g.px_from_um;
+    geometry["affine"] = {{m(0, 0), m(0, 1), m(0, 2)}, {m(1, 0), m(1, 1), m(1, 2)}};
+  }
+  json j = {{"name", c.name},         {"source", c.source},   {"zoom", g.zoom},
+            {"size_px", {g.size_px.width, g.size_px.height}}, {"geometry", geometry},
+            {"pipeline", c.pipeline}, {"calibrated", c.calibrated}};
+  return j;
+}
+}  // namespace
+
+int RigConfig::reference_camera() const {
+  int best = 0;
+  for (int i = 1; i < int(cameras.size()); ++i)
+    if (cameras[size_t(i)].geometry.zoom > cameras[size_t(best)].geometry.zoom) best = i;
+  return best;
+}
+
+RigConfig rig_preset(const std::string& name) {
+  if (name != "paper" && name != "realistic")
+    throw InputError("rig: unknown preset '" + name + "' (use paper, realistic or a JSON file)");
+  RigConfig rig;
+  rig.name = name;
+  rig.simulator = name;
+  // The paper's black and white references (§3.1): black 30; white 0 (none),
+  // 150 and 110 for the three cameras.
+  const struct {
+    const char* name;
+    double zoom;
+    const char* pipeline;
+  } cams[] = {{"low", 1.0, "levels:black=30"}, {"mid", 1.5, "levels:black=30,white=150"},
+              {"high", 3.0, "levels:black=30,white=110"}};
+  for (const auto& c : cams) {
+    CameraConfig cc;
+    cc.name = c.name;
+    cc.source = "sim";
+    cc.geometry = ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0,
+                                                {319.5, 239.5});
+    // The realistic rig has periodic and sensor noise: its pipelines remove them.
+    cc.pipeline = name == "paper" ? c.pipeline : std::string(c.pipeline) + "|notch:auto|open:3";
+    rig.cameras.push_back(cc);
+  }
+  return rig;
+}
+
+RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
+  const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) throw InputError(what + ": not valid JSON");
+  Reader r(j, what);
+  r.allow({"format", "version", "name", "simulator", "cameras", "stage", "parts_db", "network"});
+  if (r.text("format") != kFormat) throw InputError(what + ".format: expected '" + std::string(kFormat) + "'");
+  if (r.number("version") != kVersion)
+    throw InputError(what + ".version: " + r.at("version").dump() + " is not supported (this build reads " +
+                     std::to_string(kVersion) + ")");
+  RigConfig rig;
+  rig.name = r.text_or("name", "");
+  rig.simulator = r.text_or("simulator", "");
+  if (!rig.simulator.empty() && rig.simulator != "paper" && rig.simulator != "realistic")
+    throw InputError(r.key("simulator") + ": unknown optics preset '" + rig.simulator + "'");
+  const json& cams = r.at("cameras");
+  if (!cams.is_array() || cams.empty()) throw InputError(r.key("cameras") + ": expected a non-empty list");
+  for (size_t i = 0; i < cams.size(); ++i)
+    rig.cameras.push_back(camera_from_json(cams[i], what + ".cameras[" + std::to_string(i) + "]"));
+  for (const auto& c : rig.cameras)
+    if (c.source == "sim" && rig.simulator.empty())
+      throw InputError(what + ".simulator: cameras with source 'sim' need an optics preset");
+  if (r.has("stage")) {
+    Reader s(r.at("stage"), r.key("stage"));
+    s.allow({"x_um", "y_um", "z_um", "max_speed_um_s"});
+    StageTravel& t = rig.stage;
+    auto range = [&](const char* k, double& lo, double& hi) {
+      if (!s.has(k)) return;
+      const auto v = s.numbers(k, 2);
+      if (!(v[0] < v[1])) throw InputError(s.key(k) + ": expected [min, max] with min < max");
+      lo = v[0], hi = v[1];
+    };
+    range("x_um", t.x_min_um, t.x_max_um);
+    range("y_um", t.y_min_um, t.y_max_um);
+    range("z_um", t.z_min_um, t.z_max_um);
+    t.max_speed_um_s = s.number_or("max_speed_um_s", t.max_speed_um_s);
+    if (!(t.max_speed_um_s > 0)) throw InputError(s.key("max_speed_um_s") + ": must be positive");
+  }
+  rig.parts_db = r.text_or("parts_db", rig.parts_db);
+  if (r.has("network")) {
+    Reader n(r.at("network"), r.key("network"));
+    n.allow({"vision", "stage", "operator"});
+    rig.network.vision = n.text_or("vision", rig.network.vision);
+    rig.network.stage = n.text_or("stage", rig.network.stage);
+    rig.network.operator_node = n.text_or("operator", rig.network.operator_node);
+  }
+  return rig;
+}
+
+std::string rig_to_json_text(const RigConfig& rig) {
+  json cams = json::array();
+  for (const auto& c : rig.cameras) cams.push_back(camera_to_json(c));
+  const StageTravel& t = rig.stage;
+  json j = {{"format", kFormat},
+            {"version", kVersion},
+            {"name", rig.name},
+            {"simulator", rig.simulator},
+            {"cameras", cams},
+            {"stage",
+             {{"x_um", {t.x_min_um, t.x_max_um}},
+              {"y_um", {t.y_min_um, t.y_max_um}},
+              {"z_um", {t.z_min_um, t.z_max_um}},
+              {"max_speed_um_s", t.max_speed_um_s}}},
+            {"parts_db", rig.parts_db},
+            {"network", {{"vision", rig.network.vision}, {"stage", rig.network.stage}, {"operator", rig.network.operator_node}}}};
+  return j.dump(2) + "\n";
+}
+
+RigConfig load_rig(const std::string& spec) {
+  if (spec == "paper" || spec == "realistic") return rig_preset(spec);
+  std::error_code ec;
+  if (!std::filesystem::exists(spec, ec))
+    throw InputError("rig: '" + spec + "' is neither a preset (paper, realistic) nor an existing file");
+  std::ifstream f(spec, std::ios::binary);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return rig_from_json_text(ss.str(), spec);
+}
+
+void save_rig(const RigConfig& rig, const std::string& path) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw InputError(path + ": cannot open for writing");
+  f << rig_to_json_text(rig);
+  if (!f) throw InputError(path + ": write failed");
+}
+
+}  // namespace multiscope::rig

@@ -1,0 +1,61 @@
+#pragma once
+// The rig configuration: cameras (source, magnification, geometry, filter
+// pipeline), stage travel, parts database, network endpoints. Stored as JSON
+// (nlohmann-json); the presets `paper` and `realistic` are built in and can be
+// written out as files. Unknown keys and bad values are errors naming the key.
+#include <string>
+#include <vector>
+
+#include "multiscope/rig/view_geometry.h"
+
+namespace multiscope::rig {
+
+struct CameraConfig {
+  std::string name;
+  // "sim" (camera i of the built-in simulator), "file:PATTERN" (image
+  // sequence, printf-style or a single file), "video:PATH", "device:N" (V4L2).
+  std::string source = "sim";
+  ViewGeometry geometry;
+  bool calibrated = false;   // geometry measured by `multiscope calibrate`
+  std::string pipeline;      // noise-exclusion pipeline text (docs/filter.md)
+};
+
+// Stage travel and speed (the paper's Nanomotors: 5 mm travel, 1 mm/s).
+struct StageTravel {
+  double x_min_um = -2500, x_max_um = 2500;
+  double y_min_um = -2500, y_max_um = 2500;
+  double z_min_um = 0, z_max_um = 5000;
+  double max_speed_um_s = 1000;
+  bool contains(double x_um, double y_um) const {
+    return x_um >= x_min_um && x_um <= x_max_um && y_um >= y_min_um && y_um <= y_max_um;
+  }
+};
+
+struct NetworkEndpoints {
+  std::string vision = "tcp://127.0.0.1:5560";
+  std::string stage = "tcp://127.0.0.1:5561";
+  std::string operator_node = "tcp://127.0.0.1:5562";
+};
+
+struct RigConfig {
+  std::string name;
+  std::string simulator;  // optics preset the "sim" sources render ("paper", "realistic")
+  std::vector<CameraConfig> cameras;
+  StageTravel stage;
+  std::string parts_db = "parts.sqlite";
+  NetworkEndpoints network;
+
+  // The highest-zoom camera: its centre is the world origin.
+  int reference_camera() const;
+};
+
+// "paper" or "realistic" (nominal geometry: the realistic rig's true
+// geometry is what `calibrate` measures).
+RigConfig rig_preset(const std::string& name);
+// A preset name or a JSON file path.
+RigConfig load_rig(const std::string& name_or_path);
+RigConfig rig_from_json_text(const std::string& text, const std::string& what);
+std::string rig_to_json_text(const RigConfig& rig);
+void save_rig(const RigConfig& rig, const std::string& path);
+
+}  // namespace multiscope::rig

@@ -1,0 +1,78 @@
+#include "multiscope/rig/rig_config.h"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "multiscope/common/error.h"
+
+namespace multiscope::rig {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    rig_from_json_text(text, "rig.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RigConfig, PaperPresetHasThePapersViews) {
+  const RigConfig rig = rig_preset("paper");
+  ASSERT_EQ(rig.cameras.size(), 3u);
+  EXPECT_DOUBLE_EQ(rig.cameras[0].geometry.zoom, 1.0);
+  EXPECT_DOUBLE_EQ(rig.cameras[1].geometry.zoom, 1.5);
+  EXPECT_DOUBLE_EQ(rig.cameras[2].geometry.zoom, 3.0);
+  EXPECT_NEAR(rig.cameras[0].geometry.um_per_px(), 14.39, 1e-12);
+  EXPECT_NEAR(rig.cameras[2].geometry.um_per_px(), 14.39 / 3, 1e-12);
+  EXPECT_EQ(rig.reference_camera(), 2);
+  EXPECT_EQ(rig.cameras[1].pipeline, "levels:black=30,white=150");
+  EXPECT_DOUBLE_EQ(rig.stage.x_max_um - rig.stage.x_min_um, 5000);
+  EXPECT_DOUBLE_EQ(rig.stage.max_speed_um_s, 1000);
+}
+
+TEST(RigConfig, JsonRoundTripKeepsEverything) {
+  RigConfig rig = rig_preset("realistic");
+  rig.cameras[0].geometry = ViewGeometry::from_parameters("low", 1.0, {640, 480}, 14.41, 0.37, {322.5, 236.75});
+  rig.cameras[0].calibrated = true;
+  rig.parts_db = "lab/parts.sqlite";
+  const RigConfig back = rig_from_json_text(rig_to_json_text(rig), "x");
+  ASSERT_EQ(back.cameras.size(), 3u);
+  for (int i = 0; i < 2; ++i)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(back.cameras[0].geometry.px_from_um(i, k), rig.cameras[0].geometry.px_from_um(i, k), 1e-12);
+  EXPECT_TRUE(back.cameras[0].calibrated);
+  EXPECT_EQ(back.cameras[2].pipeline, rig.cameras[2].pipeline);
+  EXPECT_EQ(back.parts_db, "lab/parts.sqlite");
+  EXPECT_EQ(back.simulator, "realistic");
+}
+
+TEST(RigConfig, UnknownKeysAndBadValuesNameTheKey) {
+  nlohmann::json j = nlohmann::json::parse(rig_to_json_text(rig_preset("paper")));
+  auto with = [&](auto edit) {
+    nlohmann::json k = j;
+    edit(k);
+    return error_of(k.dump());
+  };
+  EXPECT_NE(with([](auto& k) { k["colour"] = 1; }).find("unknown key 'colour'"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["cameras"][1]["geometry"]["um_per_pix"] = 9.6; }).find("cameras[1].geometry"),
+            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["cameras"][0]["zoom"] = -1; }).find("cameras[0].zoom"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["cameras"][0]["zoom"] = "big"; }).find("cameras[0].zoom"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["cameras"][2]["source"] = "usb"; }).find("cameras[2].source"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["stage"]["x_um"] = {5, 1}; }).find("stage.x_um"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["stage"]["max_speed_um_s"] = 0; }).find("max_speed_um_s"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["version"] = 7; }).find("version"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k.erase("cameras"); }).find("cameras: missing"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["cameras"][0]["size_px"] = {640}; }).find("size_px"), std::string::npos);
+  EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
+}
+
+TEST(RigConfig, UnknownPresetOrMissingFileIsAnError) {
+  EXPECT_THROW(rig_preset("fancy"), InputError);
+  EXPECT_THROW(load_rig("/no/such/rig.json"), InputError);
+}
+
+}  // namespace
+}  // namespace multiscope::rig
