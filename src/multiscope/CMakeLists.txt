@@ -14,6 +14,7 @@ add_library(multiscope_core
   rig/view_geometry.cpp
   rig/rig_config.cpp
   rig/calibration.cpp
+  camera/frame_source.cpp
 )
 add_library(multiscope::core ALIAS multiscope_core)
 target_include_directories(multiscope_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
