@@ -1,3 +1,3 @@
-add_executable(multiscope main.cpp cmd_match.cpp cmd_example.cpp)
+add_executable(multiscope main.cpp cmd_match.cpp cmd_example.cpp cmd_rig.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::core CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(multiscope PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

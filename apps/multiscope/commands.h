@@ -3,10 +3,19 @@
 // callbacks throw multiscope::InputError for bad input, which main() turns
 // into one stderr line and exit code 2.
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "multiscope/rig/view_geometry.h"
 
 namespace multiscope::cli {
 
 void add_match_command(CLI::App& app);
 void add_example_command(CLI::App& app);
+void add_rig_command(CLI::App& app);
+void add_simulate_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);
+
+// A view's geometry as JSON (shared by rig show and calibrate).
+nlohmann::json view_json(const rig::ViewGeometry& g);
 
 }  // namespace multiscope::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   multiscope::cli::add_match_command(app);
   multiscope::cli::add_example_command(app);
+  multiscope::cli::add_rig_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
