@@ -26,6 +26,7 @@ multiscope_test(test_match
 multiscope_test(test_cli match/cli_test.cpp)
 multiscope_test(test_rig rig/view_geometry_test.cpp rig/rig_config_test.cpp rig/calibration_test.cpp)
 multiscope_test(test_camera camera/frame_source_test.cpp)
+multiscope_test(test_stage stage/simulated_stage_test.cpp)
 
 # The whole matcher suite again on the portable kernels (SSE2 and plain C++),
 # as an x86-64 without AVX2 would run it.

@@ -15,6 +15,8 @@ add_library(multiscope_core
   rig/rig_config.cpp
   rig/calibration.cpp
   camera/frame_source.cpp
+  stage/stage.cpp
+  stage/simulated_stage.cpp
 )
 add_library(multiscope::core ALIAS multiscope_core)
 target_include_directories(multiscope_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
