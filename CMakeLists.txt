@@ -22,6 +22,13 @@ endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d videoio)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# filter/: FFTW3 (single precision) for the notch transforms, and opencv_contrib's
+# ximgproc for thinning (libfftw3-dev, libopencv-contrib-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
+if(NOT TARGET opencv_ximgproc)
+  message(FATAL_ERROR "opencv_ximgproc not found: install libopencv-contrib-dev (scripts/install-deps.sh)")
+endif()
 
 add_subdirectory(src/multiscope)
 add_subdirectory(apps/multiscope)

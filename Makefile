@@ -6,7 +6,7 @@ BUILD := build/release
 ASAN := build/asan
 BIN := $(BUILD)/bin/multiscope
 
-.PHONY: run test build bench deps testdata test-asan clean
+.PHONY: run test build bench deps testdata test-asan clean docs-figures
 
 deps:
 	@scripts/install-deps.sh
@@ -30,6 +30,10 @@ test-asan: deps testdata
 	@cmake --preset asan >/dev/null
 	@cmake --build $(ASAN) -j $(JOBS)
 	@MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata ctest --test-dir $(ASAN) -j $(JOBS) --output-on-failure
+
+# The figures of docs/filter.md, from the real test images (not committed).
+docs-figures: build testdata
+	@scripts/docs-figures.sh $(BIN) $(BUILD)/testdata docs/figures
 
 bench: build
 	@$(BUILD)/bench/multiscope_bench --benchmark_counters_tabular=true

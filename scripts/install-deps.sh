@@ -10,6 +10,9 @@ packages=(
   nlohmann-json3-dev     # JSON output and files
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev       # benchmarks
+  libopencv-contrib-dev  # filter: thinning (ximgproc)
+  libfftw3-dev           # filter: the notch filter's transforms
+  gnuplot-nox            # histogram --plot (PNG)
 )
 
 missing=()

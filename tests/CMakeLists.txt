@@ -24,9 +24,31 @@ multiscope_test(test_match
   match/real_images_test.cpp
 )
 multiscope_test(test_cli match/cli_test.cpp)
-multiscope_test(test_rig rig/view_geometry_test.cpp rig/rig_config_test.cpp rig/calibration_test.cpp)
+multiscope_test(test_sim
+  sim/coverage_test.cpp
+  sim/optics_test.cpp
+  sim/scene_test.cpp
+  sim/render_test.cpp
+  sim/realistic_test.cpp
+  sim/truth_test.cpp
+)
+multiscope_test(test_rig rig/view_geometry_test.cpp rig/rig_config_test.cpp rig/calibration_test.cpp
+  rig/calibration_sim_test.cpp)
 multiscope_test(test_camera camera/frame_source_test.cpp)
 multiscope_test(test_stage stage/simulated_stage_test.cpp)
+multiscope_test(test_track track/multi_view_tracker_test.cpp)
+multiscope_test(test_control control/selective_fov_test.cpp)
+multiscope_test(test_filter
+  filter/fft_test.cpp
+  filter/histogram_levels_test.cpp
+  filter/notch_test.cpp
+  filter/morphology_test.cpp
+  filter/local_steps_test.cpp
+  filter/pipeline_test.cpp
+  filter/real_images_test.cpp
+  filter/matching_test.cpp
+)
+multiscope_test(test_filter_cli filter/cli_filter_test.cpp)
 
 # The whole matcher suite again on the portable kernels (SSE2 and plain C++),
 # as an x86-64 without AVX2 would run it.

@@ -14,6 +14,9 @@ void add_example_command(CLI::App& app);
 void add_rig_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);
+void add_filter_command(CLI::App& app);
+void add_histogram_command(CLI::App& app);
+void add_spectrum_command(CLI::App& app);
 
 // A view's geometry as JSON (shared by rig show and calibrate).
 nlohmann::json view_json(const rig::ViewGeometry& g);

@@ -14,6 +14,11 @@ int main(int argc, char** argv) {
   multiscope::cli::add_match_command(app);
   multiscope::cli::add_example_command(app);
   multiscope::cli::add_rig_command(app);
+  multiscope::cli::add_simulate_command(app);
+  multiscope::cli::add_calibrate_command(app);
+  multiscope::cli::add_filter_command(app);
+  multiscope::cli::add_histogram_command(app);
+  multiscope::cli::add_spectrum_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,4 +1,14 @@
 add_library(multiscope_core
+  sim/random.cpp
+  sim/optics.cpp
+  sim/scene.cpp
+  sim/shapes.cpp
+  sim/coverage.cpp
+  sim/compositor.cpp
+  sim/plate.cpp
+  sim/sensor.cpp
+  sim/truth.cpp
+  sim/microscope.cpp
   common/base64.cpp
   image/grey.cpp
   image/pyramid.cpp
@@ -17,9 +27,31 @@ add_library(multiscope_core
   camera/frame_source.cpp
   stage/stage.cpp
   stage/simulated_stage.cpp
+  track/multi_view_tracker.cpp
+  track/teach.cpp
+  control/selective_fov.cpp
 )
 add_library(multiscope::core ALIAS multiscope_core)
 target_include_directories(multiscope_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(multiscope_core PUBLIC ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json)
 # Vectorisation hints (#pragma omp simd) only; no OpenMP runtime.
 target_compile_options(multiscope_core PRIVATE -fopenmp-simd)
+
+# Noise exclusion: steps, the pipeline text and the notch filter.
+target_sources(multiscope_core PRIVATE
+  filter/args.cpp
+  filter/binarize.cpp
+  filter/convolve.cpp
+  filter/edges.cpp
+  filter/fft.cpp
+  filter/histogram.cpp
+  filter/levels.cpp
+  filter/morphology.cpp
+  filter/notch.cpp
+  filter/peaks.cpp
+  filter/pipeline.cpp
+  filter/rank.cpp
+  filter/spectrum.cpp
+  filter/steps.cpp
+)
+target_link_libraries(multiscope_core PRIVATE PkgConfig::FFTW3F opencv_ximgproc)

@@ -27,7 +27,10 @@ TEST(RigConfig, PaperPresetHasThePapersViews) {
   EXPECT_NEAR(rig.cameras[0].geometry.um_per_px(), 14.39, 1e-12);
   EXPECT_NEAR(rig.cameras[2].geometry.um_per_px(), 14.39 / 3, 1e-12);
   EXPECT_EQ(rig.reference_camera(), 2);
-  EXPECT_EQ(rig.cameras[1].pipeline, "levels:black=30,white=150");
+  EXPECT_EQ(rig.cameras[1].pipeline, "");
+  // The realistic rig carries the paper's black and white references.
+  EXPECT_EQ(rig_preset("realistic").cameras[1].pipeline, "levels:black=30,white=150|notch:auto|open:3");
+  EXPECT_EQ(rig_preset("realistic").cameras[2].pipeline, "levels:black=30,white=110|notch:auto|open:3");
   EXPECT_DOUBLE_EQ(rig.stage.x_max_um - rig.stage.x_min_um, 5000);
   EXPECT_DOUBLE_EQ(rig.stage.max_speed_um_s, 1000);
 }
@@ -67,6 +70,8 @@ TEST(RigConfig, UnknownKeysAndBadValuesNameTheKey) {
   EXPECT_NE(with([](auto& k) { k.erase("cameras"); }).find("cameras: missing"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k["cameras"][0]["size_px"] = {640}; }).find("size_px"), std::string::npos);
   EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["cameras"][0]["pipeline"] = "levels:blak=3"; }).find("cameras[0].pipeline"),
+            std::string::npos);
 }
 
 TEST(RigConfig, UnknownPresetOrMissingFileIsAnError) {

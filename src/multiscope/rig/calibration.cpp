@@ -17,6 +17,36 @@ constexpr double kMinScore = 60.0;
 constexpr int kSearchWindowPx = 24;
 
 cv::Matx22d linear(const cv::Matx23d& m) { return {m(0, 0), m(0, 1), m(1, 0), m(1, 1)}; }
+
+// Divides every frame of each view by the view's flat field: the mean over
+// the sequence, blurred far beyond the texture's scale, keeps only the smooth
+// gain that vignetting puts on the sensor. Left in, that gain moves as the
+// patch crosses the field and biases the matches by a turn-like pattern.
+void divide_flat_field(std::vector<std::vector<cv::Mat>>& shots) {
+  const size_t nv = shots[0].size();
+  for (size_t v = 0; v < nv; ++v) {
+    cv::Mat sum;
+    for (auto& s : shots) {
+      cv::Mat f;
+      s[v].convertTo(f, CV_32F);
+      if (sum.empty()) sum = f; else sum += f;
+    }
+    sum /= double(shots.size());
+    const double sigma = 0.08 * std::min(sum.cols, sum.rows);
+    cv::Mat field;
+    cv::GaussianBlur(sum, field, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
+    const double mean = cv::mean(field)[0];
+    if (!(mean > 1.0)) continue;  // a black view: nothing to correct (the texture check reports it)
+    cv::max(field, 1.0, field);
+    for (auto& s : shots) {
+      cv::Mat f;
+      s[v].convertTo(f, CV_32F);
+      cv::divide(f, field, f, mean);
+      f.convertTo(s[v], CV_8U);
+    }
+  }
+}
+
 }  // namespace
 
 AffineFit fit_stage_affine(const std::vector<StagePoint>& points, double outlier_px) {
@@ -86,17 +116,21 @@ std::vector<ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, co
   return out;
 }
 
-CalibrationPlan default_plan(const RigConfig& rig) {
+CalibrationPlan default_plan(const RigConfig& rig, int grid, int frames_per_position) {
+  if (grid < 3 || grid % 2 == 0) throw InputError("calibration: the grid must be odd and at least 3");
   CalibrationPlan plan;
+  plan.grid = grid;
+  plan.frames_per_position = frames_per_position;
   const ViewGeometry& ref = rig.cameras.at(size_t(rig.reference_camera())).geometry;
   const double upp = ref.um_per_px();
   const double margin_px = plan.patch_px / 2.0 + kSearchWindowPx + 8;
   const double hx = std::max(0.0, (ref.size_px.width / 2.0 - margin_px) * upp);
   const double hy = std::max(0.0, (ref.size_px.height / 2.0 - margin_px) * upp);
   plan.stage_um.push_back({0, 0});
-  for (int j = -2; j <= 2; ++j)
-    for (int i = -2; i <= 2; ++i)
-      if (i || j) plan.stage_um.push_back({hx * i / 2.0, hy * j / 2.0});
+  const int k = plan.grid / 2;
+  for (int j = -k; j <= k; ++j)
+    for (int i = -k; i <= k; ++i)
+      if (i || j) plan.stage_um.push_back({hx * i / k, hy * j / k});
   return plan;
 }
 
@@ -104,8 +138,29 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
                                              const CalibrationPlan& plan) {
   if (plan.stage_um.size() < 9) throw InputError("calibration: the plan needs at least 9 stage positions");
   const size_t nv = rig.cameras.size();
-  const std::vector<cv::Mat> first = capture(plan.stage_um[0]);
-  if (first.size() != nv) throw InputError("calibration: the capture returned the wrong number of views");
+  std::vector<std::vector<cv::Mat>> shots;
+  if (plan.frames_per_position < 1) throw InputError("calibration: frames per position must be at least 1");
+  for (const cv::Point2d s : plan.stage_um) {
+    // The mean of a few exposures at rest: sensor noise is what limits the
+    // precision in the smooth high-zoom views.
+    std::vector<cv::Mat> sum;
+    for (int k = 0; k < plan.frames_per_position; ++k) {
+      const std::vector<cv::Mat> f = capture(s);
+      if (f.size() != nv) throw InputError("calibration: the capture returned the wrong number of views");
+      if (sum.empty()) sum.resize(nv);
+      for (size_t v = 0; v < nv; ++v) {
+        if (f[v].type() != CV_8UC1) throw InputError("calibration: views must be 8-bit grey");
+        cv::Mat fv;
+        f[v].convertTo(fv, CV_32F);
+        if (sum[v].empty()) sum[v] = fv; else sum[v] += fv;
+      }
+    }
+    std::vector<cv::Mat> mean(nv);
+    for (size_t v = 0; v < nv; ++v) sum[v].convertTo(mean[v], CV_8U, 1.0 / plan.frames_per_position);
+    shots.push_back(std::move(mean));
+  }
+  if (plan.flat_field) divide_flat_field(shots);
+  const std::vector<cv::Mat>& first = shots[0];
   const int half = plan.patch_px / 2;
   for (size_t v = 0; v < nv; ++v)
     if (first[v].cols < 3 * plan.patch_px || first[v].rows < 3 * plan.patch_px)
@@ -178,9 +233,9 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
     offset_px.push_back(bc - q);
   }
   std::vector<ViewCalibration> out(nv);
-  for (const cv::Point2d s : plan.stage_um) {
-    const std::vector<cv::Mat> imgs = capture(s);
-    if (imgs.size() != nv) throw InputError("calibration: the capture returned the wrong number of views");
+  for (size_t k = 0; k < plan.stage_um.size(); ++k) {
+    const cv::Point2d s = plan.stage_um[k];
+    const std::vector<cv::Mat>& imgs = shots[k];
     for (size_t v = 0; v < nv; ++v) {
       // Predict from the nominal geometry, search a window around it.
       const ViewGeometry& g = rig.cameras[v].geometry;

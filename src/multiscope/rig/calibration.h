@@ -38,12 +38,15 @@ std::vector<ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, co
 
 struct CalibrationPlan {
   std::vector<cv::Point2d> stage_um;  // the first is where the patches are cut
-  int patch_px = 96;                  // side of the matched patch in every view
+  int patch_px = 128;                 // side of the matched patch in every view
+  int frames_per_position = 4;        // exposures averaged at each position
+  int grid = 5;                       // default_plan: grid x grid positions (odd)
+  bool flat_field = true;             // divide out each view's smooth gain (vignetting), estimated from the sequence
 };
 
-// A 5x5 grid centred on the stage origin, as wide as keeps the patch inside
+// A grid (5x5 by default) centred on the stage origin, as wide as keeps the patch inside
 // the reference (highest-zoom) view with a margin.
-CalibrationPlan default_plan(const RigConfig& rig);
+CalibrationPlan default_plan(const RigConfig& rig, int grid = 5, int frames_per_position = 4);
 
 // One image per camera with the stage at the given position (already through
 // the camera's filter pipeline).

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "multiscope/common/error.h"
+#include "multiscope/filter/pipeline.h"
 
 namespace multiscope::rig {
 
@@ -87,6 +88,11 @@ CameraConfig camera_from_json(const json& j, const std::string& path) {
       size[1] != std::floor(size[1]))
     throw InputError(r.key("size_px") + ": expected two whole numbers of pixels, 16..65536");
   c.pipeline = r.text_or("pipeline", "");
+  try {
+    filter::Pipeline::parse(c.pipeline, filter::FftPlanning::estimate);
+  } catch (const InputError& e) {
+    throw InputError(r.key("pipeline") + ": " + e.what());
+  }
   c.calibrated = r.flag_or("calibrated", false);
   Reader g(r.at("geometry"), r.key("geometry"));
   const cv::Size sz{int(size[0]), int(size[1])};
@@ -146,7 +152,7 @@ RigConfig rig_preset(const std::string& name) {
   rig.name = name;
   rig.simulator = name;
   // The paper's black and white references (§3.1): black 30; white 0 (none),
-  // 150 and 110 for the three cameras.
+  // 150 and 110 for the three cameras, for the realistic preset.
   const struct {
     const char* name;
     double zoom;
@@ -159,8 +165,11 @@ RigConfig rig_preset(const std::string& name) {
     cc.source = "sim";
     cc.geometry = ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0,
                                                 {319.5, 239.5});
-    // The realistic rig has periodic and sensor noise: its pipelines remove them.
-    cc.pipeline = name == "paper" ? c.pipeline : std::string(c.pipeline) + "|notch:auto|open:3";
+    // The paper rig's cameras are ideal and alike: nothing to correct. The
+    // realistic rig's differ in brightness as the paper's did (its optics
+    // are set so that the paper's references fit) and add periodic and
+    // sensor noise, which the notch and the opening remove.
+    cc.pipeline = name == "paper" ? "" : std::string(c.pipeline) + "|notch:auto|open:3";
     rig.cameras.push_back(cc);
   }
   return rig;

@@ -1,0 +1,68 @@
+#pragma once
+// Periodic noise (paper §3.1, Fig. 6): transform, multiply by a frequency
+// mask, transform back. notch:auto and notch:at put smooth (Gaussian) notches
+// at the periodic peaks and their conjugates; notch:mask multiplies by a mask
+// image the user painted, as in the paper. docs/filter.md says why the
+// automatic notches work on a zero-padded transform with normalised
+// convolution (an image's borders are not periodic).
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "multiscope/filter/fft.h"
+#include "multiscope/filter/peaks.h"
+
+namespace multiscope::filter {
+
+enum class NotchMode { automatic, listed, mask };
+
+struct NotchOptions {
+  NotchMode mode = NotchMode::automatic;
+  PeakSearchOptions search;          // automatic
+  std::vector<cv::Point2d> at_bins;  // listed: (u, v) in image bins, either of each conjugate pair
+  // automatic, listed: notch gain 1 - exp(-d^2 / (2 width^2)), d the distance
+  // from the peak in image bins.
+  double width_bins = 3.0;
+  cv::Mat mask;  // mask: 8-bit, the image size, centred (DC at (W/2, H/2)), 0 = remove, 255 = keep
+};
+
+// Holds the FFT plans and buffers for the last image size: make one per
+// camera (or thread) and reuse it.
+class NotchFilter {
+ public:
+  explicit NotchFilter(NotchOptions options = {}, FftBackend backend = FftBackend::fftw,
+                       FftPlanning planning = FftPlanning::measure);
+  ~NotchFilter();
+  NotchFilter(NotchFilter&&) noexcept;
+  NotchFilter& operator=(NotchFilter&&) noexcept;
+
+  // The filtered 8-bit image; `removed`, if given, gets the notched peaks
+  // (none in mask mode). Automatic mode with no peak returns the input as is.
+  // Throws InputError on an empty or non-8-bit image, one smaller than 16x16,
+  // or a mask of another size.
+  cv::Mat apply(const cv::Mat& grey8, std::vector<SpectralPeak>* removed = nullptr);
+
+  // The peaks apply() would notch (automatic: found; listed: as given; mask: none).
+  std::vector<SpectralPeak> find(const cv::Mat& grey8);
+
+  const NotchOptions& options() const { return options_; }
+  FftBackend backend() const { return backend_; }
+
+ private:
+  struct Padded;
+  struct Plain;
+  NotchOptions options_;
+  FftBackend backend_;
+  FftPlanning planning_;
+  std::unique_ptr<Padded> padded_;
+  std::unique_ptr<Plain> plain_;
+};
+
+// The centred log-magnitude display (spectrum.h) of the periodic component of
+// an image: the layout of notch:mask images.
+cv::Mat spectrum_display(const cv::Mat& grey8, FftBackend backend = FftBackend::fftw);
+
+// Draws a ring round each peak and its conjugate on a centred display.
+void mark_peaks(cv::Mat& display, const std::vector<SpectralPeak>& peaks, double radius_px);
+
+}  // namespace multiscope::filter

@@ -1,0 +1,114 @@
+#include "multiscope/sim/microscope.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "multiscope/common/error.h"
+#include "multiscope/sim/compositor.h"
+#include "multiscope/sim/plate.h"
+#include "multiscope/sim/random.h"
+#include "multiscope/sim/sensor.h"
+#include "multiscope/sim/shapes.h"
+
+namespace multiscope::sim {
+
+struct MicroscopeSimulator::Impl {
+  OpticsPreset optics;
+  Scene scene;
+  std::vector<rig::ViewGeometry> views;
+  // Built once, shared by the simulators with_objects() derives.
+  std::shared_ptr<const PlateRenderer> plate;
+  std::shared_ptr<const std::vector<SensorModel>> sensors;
+  std::vector<ObjectShape> parts;
+  std::optional<ObjectShape> gripper;
+
+  void set_objects() {
+    parts.clear();
+    for (const PlacedPart& p : scene.parts) parts.push_back(part_shape(p.spec));
+    gripper.reset();
+    if (scene.gripper) gripper = gripper_shape(*scene.gripper);
+  }
+  void check_camera(int camera) const {
+    if (camera < 0 || camera >= int(views.size()))
+      throw InputError("simulator: camera " + std::to_string(camera) + " out of range (0.." +
+                       std::to_string(int(views.size()) - 1) + ")");
+  }
+};
+
+MicroscopeSimulator::MicroscopeSimulator(OpticsPreset optics, Scene scene) {
+  validate(optics);
+  validate(scene);
+  auto impl = std::make_shared<Impl>();
+  impl->optics = std::move(optics);
+  impl->scene = std::move(scene);
+  for (const CameraOptics& c : impl->optics.cameras) impl->views.push_back(c.truth);
+  impl->plate = std::make_shared<const PlateRenderer>(impl->scene.plate, impl->scene.seed, impl->views);
+  auto sensors = std::make_shared<std::vector<SensorModel>>();
+  for (const CameraOptics& c : impl->optics.cameras) sensors->emplace_back(c);
+  impl->sensors = std::move(sensors);
+  impl->set_objects();
+  impl_ = std::move(impl);
+}
+
+MicroscopeSimulator MicroscopeSimulator::with_objects(std::vector<PlacedPart> parts,
+                                                      std::optional<Gripper> gripper) const {
+  auto impl = std::make_shared<Impl>(*impl_);
+  impl->scene.parts = std::move(parts);
+  impl->scene.gripper = std::move(gripper);
+  validate(impl->scene);
+  impl->set_objects();
+  return MicroscopeSimulator(std::shared_ptr<const Impl>(std::move(impl)));
+}
+
+cv::Mat MicroscopeSimulator::render_ideal(int camera, cv::Point2d stage_um, bool defocus) const {
+  const Impl& s = *impl_;
+  s.check_camera(camera);
+  if (!std::isfinite(stage_um.x) || !std::isfinite(stage_um.y)) throw InputError("simulator: stage position is not finite");
+  const CameraOptics& cam = s.optics.cameras[size_t(camera)];
+  cv::Mat image;
+  s.plate->render(camera, stage_um, image);
+  if (defocus) {
+    const double sigma = cam.defocus_sigma_px(0.0);  // the plate lies at z = 0
+    if (sigma >= 0.05) cv::GaussianBlur(image, image, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
+  }
+  CoverageRaster raster;
+  const cv::Matx23d& px_from_um = cam.truth.px_from_um;
+  for (size_t i = 0; i < s.parts.size(); ++i) {
+    const PlacedPart& p = s.scene.parts[i];
+    const cv::Matx23d m = compose(px_from_um, world_from_local({p.x_um + stage_um.x, p.y_um + stage_um.y}, p.angle_deg));
+    draw_object(s.parts[i], m, defocus ? cam.defocus_sigma_px(s.parts[i].z_um) : 0.0, image, raster);
+  }
+  if (s.gripper) {  // on the manipulator, above the parts: drawn last, not moved by the stage
+    const Gripper& g = *s.scene.gripper;
+    const cv::Matx23d m = compose(px_from_um, world_from_local({g.x_um, g.y_um}, g.angle_deg));
+    draw_object(*s.gripper, m, defocus ? cam.defocus_sigma_px(s.gripper->z_um) : 0.0, image, raster);
+  }
+  return image;
+}
+
+cv::Mat MicroscopeSimulator::render_view(int camera, cv::Point2d stage_um, uint64_t frame_index,
+                                         const RenderOptions& opt) const {
+  const cv::Mat radiance = render_ideal(camera, stage_um, opt.defocus);
+  cv::Mat frame;
+  const uint64_t seed = stream_seed(impl_->scene.seed, frame_index, uint64_t(camera), 0x6E6F697365ull);  // "noise"
+  (*impl_->sensors)[size_t(camera)].expose(radiance, seed, opt.photometry, opt.sensor, frame);
+  return frame;
+}
+
+std::vector<cv::Mat> MicroscopeSimulator::render(cv::Point2d stage_um, uint64_t frame_index,
+                                                 const RenderOptions& opt) const {
+  std::vector<cv::Mat> frames;
+  for (int c = 0; c < camera_count(); ++c) frames.push_back(render_view(c, stage_um, frame_index, opt));
+  return frames;
+}
+
+FrameTruth MicroscopeSimulator::truth(cv::Point2d stage_um, uint64_t frame_index) const {
+  return frame_truth(impl_->views, impl_->scene, stage_um, frame_index);
+}
+
+const OpticsPreset& MicroscopeSimulator::optics() const { return impl_->optics; }
+const Scene& MicroscopeSimulator::scene() const { return impl_->scene; }
+int MicroscopeSimulator::camera_count() const { return int(impl_->views.size()); }
+std::vector<rig::ViewGeometry> MicroscopeSimulator::true_views() const { return impl_->views; }
+
+}  // namespace multiscope::sim

@@ -1,0 +1,229 @@
+#include "multiscope/track/multi_view_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "multiscope/common/error.h"
+#include "multiscope/match/ncc_search.h"
+
+namespace multiscope::track {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+// True when the model's box, turned by angle_deg about p, lies inside the view.
+bool box_fits(const rig::ViewGeometry& g, const match::NccModel& m, cv::Point2d p, double angle_deg, double margin) {
+  const double a = angle_deg * kPi / 180, c = std::cos(a), s = std::sin(a);
+  const double hw = m.width() / 2.0, hh = m.height() / 2.0;
+  for (const double u : {-hw, hw})
+    for (const double v : {-hh, hh})
+      if (!g.contains({p.x + c * u + s * v, p.y - s * u + c * v}, margin)) return false;
+  return true;
+}
+
+// The object's centre from the model's matched centre and turn.
+cv::Point2d object_center(cv::Point2d model_px, double turn_deg, cv::Point2d offset) {
+  const double a = turn_deg * kPi / 180, c = std::cos(a), s = std::sin(a);
+  return {model_px.x + c * offset.x + s * offset.y, model_px.y - s * offset.x + c * offset.y};
+}
+}  // namespace
+
+MultiViewTracker::MultiViewTracker(std::vector<rig::ViewGeometry> views, TrackerOptions options)
+    : views_(std::move(views)), opt_(options) {
+  if (views_.empty()) throw InputError("tracker: no views");
+  if (!(opt_.min_score >= 0 && opt_.min_score <= 100)) throw InputError("tracker: min score must be within 0..100");
+  if (!(opt_.window_px > 0) || !(opt_.gate_um > 0) || !(opt_.precision_px > 0))
+    throw InputError("tracker: window, gate and precision must be positive");
+}
+
+int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> initial_um, double initial_angle_deg) {
+  if (model.per_view.size() != views_.size())
+    throw InputError("tracker: target " + model.name + " has models for " + std::to_string(model.per_view.size()) +
+                     " views, the rig has " + std::to_string(views_.size()));
+  if (model.center_offset_px.empty()) model.center_offset_px.assign(model.per_view.size(), {0, 0});
+  if (model.center_offset_px.size() != model.per_view.size())
+    throw InputError("tracker: target " + model.name + " has centre offsets for the wrong number of views");
+  bool any = false;
+  for (const auto& m : model.per_view) {
+    if (!m) continue;
+    any = true;
+    if (!m->options().angles.full_circle())
+      throw InputError("tracker: target " + model.name + "'s models must be made for the full angle range");
+  }
+  if (!any) throw InputError("tracker: target " + model.name + " has no model in any view");
+  Track t;
+  t.model = std::move(model);
+  t.state.name = t.model.name;
+  t.state.size_um = t.model.size_um;
+  if (initial_um) {
+    t.x.reset(initial_um->x), t.y.reset(initial_um->y), t.a.reset(initial_angle_deg);
+    t.acquired = true;
+  }
+  tracks_.push_back(std::move(t));
+  return int(tracks_.size()) - 1;
+}
+
+void MultiViewTracker::shift_world(cv::Point2d d) {
+  for (auto& t : tracks_) t.x.x += d.x, t.y.x += d.y;
+}
+
+int MultiViewTracker::lowest_zoom_view(const Track& t) const {
+  int best = -1;
+  for (int v = 0; v < int(views_.size()); ++v)
+    if (t.model.per_view[size_t(v)] && (best < 0 || views_[size_t(v)].zoom < views_[size_t(best)].zoom)) best = v;
+  return best;
+}
+
+void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, double dt, double t_s) {
+  const cv::Point2d pred(t.x.predict(dt), t.y.predict(dt));
+  const double apred = t.a.predict(dt);
+  const double speed_um_s = std::hypot(t.x.v, t.y.v);
+  TargetState& s = t.state;
+  s.views.assign(views_.size(), ViewObservation{});
+  struct Estimate {
+    size_t view;
+    cv::Point2d um;
+    double angle_deg, weight;
+  };
+  std::vector<Estimate> est;
+  for (size_t v = 0; v < views_.size(); ++v) {
+    const auto& model = t.model.per_view[v];
+    if (!model) continue;
+    const rig::ViewGeometry& g = views_[v];
+    // The model's turn from its taught pose, and its centre's predicted pixel.
+    const double turn = apred - t.model.angle0_deg;
+    const cv::Point2d off = object_center({0, 0}, turn, t.model.center_offset_px[v]);
+    const cv::Point2d p = g.to_px(pred) - off;
+    if (!box_fits(g, *model, p, turn, opt_.edge_margin_px)) continue;
+    ViewObservation& o = s.views[v];
+    o.expected = true;
+    const double r = opt_.window_px + 0.5 * speed_um_s * dt / g.um_per_px();
+    match::SearchOptions so;
+    so.min_score = opt_.min_score;
+    so.region = cv::Rect(int(std::floor(p.x - r)), int(std::floor(p.y - r)), int(2 * r) + 2, int(2 * r) + 2) &
+                cv::Rect(0, 0, frames[v].cols, frames[v].rows);
+    if (so.region->area() == 0) continue;
+    so.angles = {turn - opt_.angle_window_deg, turn + opt_.angle_window_deg};
+    const auto found = match::find_matches(*model, frames[v], so);
+    if (found.empty()) continue;
+    o.found = true;
+    o.px = object_center({found[0].x, found[0].y}, found[0].angle_deg, t.model.center_offset_px[v]);
+    o.angle_deg = g.angle_to_view_deg(t.model.angle0_deg + found[0].angle_deg);
+    o.score = found[0].score;
+    const double sigma_um = opt_.precision_px * g.um_per_px();
+    est.push_back({v, g.to_um(o.px), t.model.angle0_deg + found[0].angle_deg, 1.0 / (sigma_um * sigma_um)});
+  }
+  if (est.empty()) {
+    t.x.coast(dt), t.y.coast(dt), t.a.coast(dt);
+    ++t.lost;
+    s.tracked = false;
+  } else {
+    // The largest set of views that agree within the gate (most weight on a
+    // tie): a false match in one view cannot pull the others.
+    std::vector<size_t> best;
+    double best_w = -1;
+    for (size_t i = 0; i < est.size(); ++i) {
+      std::vector<size_t> set;
+      double w = 0;
+      for (size_t j = 0; j < est.size(); ++j)
+        if (cv::norm(est[j].um - est[i].um) <= opt_.gate_um) set.push_back(j), w += est[j].weight;
+      if (set.size() > best.size() || (set.size() == best.size() && w > best_w)) best = set, best_w = w;
+    }
+    cv::Point2d sum(0, 0);
+    double sw = 0, sc = 0, ss = 0;
+    for (size_t j : best) {
+      const Estimate& e = est[j];
+      sum += e.um * e.weight;
+      sw += e.weight;
+      sc += e.weight * std::cos(e.angle_deg * kPi / 180), ss += e.weight * std::sin(e.angle_deg * kPi / 180);
+      s.views[e.view].used = true;
+    }
+    const cv::Point2d fused = sum / sw;
+    const double angle = std::atan2(ss, sc) * 180 / kPi;
+    if (!t.x.initialised || dt <= 0) {
+      t.x.reset(fused.x), t.y.reset(fused.y);
+      t.a.reset(angle);
+    } else {
+      t.x.update(fused.x, dt), t.y.update(fused.y, dt);
+      t.a.update(apred + match::wrap_deg(angle - apred), dt);
+    }
+    t.lost = 0;
+    s.tracked = true;
+    // Report the measurement; the filter's smoothed state only predicts.
+    s.um = fused;
+    s.angle_deg = match::wrap_deg(angle);
+  }
+  if (!s.tracked) {
+    s.um = {t.x.x, t.y.x};
+    s.angle_deg = match::wrap_deg(t.a.x);
+  }
+  s.lost_frames = t.lost;
+  s.velocity_um_s = {t.x.v, t.y.v};
+  s.px.clear();
+  for (const auto& g : views_) s.px.push_back(g.to_px(s.um));
+  t.last_t = t_s;
+  if (t.lost > opt_.lost_after_frames) t.acquired = false;
+}
+
+bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, double t_s) {
+  const int v = lowest_zoom_view(t);
+  const match::NccModel& model = *t.model.per_view[size_t(v)];
+  match::SearchOptions so;
+  so.angles = {-180, 180};
+  so.min_score = opt_.min_score;
+  so.max_results = int(tracks_.size()) + 2;
+  const auto found = match::find_matches(model, frames[size_t(v)], so);
+  const double clear_um = 0.5 * std::max(t.model.size_um.width, t.model.size_um.height);
+  for (const auto& m : found) {
+    const cv::Point2d um =
+        views_[size_t(v)].to_um(object_center({m.x, m.y}, m.angle_deg, t.model.center_offset_px[size_t(v)]));
+    bool taken = false;
+    for (const auto& o : tracks_)
+      if (&o != &t && o.acquired && cv::norm(cv::Point2d(o.x.x, o.y.x) - um) < clear_um) taken = true;
+    if (taken) continue;
+    t.x = AlphaBeta{}, t.y = AlphaBeta{}, t.a = AlphaBeta{};
+    t.x.reset(um.x), t.y.reset(um.y), t.a.reset(t.model.angle0_deg + m.angle_deg);
+    t.acquired = true;
+    t.lost = 0;
+    // Hand-off in the same frame: the higher zooms search around this estimate.
+    measure(t, frames, 0.0, t_s);
+    return true;
+  }
+  return false;
+}
+
+TrackFrame MultiViewTracker::update(const std::vector<cv::Mat>& frames, double t_s) {
+  if (frames.size() != views_.size())
+    throw InputError("tracker: " + std::to_string(frames.size()) + " frames for " + std::to_string(views_.size()) +
+                     " views");
+  // Tracked targets first, so that acquisition can keep clear of them.
+  for (auto& t : tracks_)
+    if (t.acquired) measure(t, frames, std::max(0.0, t_s - t.last_t), t_s);
+  for (auto& t : tracks_)
+    if (!t.acquired) {
+      if (!acquire(t, frames, t_s)) {
+        t.state.tracked = false;
+        t.state.views.assign(views_.size(), ViewObservation{});
+        ++t.state.lost_frames;
+      }
+      t.last_t = t_s;
+    }
+  TrackFrame out;
+  out.t_s = t_s;
+  for (const auto& t : tracks_) out.targets.push_back(t.state);
+  for (size_t i = 0; i < tracks_.size(); ++i)
+    for (size_t j = i + 1; j < tracks_.size(); ++j) {
+      const TargetState &a = tracks_[i].state, &b = tracks_[j].state;
+      TargetDistance d;
+      d.a = a.name, d.b = b.name;
+      d.um = cv::norm(a.um - b.um);
+      for (size_t v = 0; v < views_.size(); ++v) {
+        const bool both = v < a.views.size() && v < b.views.size() && a.views[v].found && b.views[v].found;
+        d.px.push_back(both ? cv::norm(a.views[v].px - b.views[v].px) : -1.0);
+      }
+      out.distances.push_back(d);
+    }
+  return out;
+}
+
+}  // namespace multiscope::track

@@ -1,0 +1,106 @@
+#pragma once
+// Tracks several targets (parts, the gripper) in every view of a rig, frame
+// after frame. Each target is predicted in world micrometres (alpha-beta);
+// each view that should see it is searched only in a window around the
+// prediction and a small angle range around the last angle; the views'
+// estimates are fused, weighted by their precision (higher zoom weighs more),
+// after dropping any view that disagrees beyond a gate (a false match). A lost
+// target is re-acquired from the lowest zoom, and a target entering a higher
+// zoom is picked up there through the rig geometry (hand-off).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "multiscope/match/ncc_model.h"
+#include "multiscope/rig/view_geometry.h"
+#include "multiscope/track/alpha_beta.h"
+
+namespace multiscope::track {
+
+// What to look for: one model per view (empty = not searched in that view),
+// each made at that view's magnification with the full angle range.
+struct TargetModel {
+  std::string name;
+  std::vector<std::optional<match::NccModel>> per_view;
+  // Per view: the object's centre relative to the model's centre, in model
+  // pixels (a model cut on the pixel grid is rarely centred on the object).
+  std::vector<cv::Point2d> center_offset_px;
+  double angle0_deg = 0;  // the object's world angle when the models were made
+  cv::Size2d size_um;     // physical size (length x width)
+};
+
+struct TrackerOptions {
+  double min_score = 75;          // percent, per view (similar parts score 60-70)
+  double window_px = 12;          // search radius around the prediction (plus motion)
+  double angle_window_deg = 8;    // search +- this around the predicted angle
+  double precision_px = 0.05;     // one view's position precision, px (its weight)
+  double gate_um = 25;            // views further than this from the fused estimate are dropped
+  int lost_after_frames = 2;      // frames without any view before re-acquisition
+  double edge_margin_px = 2;      // a view searches a target only when its model fits this far inside
+};
+
+struct ViewObservation {
+  bool expected = false;   // the prediction lies in this view
+  bool found = false;      // a match above the minimum score
+  bool used = false;       // taken into the fused estimate
+  cv::Point2d px;          // matched position
+  double angle_deg = 0;    // in the view
+  double score = 0;
+};
+
+struct TargetState {
+  std::string name;
+  bool tracked = false;          // measured this frame
+  int lost_frames = 0;
+  cv::Point2d um;                // fused world position
+  cv::Point2d velocity_um_s;
+  double angle_deg = 0;          // world angle
+  cv::Size2d size_um;
+  std::vector<ViewObservation> views;
+  std::vector<cv::Point2d> px;   // the fused position in each view's pixels
+};
+
+struct TargetDistance {
+  std::string a, b;
+  double um = 0;
+  std::vector<double> px;  // in each view, from the views' own matches when both are found there
+};
+
+struct TrackFrame {
+  double t_s = 0;
+  std::vector<TargetState> targets;
+  std::vector<TargetDistance> distances;
+};
+
+class MultiViewTracker {
+ public:
+  MultiViewTracker(std::vector<rig::ViewGeometry> views, TrackerOptions options = {});
+  // Adds a target; with an initial world pose it starts tracked, otherwise it
+  // is acquired from the lowest-zoom view on the next update.
+  int add_target(TargetModel model, std::optional<cv::Point2d> initial_um = std::nullopt, double initial_angle_deg = 0);
+  // One frame per view, taken at time t_s.
+  TrackFrame update(const std::vector<cv::Mat>& frames, double t_s);
+  const std::vector<rig::ViewGeometry>& views() const { return views_; }
+  // Tells the tracker the world moved by d_um since the last frame (a stage
+  // move it commanded), so that predictions follow at once.
+  void shift_world(cv::Point2d d_um);
+
+ private:
+  struct Track {
+    TargetModel model;
+    AlphaBeta x, y, a;
+    bool acquired = false;
+    int lost = 0;
+    double last_t = 0;
+    TargetState state;
+  };
+  bool acquire(Track& t, const std::vector<cv::Mat>& frames, double t_s);
+  void measure(Track& t, const std::vector<cv::Mat>& frames, double dt, double t_s);
+  int lowest_zoom_view(const Track& t) const;
+
+  std::vector<rig::ViewGeometry> views_;
+  TrackerOptions opt_;
+  std::vector<Track> tracks_;
+};
+
+}  // namespace multiscope::track

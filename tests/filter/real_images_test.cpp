@@ -1,0 +1,130 @@
+// notch:auto on real periodic noise that nobody here made, unpacked from
+// Debian packages by scripts/fetch-test-data.sh (`make testdata`); each test
+// skips, saying so, when its image is absent.
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <opencv2/imgproc.hpp>
+
+#include "multiscope/filter/pipeline.h"
+#include "multiscope/image/grey.h"
+#include "test_util.h"
+
+namespace multiscope::filter {
+namespace {
+
+namespace fs = std::filesystem;
+const char* kOpencvDoc = "usr/share/doc/opencv-doc/opencv4/html";
+const char* kSkimage = "usr/lib/python3/dist-packages/skimage/data";
+
+cv::Mat read_or_empty(const char* dir, const char* name) {
+  const fs::path p = testing::testdata_root() / dir / name;
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return {};
+  return image::read_grey8(p.string());
+}
+
+#define LOAD_OR_SKIP(var, dir, name)                                                      \
+  const cv::Mat var = read_or_empty(dir, name);                                           \
+  if (var.empty())                                                                        \
+  GTEST_SKIP() << (testing::testdata_root() / dir / name).string()                        \
+               << " is absent: run `make testdata` (scripts/fetch-test-data.sh) or set MULTISCOPE_TESTDATA"
+
+struct Outcome {
+  std::vector<SpectralPeak> peaks;
+  double energy_before = 0, energy_after = 0;  // summed squared amplitude at the peaks
+  double lowpass_psnr = 0;                     // image content below the peaks, in against out
+};
+
+// Runs a notch step and measures, independently of the filter's own
+// transforms, the periodic energy at the peaks it found (a Hann-tapered
+// direct sum at each frequency) and how much of the rest of the image
+// (Gaussian low-pass of sigma_px) stayed put.
+Outcome run_notch(const cv::Mat& img, const std::string& step, double lowpass_sigma_px) {
+  Pipeline p = Pipeline::parse(step, FftPlanning::estimate);  // one image per size
+  std::vector<StepReport> r;
+  const cv::Mat out = p.apply(img, &r);
+  Outcome o;
+  o.peaks = r.at(0).peaks;
+  for (const SpectralPeak& pk : o.peaks) {
+    const double fx = pk.u_bins / img.cols, fy = pk.v_bins / img.rows;
+    o.energy_before += std::pow(testing::hann_amplitude_at(img, fx, fy), 2);
+    o.energy_after += std::pow(testing::hann_amplitude_at(out, fx, fy), 2);
+  }
+  cv::Mat a, b;
+  cv::GaussianBlur(img, a, {}, lowpass_sigma_px);
+  cv::GaussianBlur(out, b, {}, lowpass_sigma_px);
+  o.lowpass_psnr = cv::PSNR(a, b);
+  return o;
+}
+
+void print(const char* name, const Outcome& o) {
+  std::cout << "[ figures  ] " << name << ": " << o.peaks.size() << " peaks";
+  for (size_t i = 0; i < std::min<size_t>(3, o.peaks.size()); ++i)
+    std::cout << (i ? ", " : " (strongest: ") << o.peaks[i].period_px << " px at " << o.peaks[i].angle_deg
+              << " deg, " << o.peaks[i].strength_db << " dB";
+  std::cout << (o.peaks.empty() ? "" : ")") << "; periodic energy removed "
+            << 100.0 * (1.0 - o.energy_after / o.energy_before) << " %; low-pass PSNR " << o.lowpass_psnr
+            << " dB\n";
+}
+
+// OpenCV's halftone example (the photo of its periodic-noise tutorial): a
+// screen of about 5.5 px at +-45 degrees and its harmonics.
+TEST(RealPeriodicNoise, OpencvHalftone) {
+  LOAD_OR_SKIP(img, kOpencvDoc, "period_input.jpg");
+  const Outcome o = run_notch(img, "notch:auto", 4.0);
+  print("period_input.jpg notch:auto", o);
+  ASSERT_GE(o.peaks.size(), 4u);
+  // The two strongest are the screen's fundamentals: a period of 4-8 px, the
+  // two diagonals.
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_GE(o.peaks[i].period_px, 4.0);
+    EXPECT_LE(o.peaks[i].period_px, 8.0);
+  }
+  EXPECT_NEAR(std::abs(o.peaks[0].angle_deg - o.peaks[1].angle_deg), 90.0, 10.0);
+  EXPECT_LE(o.energy_after, 0.1 * o.energy_before);
+  EXPECT_GE(o.lowpass_psnr, 30.0);
+  // Wider notches (the screen's peaks are spread by the photo under it) take more.
+  const Outcome wide = run_notch(img, "notch:auto,width=10", 4.0);
+  print("period_input.jpg notch:auto,width=10", wide);
+  EXPECT_LE(wide.energy_after, 0.1 * wide.energy_before);
+}
+
+// scikit-image's cell (a quantitative phase image) has faint fringes of about
+// 13-15 px; they stand some 9 dB out of the spectrum, under the default
+// threshold, which is set for no false peaks on ordinary photographs.
+TEST(RealPeriodicNoise, SkimageCellFringes) {
+  LOAD_OR_SKIP(img, kSkimage, "cell.png");
+  const Outcome dflt = run_notch(img, "notch:auto", 4.0);
+  print("cell.png notch:auto", dflt);
+  const Outcome o = run_notch(img, "notch:auto,threshold=8", 4.0);
+  print("cell.png notch:auto,threshold=8", o);
+  ASSERT_GE(o.peaks.size(), 1u);
+  bool fringe = false;
+  for (const SpectralPeak& p : o.peaks) fringe = fringe || (p.period_px >= 12 && p.period_px <= 16);
+  EXPECT_TRUE(fringe) << "no peak with a period of 12-16 px";
+  EXPECT_LE(o.energy_after, 0.1 * o.energy_before);
+  EXPECT_GE(o.lowpass_psnr, 40.0);
+}
+
+// Photographs without periodic noise: the default search finds nothing and
+// the image comes back as it was.
+TEST(RealPeriodicNoise, PhotosWithoutPeriodicNoiseAreLeftAlone) {
+  int ran = 0;
+  for (const char* name : {"camera.png", "moon.png", "astronaut.png", "chelsea.png", "coffee.png", "horse.png",
+                           "microaneurysms.png", "rocket.jpg", "retina.jpg", "motorcycle_left.png"}) {
+    const cv::Mat img = read_or_empty(kSkimage, name);
+    if (img.empty()) continue;
+    ++ran;
+    Pipeline p = Pipeline::parse("notch:auto", FftPlanning::estimate);
+    std::vector<StepReport> r;
+    const cv::Mat out = p.apply(img, &r);
+    EXPECT_TRUE(r[0].peaks.empty()) << name << ": " << r[0].peaks.size() << " peaks, the first "
+                                    << r[0].peaks[0].period_px << " px, " << r[0].peaks[0].strength_db << " dB";
+    EXPECT_GE(cv::PSNR(out, img), 40.0) << name;
+  }
+  if (ran == 0) GTEST_SKIP() << (testing::testdata_root() / kSkimage).string() << " is absent: run `make testdata`";
+}
+
+}  // namespace
+}  // namespace multiscope::filter

@@ -1,0 +1,180 @@
+#include "multiscope/track/multi_view_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <opencv2/imgproc.hpp>
+
+#include "multiscope/common/error.h"
+#include "multiscope/filter/pipeline.h"
+#include "multiscope/rig/rig_config.h"
+#include "multiscope/sim/microscope.h"
+#include "multiscope/sim/truth.h"
+#include "multiscope/track/teach.h"
+
+namespace multiscope::track {
+namespace {
+
+sim::Scene two_ics() {
+  sim::Scene s = sim::default_scene(3);
+  s.parts.clear();
+  sim::PlacedPart a, b;
+  a.spec.seed = 11, a.x_um = -700, a.y_um = 300, a.angle_deg = 20;
+  b.spec.seed = 12, b.x_um = 700, b.y_um = -300, b.angle_deg = -35;
+  s.parts = {a, b};
+  return s;
+}
+
+// The part's outline plus a margin, as a world-um rotated rectangle.
+cv::RotatedRect part_region(const sim::PlacedPart& p, cv::Point2d stage_um, double margin_um = 0) {
+  const double w = p.spec.width_um + 2 * p.spec.lead_length_um + 2 * margin_um;
+  const double l = p.spec.length_um + 2 * margin_um;
+  // RotatedRect turns clockwise on screen; the part's angle counter-clockwise.
+  return cv::RotatedRect(cv::Point2f(float(p.x_um + stage_um.x), float(p.y_um + stage_um.y)),
+                         cv::Size2f(float(l), float(w)), float(-p.angle_deg));
+}
+
+struct TrackScene {
+  sim::MicroscopeSimulator sim;
+  std::vector<rig::ViewGeometry> views;
+  std::vector<TargetModel> models;
+  std::vector<filter::Pipeline> pipelines;  // the rig preset's, one per camera
+  // The frames as the tracker sees them: through each camera's pipeline.
+  std::vector<cv::Mat> frames(cv::Point2d stage, uint64_t i, const sim::MicroscopeSimulator* other = nullptr) {
+    std::vector<cv::Mat> f = (other ? *other : sim).render(stage, i);
+    for (size_t v = 0; v < f.size(); ++v) f[v] = pipelines[v].apply(f[v]);
+    return f;
+  }
+  explicit TrackScene(const std::string& optics) : sim(sim::optics_preset(optics), two_ics()), views(sim.true_views()) {
+    for (const auto& c : rig::rig_preset(optics).cameras) pipelines.push_back(filter::Pipeline::parse(c.pipeline));
+    const auto frames = this->frames({0, 0}, 0);
+    for (const auto& p : sim.scene().parts)
+      models.push_back(teach_target("IC", frames, views, part_region(p, {0, 0}),
+                                    {p.spec.length_um, p.spec.width_um}));
+  }
+};
+
+// Tracks both ICs while the stage follows a sine; every view that fully sees
+// a part must measure it within 0.1 px of the truth (the high zoom drops out
+// and takes the part back as it leaves and re-enters the field: hand-off).
+void track_sine(const std::string& optics, double tol_px, double tol_um) {
+  TrackScene s(optics);
+  MultiViewTracker tracker(s.views);
+  for (auto& m : s.models) tracker.add_target(m);
+  double worst_px = 0, worst_um = 0;
+  std::string worst_at;
+  int handoffs = 0, measured = 0;
+  std::vector<bool> was_seen(s.views.size(), true);
+  for (int i = 0; i < 120; ++i) {
+    const double t = i / 30.0;
+    const cv::Point2d stage(700 * std::sin(2 * CV_PI * t / 4.0), 150 * std::sin(2 * CV_PI * t / 3.0));
+    const TrackFrame f = tracker.update(s.frames(stage, uint64_t(i + 1)), t);
+    const sim::FrameTruth truth = s.sim.truth(stage, uint64_t(i + 1));
+    for (size_t k = 0; k < 2; ++k) {
+      const TargetState& st = f.targets[k];
+      EXPECT_TRUE(st.tracked) << "frame " << i << " target " << k;
+      worst_um = std::max(worst_um, cv::norm(st.um - truth.objects[k].world_um));
+      for (size_t v = 0; v < s.views.size(); ++v) {
+        const auto& vt = truth.objects[k].views[v];
+        if (vt.visibility != sim::Visibility::full) continue;
+        const ViewObservation& o = st.views[v];
+        // Fully visible with the model's margin to spare: it must be found.
+        if (!o.expected) continue;
+        EXPECT_TRUE(o.found) << "frame " << i << " target " << k << " view " << v;
+        if (!o.found) continue;
+        ++measured;
+        const double e = cv::norm(o.px - vt.center_px);
+        if (e > worst_px)
+          worst_px = e, worst_at = cv::format("frame %d target %zu view %zu score %.1f", i, k, v, o.score);
+        if (k == 0 && v == 2 && !was_seen[v]) ++handoffs;
+      }
+      if (k == 0) was_seen[2] = st.views[2].found;
+    }
+  }
+  std::cout << "[ figures  ] " << optics << ": worst view error " << worst_px << " px, worst fused error " << worst_um
+            << " um (worst view at " << worst_at << ") over " << measured << " view measurements, " << handoffs << " hand-offs into the high zoom\n";
+  EXPECT_LE(worst_px, tol_px);
+  EXPECT_LE(worst_um, tol_um);
+  EXPECT_GE(handoffs, 1);
+}
+
+TEST(Tracker, FollowsTwoPartsThroughASineOnThePaperRig) { track_sine("paper", 0.1, 0.5); }
+TEST(Tracker, FollowsTwoPartsThroughASineOnTheRealisticRig) { track_sine("realistic", 0.25, 1.5); }
+
+TEST(Tracker, LostPartIsReacquiredFromTheLowZoom) {
+  // Both ICs are tracked: they look alike, so a lost target must not latch
+  // onto the other one while it is away.
+  TrackScene s("paper");
+  MultiViewTracker tracker(s.views);
+  for (auto& m : s.models) tracker.add_target(m);
+  EXPECT_TRUE(tracker.update(s.sim.render({0, 0}, 1), 0.0).targets[0].tracked);
+  // The part is taken away for a few frames, then put back elsewhere.
+  const auto gone = s.sim.with_objects({s.sim.scene().parts[1]}, std::nullopt);
+  for (int i = 0; i < 4; ++i) {
+    const TrackFrame f = tracker.update(gone.render({0, 0}, 2 + i), (1 + i) / 30.0);
+    EXPECT_FALSE(f.targets[0].tracked) << "frame " << i;
+    EXPECT_TRUE(f.targets[1].tracked) << "frame " << i;
+  }
+  sim::PlacedPart moved = s.sim.scene().parts[0];
+  moved.x_um = -300, moved.y_um = 400, moved.angle_deg = 32;
+  const auto back = s.sim.with_objects({moved, s.sim.scene().parts[1]}, std::nullopt);
+  const TrackFrame f = tracker.update(back.render({0, 0}, 9), 6 / 30.0);
+  ASSERT_TRUE(f.targets[0].tracked);
+  EXPECT_NEAR(f.targets[0].um.x, -300, 1.0);
+  EXPECT_NEAR(f.targets[0].um.y, 400, 1.0);
+  EXPECT_NEAR(match::wrap_deg(f.targets[0].angle_deg - 32), 0, 0.2);
+  // Re-acquired in the low zoom and handed off to the others in the same frame.
+  EXPECT_TRUE(f.targets[0].views[2].found);
+  EXPECT_TRUE(f.targets[1].tracked);
+  EXPECT_NEAR(f.targets[1].um.x, 700, 1.0);
+}
+
+TEST(Tracker, FusionDropsAViewWithAFalseMatch) {
+  TrackScene s("paper");
+  MultiViewTracker tracker(s.views);
+  tracker.add_target(s.models[0]);
+  tracker.update(s.sim.render({0, 0}, 1), 0.0);
+  // In the mid view, the part is shifted by 8 px (a false match within the
+  // search window): the low and high views outvote it.
+  std::vector<cv::Mat> frames = s.sim.render({0, 0}, 2);
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 8, 0, 1, 0);
+  cv::warpAffine(frames[1].clone(), frames[1], shift, frames[1].size(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+  const TrackFrame f = tracker.update(frames, 1 / 30.0);
+  const TargetState& st = f.targets[0];
+  ASSERT_TRUE(st.views[1].found);
+  EXPECT_FALSE(st.views[1].used);
+  EXPECT_TRUE(st.views[0].used);
+  EXPECT_TRUE(st.views[2].used);
+  const sim::FrameTruth truth = s.sim.truth({0, 0}, 2);
+  EXPECT_LT(cv::norm(st.um - truth.objects[0].world_um), 0.5);
+}
+
+TEST(Tracker, DistancesBetweenPartsScaleWithZoom) {
+  TrackScene s("paper");
+  MultiViewTracker tracker(s.views);
+  for (auto& m : s.models) tracker.add_target(m);
+  const TrackFrame f = tracker.update(s.sim.render({0, 0}, 1), 0.0);
+  ASSERT_EQ(f.distances.size(), 1u);
+  const auto& d = f.distances[0];
+  ASSERT_GT(d.px[0], 0);
+  EXPECT_NEAR(d.px[1] / d.px[0], 1.5, 0.0005);
+  EXPECT_NEAR(d.px[2] / d.px[0], 3.0, 0.001);
+  EXPECT_NEAR(d.um, std::hypot(1400, 600), 0.5);
+}
+
+TEST(Tracker, BadInputIsAnError) {
+  TrackScene s("paper");
+  MultiViewTracker tracker(s.views);
+  EXPECT_THROW(tracker.update({cv::Mat()}, 0), InputError);
+  TargetModel wrong = s.models[0];
+  wrong.per_view.pop_back();
+  EXPECT_THROW(tracker.add_target(wrong), InputError);
+  TargetModel narrow = s.models[0];
+  narrow.per_view[0] = match::NccModel::create(cv::Mat(40, 40, CV_8UC1, cv::Scalar(0)) + cv::Mat::eye(40, 40, CV_8UC1) * 200);
+  EXPECT_THROW(tracker.add_target(narrow), InputError);
+  EXPECT_THROW(MultiViewTracker({}), InputError);
+}
+
+}  // namespace
+}  // namespace multiscope::track
