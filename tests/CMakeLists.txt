@@ -7,7 +7,7 @@ set(MULTISCOPE_TESTDATA_DIR "${PROJECT_BINARY_DIR}/testdata" CACHE PATH "Unpacke
 function(multiscope_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE multiscope::core GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     MULTISCOPE_BIN="$<TARGET_FILE:multiscope>"
     MULTISCOPE_TESTDATA_DEFAULT="${MULTISCOPE_TESTDATA_DIR}")
@@ -33,7 +33,7 @@ multiscope_test(test_sim
   sim/truth_test.cpp
 )
 multiscope_test(test_rig rig/view_geometry_test.cpp rig/rig_config_test.cpp rig/calibration_test.cpp
-  rig/calibration_sim_test.cpp)
+  rig/calibration_sim_test.cpp rig/cli_rig_test.cpp)
 multiscope_test(test_camera camera/frame_source_test.cpp)
 multiscope_test(test_stage stage/simulated_stage_test.cpp)
 multiscope_test(test_track track/multi_view_tracker_test.cpp)

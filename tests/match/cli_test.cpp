@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "common/cli_runner.h"
 #include "multiscope/image/synthetic.h"
 
 namespace multiscope::cli {
@@ -21,31 +22,10 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = testing::CliResult;
+using testing::count_lines;
+using testing::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'')
-      q.append("'\\''");
-    else
-      q.push_back(c);
-  }
-  q.push_back('\'');
-  return q;
-}
-
-int count_lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
 
 // A temporary directory per test, with the images the tests share.
 class Cli : public ::testing::Test {
@@ -75,18 +55,7 @@ class Cli : public ::testing::Test {
 
   std::string file(const std::string& name) const { return (dir_ / name).string(); }
 
-  Result run(const std::vector<std::string>& args) const {
-    std::string cmd = quote(MULTISCOPE_BIN);
-    for (const auto& a : args) cmd.append(" ").append(quote(a));
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    cmd.append(" >").append(quote(out.string())).append(" 2>").append(quote(err.string())).append(" </dev/null");
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
+  Result run(const std::vector<std::string>& args) const { return testing::run_cli(args, dir_); }
 
   // Exit 2, nothing on stdout, exactly one stderr line that contains `names`.
   void expect_input_error(const std::vector<std::string>& args, const std::string& names) const {
