@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "common/cli_runner.h"
 #include "multiscope/image/synthetic.h"
 #include "test_util.h"
 
@@ -18,31 +19,10 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = ::multiscope::testing::CliResult;
+using ::multiscope::testing::count_lines;
+using ::multiscope::testing::slurp;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) {
-    if (c == '\'')
-      q.append("'\\''");
-    else
-      q.push_back(c);
-  }
-  q.push_back('\'');
-  return q;
-}
-
-int count_lines(const std::string& s) { return int(std::count(s.begin(), s.end(), '\n')); }
 
 class FilterCli : public ::testing::Test {
  protected:
@@ -61,14 +41,7 @@ class FilterCli : public ::testing::Test {
   }
   std::string file(const std::string& name) const { return (dir_ / name).string(); }
 
-  Result run(const std::vector<std::string>& args) const {
-    std::string cmd = quote(MULTISCOPE_BIN);
-    for (const auto& a : args) cmd.append(" ").append(quote(a));
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    cmd.append(" >").append(quote(out.string())).append(" 2>").append(quote(err.string())).append(" </dev/null");
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-  }
+  Result run(const std::vector<std::string>& args) const { return ::multiscope::testing::run_cli(args, dir_); }
   json one_object(const Result& r) const {
     EXPECT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(count_lines(r.out), 1) << r.out;

@@ -8,6 +8,7 @@
 
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/image/grey.h"
+#include "common/testdata.h"
 #include "test_util.h"
 
 namespace multiscope::filter {
@@ -17,18 +18,8 @@ namespace fs = std::filesystem;
 const char* kOpencvDoc = "usr/share/doc/opencv-doc/opencv4/html";
 const char* kSkimage = "usr/lib/python3/dist-packages/skimage/data";
 
-cv::Mat read_or_empty(const char* dir, const char* name) {
-  const fs::path p = testing::testdata_root() / dir / name;
-  std::error_code ec;
-  if (!fs::exists(p, ec)) return {};
-  return image::read_grey8(p.string());
-}
-
-#define LOAD_OR_SKIP(var, dir, name)                                                      \
-  const cv::Mat var = read_or_empty(dir, name);                                           \
-  if (var.empty())                                                                        \
-  GTEST_SKIP() << (testing::testdata_root() / dir / name).string()                        \
-               << " is absent: run `make testdata` (scripts/fetch-test-data.sh) or set MULTISCOPE_TESTDATA"
+using ::multiscope::testing::read_testdata_or_empty;
+cv::Mat read_or_empty(const char* dir, const char* name) { return read_testdata_or_empty(dir, name); }
 
 struct Outcome {
   std::vector<SpectralPeak> peaks;
@@ -123,7 +114,7 @@ TEST(RealPeriodicNoise, PhotosWithoutPeriodicNoiseAreLeftAlone) {
                                     << r[0].peaks[0].period_px << " px, " << r[0].peaks[0].strength_db << " dB";
     EXPECT_GE(cv::PSNR(out, img), 40.0) << name;
   }
-  if (ran == 0) GTEST_SKIP() << (testing::testdata_root() / kSkimage).string() << " is absent: run `make testdata`";
+  if (ran == 0) GTEST_SKIP() << (::multiscope::testing::testdata_root() / kSkimage).string() << " is absent: run `make testdata`";
 }
 
 }  // namespace

@@ -79,9 +79,5 @@ inline cv::Mat to_float(const cv::Mat& m) {
   return f;
 }
 
-inline std::filesystem::path testdata_root() {
-  const char* env = std::getenv("MULTISCOPE_TESTDATA");
-  return std::filesystem::path(env && *env ? env : MULTISCOPE_TESTDATA_DEFAULT) / "root";
-}
 
 }  // namespace multiscope::filter::testing

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 
+#include "common/testdata.h"
 #include "multiscope/image/grey.h"
 #include "multiscope/match/ncc_search.h"
 
@@ -20,26 +21,12 @@ namespace fs = std::filesystem;
 constexpr AngleRange kFullCircle{-180.0, 180.0};
 constexpr double kPi = 3.14159265358979323846;
 
-fs::path testdata_root() {
-  const char* env = std::getenv("MULTISCOPE_TESTDATA");
-  return fs::path(env && *env ? env : MULTISCOPE_TESTDATA_DEFAULT) / "root";
-}
 const char* kItk = "usr/share/doc/insighttoolkit5-examples/examples/Data";
 const char* kSkimage = "usr/lib/python3/dist-packages/skimage/data";
 
-// The image, or empty when it is not there (the caller skips).
-cv::Mat read_or_empty(const char* dir, const char* name) {
-  const fs::path p = testdata_root() / dir / name;
-  std::error_code ec;
-  if (!fs::exists(p, ec)) return {};
-  return image::read_grey8(p.string());
-}
-
-#define LOAD_OR_SKIP(var, dir, name)                                                                  \
-  const cv::Mat var = read_or_empty(dir, name);                                                       \
-  if (var.empty())                                                                                    \
-    GTEST_SKIP() << (testdata_root() / dir / name).string()                                           \
-                 << " is absent: run `make testdata` (scripts/fetch-test-data.sh) or set MULTISCOPE_TESTDATA"
+using testing::read_testdata_or_empty;
+using testing::testdata_root;
+cv::Mat read_or_empty(const char* dir, const char* name) { return read_testdata_or_empty(dir, name); }
 
 double angle_error(double a, double b) { return std::abs(wrap_deg(a - b)); }
 

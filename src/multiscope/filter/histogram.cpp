@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "multiscope/common/error.h"
 
@@ -10,10 +11,23 @@ namespace multiscope::filter {
 Histogram compute_histogram(const cv::Mat& grey8) {
   if (grey8.empty() || grey8.type() != CV_8UC1) throw InputError("histogram: expected a non-empty 8-bit grey image");
   Histogram h;
+  // Four interleaved counts: runs of equal grey levels would otherwise make
+  // each increment wait for the previous one.
+  std::vector<uint32_t> part(4 * 256, 0);
   for (int y = 0; y < grey8.rows; ++y) {
     const uchar* p = grey8.ptr<uchar>(y);
-    for (int x = 0; x < grey8.cols; ++x) ++h.bins[p[x]];
+    int x = 0;
+    for (; x + 4 <= grey8.cols; x += 4) {
+      ++part[p[x]];
+      ++part[256 + p[x + 1]];
+      ++part[512 + p[x + 2]];
+      ++part[768 + p[x + 3]];
+    }
+    for (; x < grey8.cols; ++x) ++part[p[x]];
+    if ((y & 1023) == 1023)  // keep the 32-bit counts far from overflowing
+      for (int i = 0; i < 4 * 256; ++i) h.bins[i % 256] += part[i], part[i] = 0;
   }
+  for (int i = 0; i < 4 * 256; ++i) h.bins[i % 256] += part[i];
   HistogramStats& s = h.stats;
   double sum = 0, sum2 = 0;
   for (int g = 0; g < 256; ++g) {
