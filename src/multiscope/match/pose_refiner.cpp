@@ -110,6 +110,27 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
       const float gy = 0.5f * (values32f.at<float>(y + 1, x) - values32f.at<float>(y - 1, x));
       cands.push_back({x, y, gx, gy, gx * gx + gy * gy});
     }
+  // The dense form, over every interior model pixel.
+  {
+    Dense& d = dense_;
+    d.w = w, d.h = h, d.cx = cx, d.cy = cy;
+    const size_t np = size_t(w) * h;
+    d.m.assign(np, 0.f), d.t.assign(np, 0.f), d.jx.assign(np, 0.f), d.jy.assign(np, 0.f);
+    cv::Matx22d hd = cv::Matx22d::zeros();
+    double ts = 0;
+    for (const Cand& c : cands) {
+      const size_t k = size_t(c.y) * w + c.x;
+      const float t = values32f.at<float>(c.y, c.x);
+      d.m[k] = 1.f, d.t[k] = t, d.jx[k] = c.gx, d.jy[k] = c.gy;
+      d.n += 1, ts += t;
+      d.sum_jx += c.gx, d.sum_jy += c.gy, d.sum_jxt += double(c.gx) * t, d.sum_jyt += double(c.gy) * t;
+      hd(0, 0) += double(c.gx) * c.gx, hd(0, 1) += double(c.gx) * c.gy, hd(1, 1) += double(c.gy) * c.gy;
+    }
+    hd(1, 0) = hd(0, 1);
+    d.t_mean = d.n > 0 ? ts / d.n : 0;
+    d.h_inv = std::abs(cv::determinant(hd)) > 1e-12 ? hd.inv() : cv::Matx22d::zeros();
+  }
+  // The sparse form: the highest-gradient pixels.
   if (int(cands.size()) > max_points) {
     std::nth_element(cands.begin(), cands.begin() + max_points, cands.end(),
                      [](const Cand& a, const Cand& b) { return a.g2 > b.g2; });
@@ -140,33 +161,6 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
     dy_min_ = std::min(dy_min_, double(dy_[k])), dy_max_ = std::max(dy_max_, double(dy_[k]));
     const double j[3] = {jx_[k], jy_[k], jt_[k]};
     for (int a = 0; a < 3; ++a) sum_j_[a] += j[a], sum_jt_[a] += j[a] * t_[k];
-  }
-  // The dense form, over every interior model pixel.
-  {
-    Dense& d = dense_;
-    d.w = w, d.h = h, d.cx = cx, d.cy = cy;
-    const size_t np = size_t(w) * h;
-    d.m.assign(np, 0.f), d.t.assign(np, 0.f), d.jx.assign(np, 0.f), d.jy.assign(np, 0.f);
-    cv::Matx22d hd = cv::Matx22d::zeros();
-    double ts = 0;
-    for (int y = 1; y + 1 < h; ++y)
-      for (int x = 1; x + 1 < w; ++x) {
-        bool ok = true;
-        for (int j = -1; j <= 1 && ok; ++j)
-          for (int i = -1; i <= 1 && ok; ++i) ok = mask8.at<uchar>(y + j, x + i) != 0;
-        if (!ok) continue;
-        const size_t k = size_t(y) * w + x;
-        const float t = values32f.at<float>(y, x);
-        const float gx = 0.5f * (values32f.at<float>(y, x + 1) - values32f.at<float>(y, x - 1));
-        const float gy = 0.5f * (values32f.at<float>(y + 1, x) - values32f.at<float>(y - 1, x));
-        d.m[k] = 1.f, d.t[k] = t, d.jx[k] = gx, d.jy[k] = gy;
-        d.n += 1, ts += t;
-        d.sum_jx += gx, d.sum_jy += gy, d.sum_jxt += double(gx) * t, d.sum_jyt += double(gy) * t;
-        hd(0, 0) += double(gx) * gx, hd(0, 1) += double(gx) * gy, hd(1, 1) += double(gy) * gy;
-      }
-    hd(1, 0) = hd(0, 1);
-    d.t_mean = d.n > 0 ? ts / d.n : 0;
-    d.h_inv = std::abs(cv::determinant(hd)) > 1e-12 ? hd.inv() : cv::Matx22d::zeros();
   }
   cv::Matx22d h2(h3(0, 0), h3(0, 1), h3(1, 0), h3(1, 1));
   h2_inv_ = std::abs(cv::determinant(h2)) > 1e-12 ? h2.inv() : cv::Matx22d::zeros();
