@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
-#include <unordered_map>
 
 #include "multiscope/common/error.h"
 #include "multiscope/image/grey.h"
@@ -32,6 +31,7 @@ constexpr size_t kMaxCandidates = 4096;
 // and how far above the threshold a strong match stands.
 constexpr size_t kWeakCandidates = 16;
 constexpr double kStrongMargin = 0.25;
+constexpr double kClearLead = 0.15;
 // Top-level maxima this far below the threshold are not candidates at all.
 constexpr double kTopFloorBelowThreshold = 0.3;
 // Above this many passing candidates the margin rule thins them.
@@ -239,13 +239,18 @@ std::vector<Candidate> search_top(const ModelLevel& ml, const LevelSearch& ls, c
 // neighbouring angles, until neither moves.
 Candidate climb(const ModelLevel& ml, const LevelSearch& ls, const std::vector<TemplateVariant>& variants,
                 Candidate c) {
-  std::unordered_map<int64_t, double> memo;
+  // A climb visits a few dozen poses: a flat list beats a hash map here.
+  struct Seen {
+    int k, kx, ky;
+    double r;
+  };
+  std::vector<Seen> memo;
+  memo.reserve(48);
   auto score = [&](int k, int kx, int ky) {
-    const int64_t key = (int64_t(k + 1) << 42) ^ (int64_t(kx + (1 << 20)) << 21) ^ int64_t(ky + (1 << 20));
-    auto it = memo.find(key);
-    if (it != memo.end()) return it->second;
+    for (const Seen& m : memo)
+      if (m.k == k && m.kx == kx && m.ky == ky) return m.r;
     const double r = ls.eval(variants[size_t(k < 0 ? 0 : k)], kx, ky);
-    memo.emplace(key, r);
+    memo.push_back({k, kx, ky, r});
     return r;
   };
   const bool multi = c.k >= 0 && ls.angles() > 1;
@@ -303,7 +308,10 @@ Candidate climb_on_demand(const ModelLevel& ml, const LevelSearch& ls, Candidate
 void prune(std::vector<Candidate>& cs, double thresh, int max_results, double margin, double angle_step) {
   std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) { return a.r > b.r; });
   const size_t nth = std::min(cs.size(), size_t(max_results));
-  const bool strong = nth > 0 && cs[nth - 1].r >= thresh + kStrongMargin;
+  // Strong: the max_results-th best stands well above the threshold, or
+  // passes it well clear of the next candidate (a clear winner).
+  const bool strong = nth > 0 && (cs[nth - 1].r >= thresh + kStrongMargin ||
+                                  (cs[nth - 1].r >= thresh && (cs.size() == nth || cs[nth - 1].r - cs[nth].r >= kClearLead)));
   const size_t weak_quota = strong ? 0 : std::max<size_t>(kWeakCandidates, size_t(max_results));
   std::vector<Candidate> kept;
   size_t passing = 0, weak = 0;
