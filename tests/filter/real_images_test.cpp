@@ -54,9 +54,13 @@ void print(const char* name, const Outcome& o) {
   for (size_t i = 0; i < std::min<size_t>(3, o.peaks.size()); ++i)
     std::cout << (i ? ", " : " (strongest: ") << o.peaks[i].period_px << " px at " << o.peaks[i].angle_deg
               << " deg, " << o.peaks[i].strength_db << " dB";
-  std::cout << (o.peaks.empty() ? "" : ")") << "; periodic energy removed "
-            << 100.0 * (1.0 - o.energy_after / o.energy_before) << " %; low-pass PSNR " << o.lowpass_psnr
-            << " dB\n";
+  std::cout << (o.peaks.empty() ? "" : ")");
+  // No peaks, no energy at them: say so rather than print 0/0.
+  if (o.energy_before > 0)
+    std::cout << "; periodic energy removed " << 100.0 * (1.0 - o.energy_after / o.energy_before) << " %";
+  else
+    std::cout << "; no periodic energy to remove";
+  std::cout << "; low-pass PSNR " << o.lowpass_psnr << " dB\n";
 }
 
 // OpenCV's halftone example (the photo of its periodic-noise tutorial): a
