@@ -28,7 +28,6 @@ ServoResult center_target(track::MultiViewTracker& tracker, int target, int high
   ServoResult res;
   double t = 0;
   int stable = 0, unseen = 0;
-  std::future<stage::MoveResult> move;
   while (t <= opt.timeout_s) {
     const stage::StagePosition sp = io.stage->position();
     res.path_um.emplace_back(sp.x_um, sp.y_um);
@@ -57,8 +56,9 @@ ServoResult center_target(track::MultiViewTracker& tracker, int target, int high
         res.time_s = t;
         return res;
       }
-      // Move the stage by the error (world position of the part to the goal),
-      // unless a move toward nearly the same target is still running.
+      // Move the stage by the error (world position of the part to the goal)
+      // while the stage moves or the error is more than a quarter of the
+      // tolerance; a new move supersedes the running one.
       const cv::Point2d err = (goal_um - (hv.found ? high.to_um(hv.px) : s.um)) * opt.gain;
       if (cv::norm(err) > 0.25 * opt.tolerance_px * high.um_per_px() || !at_rest) {
         stage::MoveRequest r;
@@ -71,7 +71,7 @@ ServoResult center_target(track::MultiViewTracker& tracker, int target, int high
           res.time_s = t;
           return res;
         }
-        if (!at_rest || cv::norm(err) > 0.25 * opt.tolerance_px * high.um_per_px()) move = io.stage->move_to(r);
+        io.stage->move_to(r);  // supersedes a running move; completion is read from moving()
       }
     }
     io.wait(opt.frame_interval_s);
