@@ -12,7 +12,10 @@ packages=(
   libbenchmark-dev       # benchmarks
   libopencv-contrib-dev  # filter: thinning (ximgproc)
   libfftw3-dev           # filter: the notch filter's transforms
-  gnuplot-nox            # histogram --plot (PNG)
+  gnuplot-nox            # histogram --plot, experiment plots (PNG)
+  libsqlite3-dev         # db: the parts database
+  libzmq3-dev cppzmq-dev # net: messaging between nodes
+  protobuf-compiler libprotobuf-dev  # net: message definitions
 )
 
 missing=()
