@@ -55,3 +55,6 @@ target_sources(multiscope_core PRIVATE
   filter/steps.cpp
 )
 target_link_libraries(multiscope_core PRIVATE PkgConfig::FFTW3F opencv_ximgproc)
+
+# Messages and ZeroMQ plumbing (protobuf, libzmq), and the nodes on top of them.
+add_subdirectory(net)

@@ -1,0 +1,38 @@
+# net: the protobuf messages (proto/) and the ZeroMQ plumbing between nodes.
+# multiscope_core does not depend on it; nodes and network clients do.
+find_package(Protobuf REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+
+# protoc from Debian generates the C++ messages into the build tree, under the
+# same relative path as in proto/, so sources include "multiscope/v1/messages.pb.h".
+set(MULTISCOPE_PROTO_DIR ${PROJECT_SOURCE_DIR}/proto)
+set(MULTISCOPE_PROTO_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(MULTISCOPE_PROTO_SRCS)
+foreach(proto multiscope/v1/messages.proto)
+  string(REGEX REPLACE "\\.proto$" "" stem ${proto})
+  add_custom_command(
+    OUTPUT ${MULTISCOPE_PROTO_OUT}/${stem}.pb.cc ${MULTISCOPE_PROTO_OUT}/${stem}.pb.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${MULTISCOPE_PROTO_OUT}
+    COMMAND protobuf::protoc --cpp_out=${MULTISCOPE_PROTO_OUT} -I ${MULTISCOPE_PROTO_DIR} ${MULTISCOPE_PROTO_DIR}/${proto}
+    DEPENDS ${MULTISCOPE_PROTO_DIR}/${proto} protobuf::protoc
+    COMMENT "protoc ${proto}"
+    VERBATIM)
+  list(APPEND MULTISCOPE_PROTO_SRCS ${MULTISCOPE_PROTO_OUT}/${stem}.pb.cc)
+endforeach()
+
+add_library(multiscope_net
+  ${MULTISCOPE_PROTO_SRCS}
+  protocol.cpp
+  curve_keys.cpp
+  zap_handler.cpp
+  reply_store.cpp
+  request_server.cpp
+  request_client.cpp
+  telemetry.cpp
+)
+add_library(multiscope::net ALIAS multiscope_net)
+target_include_directories(multiscope_net PUBLIC ${PROJECT_SOURCE_DIR}/src ${MULTISCOPE_PROTO_OUT})
+target_link_libraries(multiscope_net PUBLIC protobuf::libprotobuf PkgConfig::ZMQ)
+# Generated code is not ours to keep warning-free.
+set_source_files_properties(${MULTISCOPE_PROTO_SRCS} PROPERTIES COMPILE_OPTIONS "-w")
