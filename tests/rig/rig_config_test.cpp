@@ -79,5 +79,47 @@ TEST(RigConfig, UnknownPresetOrMissingFileIsAnError) {
   EXPECT_THROW(load_rig("/no/such/rig.json"), InputError);
 }
 
+TEST(RigConfig, NetworkSecurityRoundTripsAndIsValidated) {
+  const std::string key_a = "rq:rM>}U?@Lns47E1%kR.o@n%FcmmsL/@{H8]yf7", key_b = "Yne@$w-vo<fVvi]a<NY6T1ed:M$fCG*[IaLV{hID";
+  RigConfig rig = rig_preset("paper");
+  EXPECT_DOUBLE_EQ(rig.network.stage_watchdog_ms, 200);
+  EXPECT_FALSE(rig.network.security.configured());
+  rig.network.stage_telemetry = "tcp://127.0.0.1:*";
+  rig.network.stage_watchdog_ms = 350;
+  rig.network.security.server_secret_key_file = "/keys/stage.key";
+  rig.network.security.server_public_key = key_a;
+  rig.network.security.client_secret_key_file = "/keys/client.key";
+  rig.network.security.authorized_client_keys = {key_b};
+  rig.network.security.authenticate_telemetry = true;
+  const RigConfig back = rig_from_json_text(rig_to_json_text(rig), "x");
+  EXPECT_EQ(back.network.stage_telemetry, "tcp://127.0.0.1:*");
+  EXPECT_DOUBLE_EQ(back.network.stage_watchdog_ms, 350);
+  EXPECT_EQ(back.network.security.server_secret_key_file, "/keys/stage.key");
+  EXPECT_EQ(back.network.security.server_public_key, key_a);
+  EXPECT_EQ(back.network.security.authorized_client_keys, std::vector<std::string>{key_b});
+  EXPECT_TRUE(back.network.security.authenticate_telemetry);
+
+  nlohmann::json j = nlohmann::json::parse(rig_to_json_text(rig));
+  auto with = [&](auto edit) {
+    nlohmann::json k = j;
+    edit(k);
+    return error_of(k.dump());
+  };
+  EXPECT_EQ(with([](auto&) {}), "");
+  EXPECT_NE(with([](auto& k) { k["network"]["security"]["authorized_client_keys"] = {"short"}; })
+                .find("network.security.authorized_client_keys[0]"),
+            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["network"]["security"]["authorized_client_keys"] = nlohmann::json::array(); })
+                .find("at least one authorised client"),
+            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["network"]["security"]["server_public_key"] = "x"; }).find("server_public_key"),
+            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["network"]["security"]["secret"] = "x"; }).find("unknown key 'secret'"),
+            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["network"]["stage"] = "localhost:5561"; }).find("network.stage"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["network"]["stage_watchdog_ms"] = 0; }).find("stage_watchdog_ms"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace multiscope::rig

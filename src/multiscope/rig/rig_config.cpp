@@ -136,6 +136,81 @@ json camera_to_json(const CameraConfig& c) {
             {"pipeline", c.pipeline}, {"calibrated", c.calibrated}};
   return j;
 }
+// A ZeroMQ endpoint: tcp://HOST:PORT (PORT may be *), ipc://PATH or inproc://NAME.
+std::string endpoint_at(const Reader& r, const char* k, const std::string& d) {
+  const std::string e = r.text_or(k, d);
+  const bool tcp = e.rfind("tcp://", 0) == 0 && e.find(':', 6) != std::string::npos && e.back() != ':';
+  if (!tcp && !(e.rfind("ipc://", 0) == 0 && e.size() > 6) && !(e.rfind("inproc://", 0) == 0 && e.size() > 9))
+    throw InputError(r.key(k) + ": '" + e + "' is not tcp://HOST:PORT, ipc://PATH or inproc://NAME");
+  return e;
+}
+
+// 40 characters of the Z85 alphabet (a CURVE key as text).
+bool is_z85_key(const std::string& k) {
+  static constexpr const char* kZ85 =
+      "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.-:+=^!/*?&<>()[]{}@%$#";
+  return k.size() == 40 && k.find_first_not_of(kZ85) == std::string::npos;
+}
+
+NetworkSecurity security_from_json(const json& j, const std::string& path) {
+  Reader r(j, path);
+  r.allow({"server_secret_key_file", "server_public_key", "client_secret_key_file", "authorized_client_keys",
+           "authenticate_telemetry"});
+  NetworkSecurity s;
+  s.server_secret_key_file = r.text_or("server_secret_key_file", "");
+  s.server_public_key = r.text_or("server_public_key", "");
+  if (!s.server_public_key.empty() && !is_z85_key(s.server_public_key))
+    throw InputError(r.key("server_public_key") + ": expected a CURVE key of 40 Z85 characters");
+  s.client_secret_key_file = r.text_or("client_secret_key_file", "");
+  if (r.has("authorized_client_keys")) {
+    const json& keys = r.at("authorized_client_keys");
+    if (!keys.is_array()) throw InputError(r.key("authorized_client_keys") + ": expected a list of public keys");
+    for (size_t i = 0; i < keys.size(); ++i) {
+      if (!keys[i].is_string() || !is_z85_key(keys[i].get<std::string>()))
+        throw InputError(r.key("authorized_client_keys") + "[" + std::to_string(i) +
+                         "]: expected a CURVE public key of 40 Z85 characters");
+      s.authorized_client_keys.push_back(keys[i].get<std::string>());
+    }
+  }
+  s.authenticate_telemetry = r.flag_or("authenticate_telemetry", false);
+  if (!s.server_secret_key_file.empty() && s.authorized_client_keys.empty())
+    throw InputError(r.key("authorized_client_keys") + ": a node with a key needs at least one authorised client");
+  return s;
+}
+
+NetworkEndpoints network_from_json(const json& j, const std::string& path) {
+  Reader n(j, path);
+  n.allow({"vision", "stage", "operator", "vision_telemetry", "stage_telemetry", "stage_watchdog_ms", "security"});
+  NetworkEndpoints e;
+  e.vision = endpoint_at(n, "vision", e.vision);
+  e.stage = endpoint_at(n, "stage", e.stage);
+  e.operator_node = endpoint_at(n, "operator", e.operator_node);
+  e.vision_telemetry = endpoint_at(n, "vision_telemetry", e.vision_telemetry);
+  e.stage_telemetry = endpoint_at(n, "stage_telemetry", e.stage_telemetry);
+  e.stage_watchdog_ms = n.number_or("stage_watchdog_ms", e.stage_watchdog_ms);
+  if (!(e.stage_watchdog_ms >= 10 && e.stage_watchdog_ms <= 60000))
+    throw InputError(n.key("stage_watchdog_ms") + ": expected 10 .. 60000 ms");
+  if (n.has("security")) e.security = security_from_json(n.at("security"), n.key("security"));
+  return e;
+}
+
+json network_to_json(const NetworkEndpoints& n) {
+  json j = {{"vision", n.vision},
+            {"stage", n.stage},
+            {"operator", n.operator_node},
+            {"vision_telemetry", n.vision_telemetry},
+            {"stage_telemetry", n.stage_telemetry},
+            {"stage_watchdog_ms", n.stage_watchdog_ms}};
+  const NetworkSecurity& s = n.security;
+  if (s.configured() || !s.client_secret_key_file.empty() || !s.authorized_client_keys.empty() ||
+      s.authenticate_telemetry)
+    j["security"] = {{"server_secret_key_file", s.server_secret_key_file},
+                     {"server_public_key", s.server_public_key},
+                     {"client_secret_key_file", s.client_secret_key_file},
+                     {"authorized_client_keys", s.authorized_client_keys},
+                     {"authenticate_telemetry", s.authenticate_telemetry}};
+  return j;
+}
 }  // namespace
 
 int RigConfig::reference_camera() const {
@@ -213,13 +288,7 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
     if (!(t.max_speed_um_s > 0)) throw InputError(s.key("max_speed_um_s") + ": must be positive");
   }
   rig.parts_db = r.text_or("parts_db", rig.parts_db);
-  if (r.has("network")) {
-    Reader n(r.at("network"), r.key("network"));
-    n.allow({"vision", "stage", "operator"});
-    rig.network.vision = n.text_or("vision", rig.network.vision);
-    rig.network.stage = n.text_or("stage", rig.network.stage);
-    rig.network.operator_node = n.text_or("operator", rig.network.operator_node);
-  }
+  if (r.has("network")) rig.network = network_from_json(r.at("network"), r.key("network"));
   return rig;
 }
 
@@ -238,7 +307,7 @@ std::string rig_to_json_text(const RigConfig& rig) {
               {"z_um", {t.z_min_um, t.z_max_um}},
               {"max_speed_um_s", t.max_speed_um_s}}},
             {"parts_db", rig.parts_db},
-            {"network", {{"vision", rig.network.vision}, {"stage", rig.network.stage}, {"operator", rig.network.operator_node}}}};
+            {"network", network_to_json(rig.network)}};
   return j.dump(2) + "\n";
 }
 
@@ -250,7 +319,12 @@ RigConfig load_rig(const std::string& spec) {
   std::ifstream f(spec, std::ios::binary);
   std::ostringstream ss;
   ss << f.rdbuf();
-  return rig_from_json_text(ss.str(), spec);
+  RigConfig rig = rig_from_json_text(ss.str(), spec);
+  // Key files named in a rig file are found beside it, wherever it is run from.
+  const std::filesystem::path folder = std::filesystem::absolute(spec).parent_path();
+  for (std::string* p : {&rig.network.security.server_secret_key_file, &rig.network.security.client_secret_key_file})
+    if (!p->empty() && std::filesystem::path(*p).is_relative()) *p = (folder / *p).lexically_normal().string();
+  return rig;
 }
 
 void save_rig(const RigConfig& rig, const std::string& path) {

@@ -31,10 +31,31 @@ struct StageTravel {
   }
 };
 
+// CURVE security of the node channels (docs/net.md). Keys are Z85 text (40
+// characters); key files hold a pair made by `multiscope keys`. Relative file
+// paths in a rig file are relative to the rig file's folder.
+struct NetworkSecurity {
+  // The stage node's key pair. "" (the presets): the node makes one in its
+  // state folder on first start, with one local client key it authorises.
+  std::string server_secret_key_file;
+  std::string server_public_key;       // for clients: the node's public key
+  std::string client_secret_key_file;  // the pair this rig's clients use
+  std::vector<std::string> authorized_client_keys;  // public keys allowed to command
+  bool authenticate_telemetry = false;  // telemetry on CURVE too (same keys)
+  bool configured() const { return !server_secret_key_file.empty() || !server_public_key.empty(); }
+};
+
+// Command endpoints (request/reply) and telemetry endpoints (publish) of the
+// nodes; a port "*" binds any free port (the node prints the one it got).
 struct NetworkEndpoints {
   std::string vision = "tcp://127.0.0.1:5560";
   std::string stage = "tcp://127.0.0.1:5561";
   std::string operator_node = "tcp://127.0.0.1:5562";
+  std::string vision_telemetry = "tcp://127.0.0.1:5570";
+  std::string stage_telemetry = "tcp://127.0.0.1:5571";
+  // The stage stops a move when its controlling client is silent this long.
+  double stage_watchdog_ms = 200;
+  NetworkSecurity security;
 };
 
 struct RigConfig {
