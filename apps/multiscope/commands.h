@@ -17,6 +17,8 @@ void add_calibrate_command(CLI::App& app);
 void add_filter_command(CLI::App& app);
 void add_histogram_command(CLI::App& app);
 void add_spectrum_command(CLI::App& app);
+void add_node_command(CLI::App& app);
+void add_keys_command(CLI::App& app);
 
 // A view's geometry as JSON (shared by rig show and calibrate).
 nlohmann::json view_json(const rig::ViewGeometry& g);

@@ -58,3 +58,4 @@ target_link_libraries(multiscope_core PRIVATE PkgConfig::FFTW3F opencv_ximgproc)
 
 # Messages and ZeroMQ plumbing (protobuf, libzmq), and the nodes on top of them.
 add_subdirectory(net)
+add_subdirectory(nodes)

@@ -1,0 +1,8 @@
+# nodes: the node processes' logic (the CLI shells in apps/multiscope/cmd_node.cpp
+# only parse arguments and signals), as a library so tests can run it in-process.
+add_library(multiscope_nodes
+  node_security.cpp
+  stage_node.cpp
+)
+add_library(multiscope::nodes ALIAS multiscope_nodes)
+target_link_libraries(multiscope_nodes PUBLIC multiscope::net multiscope::core)

@@ -1,0 +1,295 @@
+#include "multiscope/nodes/stage_node.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "multiscope/common/error.h"
+
+namespace multiscope::nodes {
+
+namespace pb = net::pb;
+
+namespace {
+constexpr std::size_t kCompletionsKept = 256;
+
+pb::MoveState to_state(stage::MoveStatus s) {
+  switch (s) {
+    case stage::MoveStatus::done: return pb::DONE;
+    case stage::MoveStatus::refused: return pb::MOVE_REFUSED;
+    case stage::MoveStatus::timed_out: return pb::TIMED_OUT;
+    case stage::MoveStatus::stopped: return pb::STOPPED;
+  }
+  return pb::MOVE_STATE_UNSPECIFIED;
+}
+
+std::string position_file(const std::string& dir) { return (std::filesystem::path(dir) / "stage-position.pb").string(); }
+
+stage::StagePosition load_position(const std::string& dir, const rig::StageTravel& t) {
+  if (dir.empty()) return {0, 0, t.z_min_um};
+  std::ifstream f(position_file(dir), std::ios::binary);
+  if (!f) return {0, 0, t.z_min_um};
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  pb::StagePosition p;
+  if (!p.ParseFromString(ss.str())) throw InputError(position_file(dir) + ": not a stage position file");
+  return {p.x_um(), p.y_um(), p.z_um()};
+}
+}  // namespace
+
+StageNode::StageNode(StageNodeOptions options) : options_(std::move(options)), context_(1) {
+  if (!(options_.watchdog_ms > 0)) throw InputError("stage node: watchdog_ms must be positive");
+  if (!(options_.publish_hz > 0)) throw InputError("stage node: publish_hz must be positive");
+  if (!options_.state_dir.empty()) std::filesystem::create_directories(options_.state_dir);
+  // The ZAP handler is bound before any CURVE socket, so no handshake slips past it.
+  if (options_.curve || options_.authenticate_telemetry)
+    zap_ = std::make_unique<net::ZapHandler>(context_, options_.authorised_client_keys, options_.log);
+  net::RequestServerOptions so;
+  so.endpoint = options_.command_endpoint;
+  so.curve = options_.curve;
+  so.server_keys = options_.server_keys;
+  if (!options_.state_dir.empty())
+    so.reply_journal = (std::filesystem::path(options_.state_dir) / "stage-replies.journal").string();
+  // Reads are harmless to repeat; everything that changes the stage is remembered.
+  so.remembered = [](const pb::Envelope& e) {
+    return e.has_move_to() || e.has_move_by() || e.has_stop() || e.has_home() || e.has_set_velocity();
+  };
+  so.log = options_.log;
+  server_ = std::make_unique<net::RequestServer>(context_, so);
+  net::PublisherOptions po;
+  po.endpoint = options_.telemetry_endpoint;
+  po.source = "stage";
+  po.curve = options_.authenticate_telemetry;
+  po.server_keys = options_.server_keys;
+  publisher_ = std::make_unique<net::Publisher>(context_, po);
+  stage_ = std::make_unique<stage::SimulatedStage>(options_.travel, stage::StageDynamics{},
+                                                   load_position(options_.state_dir, options_.travel));
+  last_advance_ = next_publish_ = Clock::now();
+}
+
+StageNode::~StageNode() {
+  if (stage_ && stage_->moving()) stage_->stop("stage node shut down");
+  save_position();
+  // Sockets close before the ZAP handler and the context.
+  publisher_.reset();
+  server_.reset();
+  zap_.reset();
+}
+
+void StageNode::log(const std::string& line) const {
+  if (options_.log) options_.log(line);
+}
+
+void StageNode::run(const std::atomic<bool>& stop) {
+  while (!stop) turn(std::chrono::milliseconds(1));
+}
+
+void StageNode::turn(std::chrono::milliseconds max_wait) {
+  server_->serve_for(max_wait, [this](const pb::Envelope& e) { return handle(e); },
+                     [this](const pb::Envelope& e) {
+                       if (move_ && e.client() == controller_) last_heard_ = Clock::now();
+                     });
+  const auto now = Clock::now();
+  stage_->advance(std::chrono::duration<double>(now - last_advance_).count());
+  last_advance_ = now;
+  collect_finished_move();
+  check_watchdog(now);
+  collect_finished_move();
+  if (now >= next_publish_) {
+    publish_position();
+    save_position();
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.publish_hz));
+    next_publish_ += period;
+    if (next_publish_ < now) next_publish_ = now + period;  // fell behind: skip, do not burst
+  }
+}
+
+pb::StagePosition StageNode::position_message() const {
+  const stage::StagePosition p = stage_->position();
+  pb::StagePosition m;
+  m.set_x_um(p.x_um);
+  m.set_y_um(p.y_um);
+  m.set_z_um(p.z_um);
+  m.set_moving(stage_->moving());
+  m.set_velocity_um_s(stage_->velocity());
+  m.set_clock_s(stage_->clock_s());
+  return m;
+}
+
+void StageNode::publish_position() {
+  pb::Telemetry t;
+  *t.mutable_stage_position() = position_message();
+  publisher_->publish("stage.position", t);
+}
+
+void StageNode::save_position() {
+  if (options_.state_dir.empty() || !stage_) return;
+  const stage::StagePosition p = stage_->position();
+  if (p.x_um == saved_position_.x_um && p.y_um == saved_position_.y_um && p.z_um == saved_position_.z_um) return;
+  pb::StagePosition m;
+  m.set_x_um(p.x_um), m.set_y_um(p.y_um), m.set_z_um(p.z_um);
+  // Written beside and renamed over, so a kill never leaves half a file.
+  const std::string path = position_file(options_.state_dir), tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f << net::serialize(m);
+    if (!f) {
+      log("cannot write " + tmp);
+      return;
+    }
+  }
+  std::filesystem::rename(tmp, path);
+  saved_position_ = p;
+}
+
+void StageNode::remember_completion(const pb::MoveCompletion& c) {
+  if (!completions_.count(c.move_command_id())) completion_order_.push_back(c.move_command_id());
+  completions_[c.move_command_id()] = c;
+  while (completion_order_.size() > kCompletionsKept) {
+    completions_.erase(completion_order_.front());
+    completion_order_.pop_front();
+  }
+}
+
+void StageNode::collect_finished_move() {
+  if (!move_ || move_->result.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+  const stage::MoveResult r = move_->result.get();
+  pb::MoveCompletion c;
+  c.set_move_command_id(move_->command_id);
+  c.set_state(to_state(r.status));
+  c.set_reason(r.reason);
+  *c.mutable_position() = position_message();
+  c.mutable_position()->set_x_um(r.position.x_um);
+  c.mutable_position()->set_y_um(r.position.y_um);
+  c.mutable_position()->set_z_um(r.position.z_um);
+  c.set_duration_s(r.duration_s);
+  remember_completion(c);
+  move_.reset();
+  controller_.clear();
+  pb::Telemetry t;
+  *t.mutable_move_completion() = c;
+  publisher_->publish("stage.move", t);
+  save_position();
+}
+
+void StageNode::check_watchdog(Clock::time_point now) {
+  if (!move_) return;
+  const double silent_ms = std::chrono::duration<double, std::milli>(now - last_heard_).count();
+  if (silent_ms <= options_.watchdog_ms) return;
+  char why[200];
+  std::snprintf(why, sizeof why, "watchdog: no command or heartbeat from client '%s' for %.0f ms (timeout %.0f ms)",
+                controller_.c_str(), silent_ms, options_.watchdog_ms);
+  log(std::string("stopped the stage: ") + why);
+  ++watchdog_stops_;
+  pb::Telemetry t;
+  pb::WatchdogStop* w = t.mutable_watchdog_stop();
+  w->set_client(controller_);
+  w->set_silent_ms(silent_ms);
+  w->set_timeout_ms(options_.watchdog_ms);
+  w->set_move_command_id(move_->command_id);
+  stage_->stop(why);
+  publisher_->publish("stage.watchdog", t);
+}
+
+pb::Reply StageNode::start_move(const pb::Envelope& e, const stage::MoveRequest& request) {
+  // A new move supersedes the running one: the stage ends that one first.
+  std::future<stage::MoveResult> f = stage_->move_to(request);
+  collect_finished_move();
+  if (f.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+    const stage::MoveResult r = f.get();  // refused at once (limits), the reason passed on
+    pb::Reply reply = net::error_reply(e.command_id(), pb::REFUSED, r.reason);
+    pb::MoveCompletion* c = reply.mutable_move();
+    c->set_move_command_id(e.command_id());
+    c->set_state(to_state(r.status));
+    c->set_reason(r.reason);
+    *c->mutable_position() = position_message();
+    remember_completion(*c);
+    log("refused " + net::payload_name(e) + " from '" + e.client() + "': " + r.reason);
+    return reply;
+  }
+  move_ = ActiveMove{e.command_id(), e.client(), std::move(f)};
+  controller_ = e.client();
+  last_heard_ = Clock::now();
+  pb::Reply reply = net::ok_reply(e.command_id());
+  pb::MoveCompletion* c = reply.mutable_move();
+  c->set_move_command_id(e.command_id());
+  c->set_state(pb::MOVING);
+  *c->mutable_position() = position_message();
+  return reply;
+}
+
+pb::Reply StageNode::handle(const pb::Envelope& e) {
+  const double timeout_default = options_.default_move_timeout_s;
+  switch (e.payload_case()) {
+    case pb::Envelope::kMoveTo: {
+      const pb::MoveTo& m = e.move_to();
+      stage::MoveRequest r;
+      r.target = {m.x_um(), m.y_um(), m.z_um()};
+      r.speed_um_s = m.speed_um_s();
+      r.timeout_s = m.timeout_s() > 0 ? m.timeout_s() : timeout_default;
+      return start_move(e, r);
+    }
+    case pb::Envelope::kMoveBy: {
+      const pb::MoveBy& m = e.move_by();
+      const stage::StagePosition p = stage_->position();
+      stage::MoveRequest r;
+      r.target = {p.x_um + m.dx_um(), p.y_um + m.dy_um(), p.z_um + m.dz_um()};
+      r.speed_um_s = m.speed_um_s();
+      r.timeout_s = m.timeout_s() > 0 ? m.timeout_s() : timeout_default;
+      return start_move(e, r);
+    }
+    case pb::Envelope::kHome: {
+      stage::MoveRequest r;
+      r.target = {0, 0, options_.travel.z_min_um};
+      r.timeout_s = timeout_default;
+      return start_move(e, r);
+    }
+    case pb::Envelope::kStop: {
+      const std::string why = e.stop().reason().empty() ? "stop from client '" + e.client() + "'"
+                                                         : "stop from client '" + e.client() + "': " + e.stop().reason();
+      stage_->stop(why);
+      collect_finished_move();
+      pb::Reply reply = net::ok_reply(e.command_id());
+      *reply.mutable_position() = position_message();
+      return reply;
+    }
+    case pb::Envelope::kSetVelocity: {
+      try {
+        stage_->set_velocity(e.set_velocity().speed_um_s());
+      } catch (const InputError& err) {
+        return net::error_reply(e.command_id(), pb::REFUSED, err.what());
+      }
+      pb::Reply reply = net::ok_reply(e.command_id());
+      *reply.mutable_position() = position_message();
+      return reply;
+    }
+    case pb::Envelope::kGetPosition:
+    case pb::Envelope::kHeartbeat: {
+      pb::Reply reply = net::ok_reply(e.command_id());
+      *reply.mutable_position() = position_message();
+      return reply;
+    }
+    case pb::Envelope::kGetMoveStatus: {
+      const std::string& id = e.get_move_status().move_command_id();
+      pb::Reply reply = net::ok_reply(e.command_id());
+      if (move_ && move_->command_id == id) {
+        pb::MoveCompletion* c = reply.mutable_move();
+        c->set_move_command_id(id);
+        c->set_state(pb::MOVING);
+        *c->mutable_position() = position_message();
+        return reply;
+      }
+      const auto it = completions_.find(id);
+      if (it == completions_.end())
+        return net::error_reply(e.command_id(), pb::UNKNOWN_MOVE,
+                                "no move '" + id + "' here (not sent, too old, or the node restarted during it)");
+      *reply.mutable_move() = it->second;
+      return reply;
+    }
+    case pb::Envelope::PAYLOAD_NOT_SET: break;
+  }
+  return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD, "the stage node does not serve " + net::payload_name(e));
+}
+
+}  // namespace multiscope::nodes
