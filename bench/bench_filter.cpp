@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <opencv2/core.hpp>
+#include <string>
 #include <opencv2/imgproc.hpp>
 
 #include "multiscope/filter/fft.h"
@@ -71,12 +72,16 @@ void BM_Fft_forward_inverse(benchmark::State& st) {
   st.SetLabel(ms::filter::backend_name(backend));
 }
 
-// notch:auto on one 640x480 view (the peaks are found every time).
-void BM_Notch_auto(benchmark::State& st) {
+// notch:auto on one 640x480 view: cold (refresh=1, the peaks searched every
+// frame, as on a single image) and steady (the default: the kept peaks
+// reused, only the band's columns transformed; the median is such a frame).
+void BM_Notch_auto(benchmark::State& st, bool steady) {
   cv::setNumThreads(1);
   const auto backend = st.range(0) ? ms::filter::FftBackend::opencv : ms::filter::FftBackend::fftw;
   const cv::Mat img = noisy_view(1);
-  ms::filter::NotchFilter f({}, backend);
+  ms::filter::NotchOptions o;
+  if (!steady) o.refresh_frames = 1;
+  ms::filter::NotchFilter f(o, backend);
   std::vector<ms::filter::SpectralPeak> peaks;
   benchmark::DoNotOptimize(f.apply(img, &peaks));  // plans the transforms
   std::vector<double> t;
@@ -91,8 +96,10 @@ void BM_Notch_auto(benchmark::State& st) {
   st.SetLabel(ms::filter::backend_name(backend));
 }
 
-// The default pipeline on three views, one Pipeline per camera.
-void BM_Pipeline_default_three_views(benchmark::State& st) {
+// The default pipeline on three views, one Pipeline per camera; `cold`
+// searches the peaks on every frame (notch:auto,refresh=1), `rig` uses the
+// paper's fixed levels per camera instead of levels:auto.
+void BM_Pipeline_three_views(benchmark::State& st, bool cold, bool rig) {
   cv::setNumThreads(1);
   std::vector<cv::Mat> views;
   std::vector<ms::filter::Pipeline> pipes;
@@ -100,7 +107,10 @@ void BM_Pipeline_default_three_views(benchmark::State& st) {
     cv::Mat v = noisy_view(s);
     v.convertTo(v, CV_8U, 0.4 + 0.25 * double(s), 10.0 * double(s));  // three brightnesses
     views.push_back(v);
-    pipes.push_back(ms::filter::Pipeline::parse(ms::filter::kDefaultPipeline));
+    const char* levels[3] = {"levels:black=30", "levels:black=30,white=150", "levels:black=30,white=110"};
+    std::string text = rig ? std::string(levels[s - 1]) + "|notch:auto|open:3" : ms::filter::kDefaultPipeline;
+    if (cold) text.replace(text.find("notch:auto"), 10, "notch:auto,refresh=1");
+    pipes.push_back(ms::filter::Pipeline::parse(text));
     benchmark::DoNotOptimize(pipes.back().apply(views.back()));
   }
   std::vector<double> t;
@@ -111,6 +121,8 @@ void BM_Pipeline_default_three_views(benchmark::State& st) {
   }
   st.counters["median_ms"] = median(t);
 }
+void BM_Pipeline_default_three_views(benchmark::State& st, bool cold) { BM_Pipeline_three_views(st, cold, false); }
+void BM_Pipeline_rig_three_views(benchmark::State& st, bool cold) { BM_Pipeline_three_views(st, cold, true); }
 
 // A step through the pipeline against the OpenCV call it wraps.
 void BM_Step_vs_OpenCV(benchmark::State& st, const char* step, int which) {
@@ -145,8 +157,12 @@ BENCHMARK(BM_Fft_forward_inverse)
     ->Args({720, 540, 0})  // ... and with cv::dft (its optimal size)
     ->Args({720, 540, 1})
     ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Notch_auto)->ArgNames({"opencv"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Pipeline_default_three_views)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Notch_auto, cold, false)->ArgNames({"opencv"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Notch_auto, steady, true)->ArgNames({"opencv"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline_default_three_views, cold, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline_default_three_views, steady, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline_rig_three_views, cold, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline_rig_three_views, steady, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Step_vs_OpenCV, open3, "open:3", 0)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Step_vs_OpenCV, median5, "rank:median,size=5", 1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Step_vs_OpenCV, rank25_size3, "rank:p=25", 2)->Unit(benchmark::kMillisecond);

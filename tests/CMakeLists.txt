@@ -42,6 +42,7 @@ multiscope_test(test_filter
   filter/fft_test.cpp
   filter/histogram_levels_test.cpp
   filter/notch_test.cpp
+  filter/notch_reuse_test.cpp
   filter/morphology_test.cpp
   filter/local_steps_test.cpp
   filter/pipeline_test.cpp

@@ -80,6 +80,48 @@ TEST(Spectrum, PeriodicPlusSmooth) {
   EXPECT_LT(jump_p, 0.25 * jump_u);
 }
 
+// The column-subset transform gives the full transform's columns, and back
+// the full inverse of a spectrum that is zero on the other columns.
+TEST(Fft, ColumnSubsetMatchesTheFullTransform) {
+  for (const cv::Size size : {cv::Size(672, 504), cv::Size(33, 20), cv::Size(40, 27)}) {
+    SCOPED_TRACE(::testing::Message() << size);
+    const int rows = size.height - 5;  // the rest: zero padding
+    cv::Mat img(size, CV_32F, cv::Scalar(0));
+    cv::randu(img.rowRange(0, rows), -100, 100);
+    const std::vector<int> us{size.width / 2, 0, 3, 4, 9};
+    RealFft2d full(size, FftBackend::fftw);
+    ColumnSubsetFft sub(size);
+    sub.set_columns(us);
+    img.copyTo(full.real());
+    img.copyTo(sub.real());
+    sub.real().rowRange(rows, size.height).setTo(12345.f);  // ignored: taken as zero
+    full.forward();
+    sub.forward(rows);
+    ASSERT_EQ(sub.spectrum().rows, int(us.size()));
+    double worst = 0, scale = 0;
+    for (size_t j = 0; j < us.size(); ++j)
+      for (int v = 0; v < size.height; ++v) {
+        const cv::Vec2f a = sub.spectrum().at<cv::Vec2f>(int(j), v), b = full.half().at<cv::Vec2f>(v, us[j]);
+        worst = std::max(worst, double(std::hypot(a[0] - b[0], a[1] - b[1])));
+        scale = std::max(scale, double(std::hypot(b[0], b[1])));
+      }
+    EXPECT_LE(worst, 1e-5 * scale);
+    // Back: zero every other column of the full spectrum.
+    cv::Mat kept(full.half().size(), CV_32FC2, cv::Scalar::all(0));
+    for (int u : us) full.half().col(u).copyTo(kept.col(u));
+    kept.copyTo(full.half());
+    full.inverse();
+    sub.inverse(rows);
+    double err = 0, ref = 0;
+    cv::minMaxLoc(cv::abs(sub.real().rowRange(0, rows) - full.real().rowRange(0, rows)), nullptr, &err);
+    cv::minMaxLoc(cv::abs(full.real()), nullptr, &ref);
+    EXPECT_LE(err, 1e-5 * ref);
+    EXPECT_GT(ref, 0.0);
+  }
+  ColumnSubsetFft sub({16, 16});
+  EXPECT_THROW(sub.set_columns({9}), std::out_of_range);
+}
+
 TEST(Spectrum, DisplayIsCentred) {
   cv::Mat img(64, 64, CV_32F);
   for (int y = 0; y < 64; ++y)

@@ -2,7 +2,9 @@
 
 #include <fftw3.h>
 
+#include <algorithm>
 #include <mutex>
+#include <stdexcept>
 
 #include "multiscope/common/error.h"
 
@@ -78,6 +80,101 @@ void RealFft2d::inverse() {
   }
   half_to_ccs(half_, ccs_);
   cv::dft(ccs_, real_, cv::DFT_INVERSE | cv::DFT_REAL_OUTPUT);
+}
+
+// Rows and columns kept 32-byte aligned (FFTW's new-array execution needs
+// the alignment its plans were made for).
+struct ColumnSubsetFft::Plans {
+  float* real = nullptr;        // H rows of row_floats
+  fftwf_complex* row = nullptr;  // one row of the half spectrum
+  fftwf_complex* columns = nullptr;
+  int row_floats = 0, column_len = 0, capacity = 0;
+  fftwf_plan row_forward = nullptr, row_inverse = nullptr, column_forward = nullptr, column_inverse = nullptr;
+  ~Plans() {
+    std::lock_guard<std::mutex> lock(planner_lock());
+    for (fftwf_plan p : {row_forward, row_inverse, column_forward, column_inverse})
+      if (p) fftwf_destroy_plan(p);
+    fftwf_free(real);
+    fftwf_free(row);
+    fftwf_free(columns);
+  }
+};
+
+ColumnSubsetFft::ColumnSubsetFft(cv::Size size, FftPlanning planning) : size_(size) {
+  if (size.width < 2 || size.height < 2) throw InputError("fft: image must be at least 2x2");
+  plans_ = std::make_unique<Plans>();
+  Plans& p = *plans_;
+  const int hw = size.width / 2 + 1;
+  p.row_floats = (size.width + 7) / 8 * 8;
+  p.column_len = (size.height + 3) / 4 * 4;
+  p.capacity = 1;
+  p.real = fftwf_alloc_real(size_t(p.row_floats) * size.height);
+  p.row = fftwf_alloc_complex(size_t(hw));
+  p.columns = fftwf_alloc_complex(size_t(p.column_len));
+  if (!p.real || !p.row || !p.columns) throw std::bad_alloc();
+  {
+    const unsigned flags = planning == FftPlanning::measure ? FFTW_MEASURE : FFTW_ESTIMATE;
+    std::lock_guard<std::mutex> lock(planner_lock());
+    p.row_forward = fftwf_plan_dft_r2c_1d(size.width, p.real, p.row, flags);
+    p.row_inverse = fftwf_plan_dft_c2r_1d(size.width, p.row, p.real, flags);
+    p.column_forward = fftwf_plan_dft_1d(size.height, p.columns, p.columns, FFTW_FORWARD, flags);
+    p.column_inverse = fftwf_plan_dft_1d(size.height, p.columns, p.columns, FFTW_BACKWARD, flags);
+  }
+  for (fftwf_plan q : {p.row_forward, p.row_inverse, p.column_forward, p.column_inverse})
+    if (!q) throw std::runtime_error("fft: FFTW could not plan the transform");
+  real_ = cv::Mat(size, CV_32F, p.real, size_t(p.row_floats) * sizeof(float));
+  spectrum_ = cv::Mat(0, size.height, CV_32FC2);
+}
+
+ColumnSubsetFft::~ColumnSubsetFft() = default;
+
+void ColumnSubsetFft::set_columns(const std::vector<int>& u) {
+  Plans& p = *plans_;
+  for (int k : u)
+    if (k < 0 || k > size_.width / 2) throw std::out_of_range("fft: column out of the half spectrum");
+  if (int(u.size()) > p.capacity) {
+    fftwf_complex* c = fftwf_alloc_complex(size_t(p.column_len) * u.size());
+    if (!c) throw std::bad_alloc();
+    fftwf_free(p.columns);
+    p.columns = c;
+    p.capacity = int(u.size());
+  }
+  u_ = u;
+  spectrum_ = cv::Mat(int(u.size()), size_.height, CV_32FC2, p.columns, size_t(p.column_len) * sizeof(fftwf_complex));
+}
+
+void ColumnSubsetFft::forward(int rows) {
+  Plans& p = *plans_;
+  rows = std::clamp(rows, 0, size_.height);
+  const int n = int(u_.size());
+  for (int y = 0; y < rows; ++y) {
+    fftwf_execute_dft_r2c(p.row_forward, p.real + size_t(y) * p.row_floats, p.row);
+    for (int j = 0; j < n; ++j) {
+      fftwf_complex& c = p.columns[size_t(j) * p.column_len + y];
+      c[0] = p.row[u_[j]][0], c[1] = p.row[u_[j]][1];
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    fftwf_complex* c = p.columns + size_t(j) * p.column_len;
+    std::fill(&c[rows][0], &c[size_.height][0], 0.f);
+    fftwf_execute_dft(p.column_forward, c, c);
+  }
+}
+
+void ColumnSubsetFft::inverse(int rows) {
+  Plans& p = *plans_;
+  rows = std::clamp(rows, 0, size_.height);
+  const int n = int(u_.size()), hw = size_.width / 2 + 1;
+  for (int j = 0; j < n; ++j) fftwf_execute_dft(p.column_inverse, p.columns + size_t(j) * p.column_len,
+                                                p.columns + size_t(j) * p.column_len);
+  for (int y = 0; y < rows; ++y) {
+    std::fill(&p.row[0][0], &p.row[hw][0], 0.f);  // c2r destroys its input
+    for (int j = 0; j < n; ++j) {
+      const fftwf_complex& c = p.columns[size_t(j) * p.column_len + y];
+      p.row[u_[j]][0] = c[0], p.row[u_[j]][1] = c[1];
+    }
+    fftwf_execute_dft_c2r(p.row_inverse, p.row, p.real + size_t(y) * p.row_floats);
+  }
 }
 
 // cv::dft's CCS for a real W x H image: each row is transformed to

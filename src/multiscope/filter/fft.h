@@ -5,6 +5,7 @@
 // + vy/H)}; the other half is the complex conjugate, F(-u, -v) = conj F(u, v).
 #include <memory>
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace multiscope::filter {
 
@@ -40,6 +41,40 @@ class RealFft2d {
   cv::Size size_;
   FftBackend backend_;
   cv::Mat real_, half_, ccs_;  // ccs_: cv::dft's packed layout
+  std::unique_ptr<Plans> plans_;
+};
+
+// The same 2-D real DFT (FFTW only) when the half spectrum is wanted on a
+// few of its columns: every row is transformed, but only the chosen columns
+// down the image (a notch band covers a few dozen of the 337 columns of a
+// 672-wide transform, so this costs about 60 % of the full pair). Rows at or
+// past `rows` are taken as zero (the zero padding) on the way in and not
+// computed on the way out.
+class ColumnSubsetFft {
+ public:
+  ColumnSubsetFft(cv::Size size, FftPlanning planning = FftPlanning::measure);
+  ~ColumnSubsetFft();
+  ColumnSubsetFft(const ColumnSubsetFft&) = delete;
+  ColumnSubsetFft& operator=(const ColumnSubsetFft&) = delete;
+
+  cv::Size size() const { return size_; }
+  // Columns u of the half spectrum (0..W/2, each once), in any order.
+  void set_columns(const std::vector<int>& u);
+  const std::vector<int>& columns() const { return u_; }
+  // CV_32F, size(): input of forward(), output of inverse().
+  cv::Mat& real() { return real_; }
+  // CV_32FC2, columns().size() x H: row j is column columns()[j] of the half
+  // spectrum, v = 0..H-1. Output of forward(), input of inverse() (destroyed).
+  cv::Mat& spectrum() { return spectrum_; }
+
+  void forward(int rows);  // real() -> spectrum(), unnormalised
+  void inverse(int rows);  // spectrum() -> real() rows 0..rows-1, the other columns taken as zero
+
+ private:
+  struct Plans;
+  cv::Size size_;
+  std::vector<int> u_;
+  cv::Mat real_, spectrum_;
   std::unique_ptr<Plans> plans_;
 };
 

@@ -91,20 +91,21 @@ struct NotchFilter::Padded {
   double width_bins = 0;
   std::unique_ptr<RealFft2d> fft;
   std::vector<float> cx, cy, nx, ny;
-  cv::Mat power, logpow, background, keep;
+  cv::Mat power, logpow, background;
   std::vector<float> row;
 
-  Padded(cv::Size size, double width, FftBackend backend, FftPlanning planning) : image(size), width_bins(width) {
+  Padded(cv::Size size, double width, FftBackend fft_backend, FftPlanning fft_planning)
+      : image(size), width_bins(width), backend(fft_backend), planning(fft_planning) {
     const double sx = size.width / (2 * kPi * width), sy = size.height / (2 * kPi * width);  // envelope, px
     // Zero padding keeps the far side of the image, which the circular
     // transform wraps round, out of the envelope's reach; since the
     // certainty is small near the borders, 3/4 of a sigma is enough (1.5
     // sigmas gain 0.1 dB on the test gratings).
-    auto pad = [backend](int need) {
-      return backend == FftBackend::fftw ? fast_size(need) : cv::getOptimalDFTSize(need);
+    auto pad = [fft_backend](int need) {
+      return fft_backend == FftBackend::fftw ? fast_size(need) : cv::getOptimalDFTSize(need);
     };
     transform = {pad(size.width + int(std::ceil(0.75 * sx))), pad(size.height + int(std::ceil(0.75 * sy)))};
-    fft = std::make_unique<RealFft2d>(transform, backend, planning);
+    fft = std::make_unique<RealFft2d>(transform, fft_backend, fft_planning);
     cx = certainty(size.width);
     cy = certainty(size.height);
     nx = inverse_normaliser(cx, sx, transform.width);
@@ -113,11 +114,30 @@ struct NotchFilter::Padded {
     for (float& v : nx) v *= unscale;
   }
 
-  // Loads the image into the transform and takes it forward.
-  void load(const cv::Mat& grey8) {
-    cv::Mat& r = fft->real();
+  // Reuse between frames (automatic mode): the peaks of the last search, the
+  // spectrum at each when found, and how many frames used them.
+  bool searched = false;
+  int frames_on_peaks = 0;
+  std::vector<SpectralPeak> kept;
+  struct AtPeak {
+    float mean = -1;
+    bool off_centre = false;
+  };
+  std::vector<AtPeak> kept_at;
+  // What depends on the peaks only: the band (1 - the notches, half layout)
+  // and, with FFTW, the columns it touches and the band on them.
+  std::vector<SpectralPeak> band_peaks;
+  bool band_ready = false;
+  cv::Mat band, column_band;
+  std::unique_ptr<ColumnSubsetFft> columns;
+  std::vector<int> column_of;  // column u -> row of columns->spectrum(), -1 if not there
+  FftBackend backend;
+  FftPlanning planning;
+
+  // The image, mean removed, times its certainty, zero-padded into r.
+  void window(const cv::Mat& grey8, cv::Mat& r, int rows) const {
     const float mean = float(cv::mean(grey8)[0]);
-    for (int y = 0; y < transform.height; ++y) {
+    for (int y = 0; y < rows; ++y) {
       float* o = r.ptr<float>(y);
       if (y >= image.height) {
         std::fill(o, o + transform.width, 0.f);
@@ -128,6 +148,11 @@ struct NotchFilter::Padded {
       for (int x = 0; x < image.width; ++x) o[x] = (float(in[x]) - mean) * cx[x] * wy;
       std::fill(o + image.width, o + transform.width, 0.f);
     }
+  }
+
+  // Loads the image into the transform and takes it forward.
+  void load(const cv::Mat& grey8) {
+    window(grey8, fft->real(), transform.height);
     fft->forward();
   }
 
@@ -147,11 +172,66 @@ struct NotchFilter::Padded {
     return find_peaks(logpow, transform, image, o, width_bins, background);
   }
 
-  cv::Mat filter(const cv::Mat& grey8, const std::vector<SpectralPeak>& peaks) {
-    cv::Mat& half = fft->half();
-    keep.create(half.size(), CV_32F);
-    keep.setTo(1.f);
+  // The mean power over the 3x3 transform bins round a peak, and whether a
+  // neighbour holds more than twice the centre's (the peak has moved by a
+  // bin or so); `bin(k, l)` gives the half spectrum at 0 <= k <= W/2 (or
+  // nullptr if it lacks it: mean -1).
+  template <class Bin>
+  AtPeak at_peak(const SpectralPeak& p, Bin bin) const {
     const int w = transform.width, h = transform.height;
+    const int k0 = int(std::lround(p.u_bins * w / image.width)), l0 = int(std::lround(p.v_bins * h / image.height));
+    float s = 0, centre = 0, most = 0;
+    for (int dl = -1; dl <= 1; ++dl)
+      for (int dk = -1; dk <= 1; ++dk) {
+        int k = (((k0 + dk) % w) + w) % w, l = (((l0 + dl) % h) + h) % h;
+        if (k > w / 2) k = w - k, l = (h - l) % h;  // the conjugate: the same power
+        const cv::Vec2f* z = bin(k, l);
+        if (!z) return {};
+        const float pw = (*z)[0] * (*z)[0] + (*z)[1] * (*z)[1];
+        s += pw;
+        if (dk || dl) most = std::max(most, pw);
+        else centre = pw;
+      }
+    return {s / 9.f, most > 2 * centre};
+  }
+  std::vector<AtPeak> at_kept_full() const {
+    std::vector<AtPeak> out;
+    const cv::Mat& half = fft->half();
+    for (const SpectralPeak& p : kept)
+      out.push_back(at_peak(p, [&](int k, int l) { return &half.at<cv::Vec2f>(l, k); }));
+    return out;
+  }
+  // Is every kept peak still there? One that lost more than half its
+  // strength (in dB), or 6 dB, or moved off its bin, means the noise changed.
+  bool kept_still_there(const std::vector<AtPeak>& now) const {
+    for (size_t i = 0; i < kept.size(); ++i) {
+      const double allowed_db = std::min(6.0, 0.5 * kept[i].strength_db);
+      if (!(now[i].mean >= kept_at[i].mean * std::pow(10.0, -allowed_db / 10.0))) return false;
+      if (now[i].off_centre && !kept_at[i].off_centre) return false;
+    }
+    return true;
+  }
+
+  // A full search on the loaded transform; its peaks are kept for the next frames.
+  std::vector<SpectralPeak> search_and_keep(const PeakSearchOptions& o) {
+    kept = search(o);
+    kept_at = at_kept_full();
+    searched = true;
+    frames_on_peaks = 1;
+    return kept;
+  }
+
+  void make_band(const std::vector<SpectralPeak>& peaks) {
+    auto same = [&] {
+      if (!band_ready || peaks.size() != band_peaks.size()) return false;
+      for (size_t i = 0; i < peaks.size(); ++i)
+        if (peaks[i].u_bins != band_peaks[i].u_bins || peaks[i].v_bins != band_peaks[i].v_bins) return false;
+      return true;
+    };
+    if (same()) return;
+    const int w = transform.width, h = transform.height;
+    band.create(h, w / 2 + 1, CV_32F);
+    band.setTo(1.f);  // the product of the notches, then 1 - it
     const double su = double(image.width) / w, sv = double(image.height) / h;  // transform -> image bins
     const double reach = 4 * width_bins, inv2s2 = 0.5 / (width_bins * width_bins);
     for (const SpectralPeak& p : peaks)
@@ -163,18 +243,35 @@ struct NotchFilter::Padded {
           const double du = (k - cu) * su;
           for (int l = int(std::ceil(cv_ - reach / sv)); l <= int(std::floor(cv_ + reach / sv)); ++l) {
             const double dv = (l - cv_) * sv, d2 = du * du + dv * dv;
-            if (d2 < reach * reach) keep.at<float>(((l % h) + h) % h, km) *= float(1.0 - std::exp(-d2 * inv2s2));
+            if (d2 < reach * reach) band.at<float>(((l % h) + h) % h, km) *= float(1.0 - std::exp(-d2 * inv2s2));
           }
         }
       }
-    for (int l = 0; l < half.rows; ++l) {  // the band-pass: what the notches take out
-      cv::Vec2f* z = half.ptr<cv::Vec2f>(l);
-      const float* g = keep.ptr<float>(l);
-      for (int k = 0; k < half.cols; ++k) z[k] *= 1.f - g[k];
+    band = 1.f - band;  // the band-pass: what the notches take out
+    band_peaks = peaks;
+    band_ready = true;
+    if (backend != FftBackend::fftw) return;
+    // The columns the band touches, for frames that reuse these peaks.
+    std::vector<int> us;
+    for (int k = 0; k < band.cols; ++k)
+      for (int l = 0; l < h; ++l)
+        if (band.at<float>(l, k) != 0.f) {
+          us.push_back(k);
+          break;
+        }
+    if (!columns) columns = std::make_unique<ColumnSubsetFft>(transform, planning);
+    columns->set_columns(us);
+    column_of.assign(band.cols, -1);
+    column_band.create(int(us.size()), h, CV_32F);
+    for (size_t j = 0; j < us.size(); ++j) {
+      column_of[us[j]] = int(j);
+      for (int l = 0; l < h; ++l) column_band.at<float>(int(j), l) = band.at<float>(l, us[j]);
     }
-    fft->inverse();
+  }
+
+  // The image minus the estimate (noise: the inverse transform, unnormalised).
+  cv::Mat subtract(const cv::Mat& grey8, const cv::Mat& noise) {
     cv::Mat out(image, CV_8U);
-    const cv::Mat& noise = fft->real();
     row.resize(image.width);
     for (int y = 0; y < image.height; ++y) {
       const uchar* in = grey8.ptr<uchar>(y);
@@ -184,6 +281,45 @@ struct NotchFilter::Padded {
       cv::Mat(1, image.width, CV_32F, row.data()).convertTo(out.row(y), CV_8U);  // rounds and saturates, SIMD
     }
     return out;
+  }
+
+  // On the loaded transform.
+  cv::Mat filter(const cv::Mat& grey8, const std::vector<SpectralPeak>& peaks) {
+    make_band(peaks);
+    cv::Mat& half = fft->half();
+    for (int l = 0; l < half.rows; ++l) {
+      cv::Vec2f* z = half.ptr<cv::Vec2f>(l);
+      const float* g = band.ptr<float>(l);
+      for (int k = 0; k < half.cols; ++k) z[k] *= g[k];
+    }
+    fft->inverse();
+    return subtract(grey8, fft->real());
+  }
+
+  // A frame on the kept peaks: the transform on the band's columns only.
+  // Empty if the kept peaks are gone (the caller searches again).
+  cv::Mat filter_on_kept(const cv::Mat& grey8) {
+    make_band(kept);
+    if (!columns) {  // cv::dft: the full transform, no search
+      load(grey8);
+      return kept_still_there(at_kept_full()) ? filter(grey8, kept) : cv::Mat();
+    }
+    window(grey8, columns->real(), image.height);
+    columns->forward(image.height);
+    cv::Mat& spec = columns->spectrum();
+    std::vector<AtPeak> now;
+    for (const SpectralPeak& p : kept)
+      now.push_back(at_peak(p, [&](int k, int l) -> const cv::Vec2f* {
+        return column_of[k] < 0 ? nullptr : &spec.at<cv::Vec2f>(column_of[k], l);
+      }));
+    if (!kept_still_there(now)) return {};
+    for (int j = 0; j < spec.rows; ++j) {
+      cv::Vec2f* z = spec.ptr<cv::Vec2f>(j);
+      const float* g = column_band.ptr<float>(j);
+      for (int l = 0; l < spec.cols; ++l) z[l] *= g[l];
+    }
+    columns->inverse(image.height);
+    return subtract(grey8, columns->real());
   }
 };
 
@@ -229,6 +365,7 @@ struct NotchFilter::Plain {
 NotchFilter::NotchFilter(NotchOptions options, FftBackend backend, FftPlanning planning)
     : options_(std::move(options)), backend_(backend), planning_(planning) {
   if (!(options_.width_bins > 0)) throw InputError("notch: width: must be positive");
+  if (options_.refresh_frames < 1) throw InputError("notch: refresh: must be at least 1");
   if (options_.mode == NotchMode::mask && (options_.mask.empty() || options_.mask.type() != CV_8UC1))
     throw InputError("notch: mask: expected an 8-bit grey mask image");
 }
@@ -236,16 +373,21 @@ NotchFilter::~NotchFilter() = default;
 NotchFilter::NotchFilter(NotchFilter&&) noexcept = default;
 NotchFilter& NotchFilter::operator=(NotchFilter&&) noexcept = default;
 
+NotchFilter::Padded& NotchFilter::padded_for(cv::Size size) {
+  if (!padded_ || padded_->image != size)
+    padded_ = std::make_unique<Padded>(size, options_.width_bins, backend_, planning_);
+  return *padded_;
+}
+
 std::vector<SpectralPeak> NotchFilter::find(const cv::Mat& grey8) {
   check_input(grey8, options_);
   std::vector<SpectralPeak> peaks;
   if (options_.mode == NotchMode::listed) {
     for (const cv::Point2d& f : options_.at_bins) peaks.push_back(make_peak(f.x, f.y, grey8.size()));
   } else if (options_.mode == NotchMode::automatic) {
-    if (!padded_ || padded_->image != grey8.size())
-      padded_ = std::make_unique<Padded>(grey8.size(), options_.width_bins, backend_, planning_);
-    padded_->load(grey8);
-    peaks = padded_->search(options_.search);
+    Padded& p = padded_for(grey8.size());
+    p.load(grey8);
+    peaks = p.search(options_.search);
   }
   return peaks;
 }
@@ -257,15 +399,32 @@ cv::Mat NotchFilter::apply(const cv::Mat& grey8, std::vector<SpectralPeak>* remo
     if (!plain_) plain_ = std::make_unique<Plain>();
     return plain_->filter(grey8, options_.mask, backend_, planning_);
   }
-  std::vector<SpectralPeak> peaks = find(grey8);  // automatic: loads the transform too
+  if (options_.mode == NotchMode::listed) {
+    const std::vector<SpectralPeak> peaks = find(grey8);
+    if (removed) *removed = peaks;
+    if (peaks.empty()) return grey8.clone();
+    Padded& p = padded_for(grey8.size());
+    p.load(grey8);
+    return p.filter(grey8, peaks);
+  }
+  Padded& p = padded_for(grey8.size());  // a new size starts afresh
+  if (p.searched && p.frames_on_peaks < options_.refresh_frames) {
+    ++p.frames_on_peaks;
+    if (p.kept.empty()) {
+      if (removed) removed->clear();
+      return grey8.clone();
+    }
+    cv::Mat out = p.filter_on_kept(grey8);
+    if (!out.empty()) {
+      if (removed) *removed = p.kept;
+      return out;
+    }
+  }
+  p.load(grey8);
+  const std::vector<SpectralPeak> peaks = p.search_and_keep(options_.search);
   if (removed) *removed = peaks;
   if (peaks.empty()) return grey8.clone();
-  if (options_.mode == NotchMode::listed) {
-    if (!padded_ || padded_->image != grey8.size())
-      padded_ = std::make_unique<Padded>(grey8.size(), options_.width_bins, backend_, planning_);
-    padded_->load(grey8);
-  }
-  return padded_->filter(grey8, peaks);
+  return p.filter(grey8, peaks);
 }
 
 cv::Mat spectrum_display(const cv::Mat& grey8, FftBackend backend) {

@@ -23,6 +23,15 @@ struct NotchOptions {
   // automatic, listed: notch gain 1 - exp(-d^2 / (2 width^2)), d the distance
   // from the peak in image bins.
   double width_bins = 3.0;
+  // automatic: the noise of a camera is fixed-pattern, so the peaks found on
+  // one frame serve the next ones. A full search runs on the first frame (and
+  // after a change of image size), then every refresh_frames-th frame, and on
+  // any frame where the power at a kept peak has fallen by more than half its
+  // strength in dB, or 6 dB (the grating changed: that frame is searched
+  // afresh). On the frames between, only the band's columns are transformed.
+  // A peak that appears is found within refresh_frames frames. 1 = search
+  // every frame.
+  int refresh_frames = 10;
   cv::Mat mask;  // mask: 8-bit, the image size, centred (DC at (W/2, H/2)), 0 = remove, 255 = keep
 };
 
@@ -37,12 +46,15 @@ class NotchFilter {
   NotchFilter& operator=(NotchFilter&&) noexcept;
 
   // The filtered 8-bit image; `removed`, if given, gets the notched peaks
-  // (none in mask mode). Automatic mode with no peak returns the input as is.
+  // (none in mask mode). Automatic mode with no peak returns the input as is;
+  // it reuses its peaks on later frames (NotchOptions::refresh_frames).
   // Throws InputError on an empty or non-8-bit image, one smaller than 16x16,
   // or a mask of another size.
   cv::Mat apply(const cv::Mat& grey8, std::vector<SpectralPeak>* removed = nullptr);
 
-  // The peaks apply() would notch (automatic: found; listed: as given; mask: none).
+  // The peaks apply() would notch on a first frame (automatic: found, always
+  // by a full search, leaving apply()'s kept peaks alone; listed: as given;
+  // mask: none).
   std::vector<SpectralPeak> find(const cv::Mat& grey8);
 
   const NotchOptions& options() const { return options_; }
@@ -51,6 +63,7 @@ class NotchFilter {
  private:
   struct Padded;
   struct Plain;
+  Padded& padded_for(cv::Size size);
   NotchOptions options_;
   FftBackend backend_;
   FftPlanning planning_;

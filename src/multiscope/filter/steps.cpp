@@ -237,13 +237,13 @@ const std::vector<std::string>& step_names() {
 
 NotchOptions parse_notch_args(const std::string& args, const std::string& where) {
   const StepArgs a(where, args, {"at"});
-  a.check_known({"mask", "at", "threshold", "min_freq", "max", "width"});
+  a.check_known({"mask", "at", "threshold", "min_freq", "max", "width", "refresh"});
   one_word(a, {"auto"});
   NotchOptions o;
   const bool mask = a.has("mask"), at = a.has("at");
   if (mask && at) a.fail("at", "give mask= or at=, not both");
   if ((mask || at) && !a.words().empty()) a.fail(mask ? "mask" : "at", "not with 'auto'");
-  for (const char* k : {"threshold", "min_freq", "max"})
+  for (const char* k : {"threshold", "min_freq", "max", "refresh"})
     if ((mask || at) && a.has(k)) a.fail(k, "only for auto");
   if (mask && a.has("width")) a.fail("width", "not with mask= (the mask is used as painted)");
   o.mode = mask ? NotchMode::mask : at ? NotchMode::listed : NotchMode::automatic;
@@ -251,6 +251,7 @@ NotchOptions parse_notch_args(const std::string& args, const std::string& where)
   o.search.min_freq_cyc_per_px = a.number("min_freq", o.search.min_freq_cyc_per_px, 0, 0.7);
   o.search.max_peaks = a.integer("max", o.search.max_peaks, 0, 256);
   o.width_bins = a.number("width", o.width_bins, 0.5, 64);
+  o.refresh_frames = a.integer("refresh", o.refresh_frames, 1, 1000000);
   if (auto t = a.text("at")) {
     for (const std::string& pair : split(*t, ';')) {
       const auto uv = split(pair, ',');
