@@ -57,5 +57,5 @@ add_test(NAME test_match_portable_simd COMMAND test_match)
 set_tests_properties(test_match_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE_SIMD=sse2")
 
 # Messaging and the stage node (real processes on loopback).
-multiscope_test(test_net net/protocol_test.cpp net/stage_node_test.cpp)
-target_link_libraries(test_net PRIVATE multiscope::net)
+multiscope_test(test_net net/protocol_test.cpp net/stage_node_test.cpp net/remote_stage_test.cpp)
+target_link_libraries(test_net PRIVATE multiscope::nodes)

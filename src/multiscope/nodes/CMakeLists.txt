@@ -3,6 +3,7 @@
 add_library(multiscope_nodes
   node_security.cpp
   stage_node.cpp
+  remote_stage.cpp
 )
 add_library(multiscope::nodes ALIAS multiscope_nodes)
 target_link_libraries(multiscope_nodes PUBLIC multiscope::net multiscope::core)
