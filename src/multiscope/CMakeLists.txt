@@ -56,6 +56,8 @@ target_sources(multiscope_core PRIVATE
 )
 target_link_libraries(multiscope_core PRIVATE PkgConfig::FFTW3F opencv_ximgproc)
 
+# The parts database: a library of its own (it needs SQLite; the core does not).
+add_subdirectory(db)
 # Messages and ZeroMQ plumbing (protobuf, libzmq), and the nodes on top of them.
 add_subdirectory(net)
 add_subdirectory(nodes)
