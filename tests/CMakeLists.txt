@@ -59,3 +59,8 @@ set_tests_properties(test_match_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE
 # Messaging and the stage node (real processes on loopback).
 multiscope_test(test_net net/protocol_test.cpp net/stage_node_test.cpp net/remote_stage_test.cpp)
 target_link_libraries(test_net PRIVATE multiscope::nodes)
+
+# The parts database (SQLite) and its CLI.
+multiscope_test(test_db db/schema_test.cpp db/parts_db_test.cpp db/teach_test.cpp db/demo_part_test.cpp
+  db/concurrency_test.cpp db/cli_parts_test.cpp)
+target_link_libraries(test_db PRIVATE multiscope::db)
