@@ -32,6 +32,7 @@ endif()
 
 add_subdirectory(src/multiscope)
 add_subdirectory(apps/multiscope)
+add_subdirectory(web)  # the operator page (npm + esbuild), docs/web.md
 
 if(MULTISCOPE_BUILD_TESTS)
   enable_testing()

@@ -16,7 +16,11 @@ packages=(
   libsqlite3-dev         # db: the parts database
   libzmq3-dev cppzmq-dev # net: messaging between nodes
   protobuf-compiler libprotobuf-dev  # net: message definitions
+  libcpp-httplib-dev chromium  # web: the web node's HTTP server; the browser of its end-to-end tests
 )
+
+# web: Node.js and npm build the page (Debian's, unless a Node.js is already installed).
+command -v npm >/dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,135 @@
+// One camera's panel: the live frame with its overlay, the histogram with
+// the black and white references, and the tracking plot.
+//
+// Frames come by long polling: GET /api/views/I/frame?after=SEQ answers with
+// the next JPEG newer than SEQ (its telemetry in the X-Multiscope-Frame
+// header), so the page asks for a frame only when it has drawn the last one
+// and a slow browser never builds a queue (docs/web.md).
+import { getJson, postJson, sleep } from './api.js';
+import { drawOverlay } from './overlay.js';
+import { HistogramChart } from './histogram_chart.js';
+import { TrackPlot } from './track_plot.js';
+
+const el = (tag, attrs = {}, ...children) => {
+  const e = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  e.append(...children);
+  return e;
+};
+
+export class LiveView {
+  constructor(parent, view, config, callbacks) {
+    this.view = view;
+    this.fields = (config.fields || []).filter((f) => f.in_view === view.index);
+    this.callbacks = callbacks;
+    this.frames = 0;
+    this.seq = 0;
+    const i = view.index;
+    this.canvas = el('canvas', { class: 'frame', 'data-testid': `view-${i}`, width: view.width_px, height: view.height_px });
+    this.black = el('input', { type: 'range', min: 0, max: 254, value: 0, 'data-testid': `black-${i}` });
+    this.white = el('input', { type: 'range', min: 1, max: 255, value: 255, 'data-testid': `white-${i}` });
+    this.blackValue = el('output', {}, '0');
+    this.whiteValue = el('output', {}, '255');
+    this.fps = el('span', { class: 'small', 'data-testid': `fps-${i}` });
+    const histogram = el('div', { class: 'histogram', 'data-testid': `histogram-${i}` });
+    const plot = el('div', { class: 'track-plot', 'data-testid': `track-${i}` });
+    parent.append(el('div', { class: 'view' },
+      el('h2', {}, el('span', {}, `${view.name} ×${view.zoom}`), this.fps),
+      this.canvas,
+      el('div', { class: 'levels' },
+        el('label', {}, 'black'), this.black, this.blackValue,
+        el('label', {}, 'white'), this.white, this.whiteValue),
+      histogram, plot));
+    this.ctx = this.canvas.getContext('2d');
+    this.histogram = new HistogramChart(histogram, i);
+    this.plot = new TrackPlot(plot, view);
+    for (const input of [this.black, this.white]) {
+      input.addEventListener('input', () => this.showLevels());
+      input.addEventListener('change', () => this.sendLevels());
+    }
+    this.canvas.addEventListener('click', (e) => {
+      const r = this.canvas.getBoundingClientRect();
+      const x = ((e.clientX - r.left) * this.canvas.width) / r.width;
+      const y = ((e.clientY - r.top) * this.canvas.height) / r.height;
+      this.callbacks.onClick?.(this.view.index, x, y);
+    });
+  }
+
+  setLevels(levels) {
+    if (!levels || this.editing) return;
+    this.black.value = levels.black;
+    this.white.value = levels.white;
+    this.showLevels();
+  }
+
+  showLevels() {
+    this.blackValue.value = this.black.value;
+    this.whiteValue.value = this.white.value;
+    this.histogram.setLevels(+this.black.value, +this.white.value);
+  }
+
+  async sendLevels() {
+    let black = +this.black.value, white = +this.white.value;
+    if (white <= black) white = Math.min(255, black + 1), (this.white.value = white);
+    this.editing = true;
+    try {
+      const r = await postJson(`/api/views/${this.view.index}/levels`, { black, white });
+      this.callbacks.onStatus?.(`${this.view.name}: ${r.pipeline}`);
+    } catch (e) {
+      this.callbacks.onStatus?.(e.message, true);
+    } finally {
+      this.editing = false;
+    }
+  }
+
+  async runFrames() {
+    const i = this.view.index;
+    let windowStart = performance.now(), windowFrames = 0;
+    for (;;) {
+      try {
+        const r = await fetch(`/api/views/${i}/frame?after=${this.seq}`, { cache: 'no-store' });
+        if (r.status === 204) continue;  // no new frame within the node's wait
+        if (!r.ok) throw new Error(`view ${i}: ${r.status} ${await r.text()}`);
+        const meta = JSON.parse(r.headers.get('X-Multiscope-Frame') || '{}');
+        const bitmap = await createImageBitmap(await r.blob());
+        this.ctx.drawImage(bitmap, 0, 0, this.canvas.width, this.canvas.height);
+        bitmap.close();
+        drawOverlay(this.ctx, this.view, meta, this.fields);
+        this.seq = meta.seq;
+        this.frames += 1;
+        this.canvas.dataset.seq = meta.seq;
+        this.canvas.dataset.frames = this.frames;
+        this.canvas.dataset.targets = JSON.stringify(meta.targets || []);
+        this.setLevels(meta.levels);
+        this.plot.add(meta);
+        windowFrames += 1;
+        const now = performance.now();
+        if (now - windowStart >= 1000) {
+          this.fps.textContent = `${((1000 * windowFrames) / (now - windowStart)).toFixed(1)} fps`;
+          windowStart = now;
+          windowFrames = 0;
+        }
+      } catch (e) {
+        this.callbacks.onStatus?.(e.message, true);
+        await sleep(500);
+      }
+    }
+  }
+
+  // Histograms change slower than the eye reads them: a few per second.
+  async runHistogram() {
+    let after = 0;
+    for (;;) {
+      try {
+        const h = await getJson(`/api/views/${this.view.index}/histogram?after=${after}`);
+        if (h.seq) {
+          after = h.seq;
+          this.histogram.setBins(h.bins, h.seq);
+        }
+      } catch (e) {
+        this.callbacks.onStatus?.(e.message, true);
+      }
+      await sleep(200);
+    }
+  }
+}

@@ -1,0 +1,121 @@
+// The operator page: three live views, stage control, parts and the
+// selective field of view, all through the web node's HTTP API.
+import { getJson, postJson, sleep } from './api.js';
+import { LiveView } from './live_view.js';
+
+const $ = (id) => document.getElementById(id);
+let selectedPart = null;
+
+function status(text, isError = false) {
+  $('status').textContent = text;
+  $('status').classList.toggle('error', isError);
+}
+
+async function stop() {
+  try {
+    await postJson('/api/stage/stop', { reason: 'operator pressed stop' });
+    status('stopped');
+  } catch (e) {
+    status(`stop: ${e.message}`, true);
+  }
+}
+
+function setupStage(config) {
+  $('stop').addEventListener('click', stop);
+  document.addEventListener('keydown', (e) => e.key === 'Escape' && stop());
+  for (const b of document.querySelectorAll('[data-jog]')) {
+    const [sx, sy] = b.dataset.jog.split(',').map(Number);
+    b.addEventListener('click', async () => {
+      const step = +$('jog-step').value;
+      try {
+        await postJson('/api/stage/jog', { dx_um: sx * step, dy_um: sy * step });
+      } catch (e) {
+        status(`jog: ${e.message}`, true);
+      }
+    });
+  }
+  (async () => {
+    for (;;) {
+      try {
+        const s = await getJson('/api/stage');
+        $('stage-x').value = s.x_um.toFixed(2);
+        $('stage-y').value = s.y_um.toFixed(2);
+        $('stage-moving').textContent = s.moving ? 'moving' : '';
+        $('stage-x').dataset.um = s.x_um;
+        $('stage-y').dataset.um = s.y_um;
+        $('stage-last').textContent = s.last_move ? `last move: ${s.last_move.state} ${s.last_move.reason || ''}` : '';
+      } catch (e) {
+        status(`stage: ${e.message}`, true);
+        await sleep(500);
+      }
+      await sleep(100);
+    }
+  })();
+}
+
+async function loadParts() {
+  const list = $('parts');
+  try {
+    const parts = await getJson('/api/parts');
+    list.replaceChildren(...parts.map((p) => {
+      const li = document.createElement('li');
+      li.dataset.part = p.name;
+      li.textContent = `${p.name} — ${p.size_um[0]}×${p.size_um[1]} µm${p.description ? ', ' + p.description : ''}`;
+      li.addEventListener('click', () => {
+        selectedPart = p.name;
+        for (const other of list.children) other.classList.toggle('selected', other === li);
+      });
+      return li;
+    }));
+    list.dataset.loaded = 'true';
+  } catch (e) {
+    status(`parts: ${e.message}`, true);
+  }
+}
+
+function showTask(t) {
+  const task = $('task');
+  task.dataset.state = t.state;
+  const r = t.result;
+  if (t.state === 'running' || !r) {
+    task.textContent = `${t.part}: centring… ${t.progress || ''}`;
+    return;
+  }
+  task.textContent = `${t.part}: ${t.state}, residual ${(+r.residual_px).toFixed(2)} px / ${(+r.residual_um).toFixed(2)} µm`
+    + ` in ${(+r.time_s).toFixed(2)} s${t.reason ? ` (${t.reason})` : ''}`;
+}
+
+async function centre(view, x, y) {
+  if (!selectedPart) {
+    status('select a part first');
+    return;
+  }
+  try {
+    showTask(await postJson('/api/center', { part: selectedPart, view, x_px: x, y_px: y }));
+    for (;;) {
+      await sleep(200);
+      const t = await getJson('/api/task');
+      showTask(t);
+      if (t.state !== 'running') break;
+    }
+  } catch (e) {
+    status(`centre: ${e.message}`, true);
+  }
+}
+
+async function main() {
+  const config = await getJson('/api/config');
+  $('rig-name').textContent = `rig ${config.rig}`;
+  setupStage(config);
+  loadParts();
+  const views = config.views.map((v) => new LiveView($('views'), v, config, {
+    onStatus: status,
+    onClick: (index, x, y) => index === config.low_zoom_view && centre(index, x, y),
+  }));
+  views.find((v) => v.view.index === config.low_zoom_view)?.canvas.classList.add('clickable');
+  document.body.dataset.ready = 'true';
+  if (config.vision) for (const v of views) v.runFrames(), v.runHistogram();
+  else status('no vision node: views are off', true);
+}
+
+main().catch((e) => status(e.message, true));
