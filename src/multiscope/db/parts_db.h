@@ -10,7 +10,8 @@
 //
 // One SQLite file (docs/db.md); any number of processes may read it while
 // one writes (WAL). Every write is one transaction: a failed call leaves the
-// file as it was.
+// file as it was. A PartsDb is one connection, for one thread at a time;
+// threads that need the database at once open one each.
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
