@@ -4,6 +4,7 @@ target_link_libraries(multiscope PRIVATE multiscope::core CLI11::CLI11 nlohmann_
 set_target_properties(multiscope PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # The nodes and their keys (ZeroMQ + protobuf, docs/net.md).
 target_sources(multiscope PRIVATE cmd_node.cpp cmd_keys.cpp)
+target_sources(multiscope PRIVATE cmd_task.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::nodes)
 # The parts database (docs/db.md).
 target_sources(multiscope PRIVATE cmd_parts.cpp)

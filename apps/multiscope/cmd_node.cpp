@@ -3,13 +3,20 @@
 // signals, prints the endpoints and runs it until SIGINT or SIGTERM.
 #include <csignal>
 #include <cstdio>
+#include <cmath>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "multiscope/net/curve_keys.h"
+#include "multiscope/common/error.h"
+#include "multiscope/nodes/endpoints.h"
 #include "multiscope/nodes/node_security.h"
+#include "multiscope/nodes/operator_node.h"
 #include "multiscope/nodes/stage_node.h"
+#include "multiscope/nodes/vision_node.h"
 #include "multiscope/rig/rig_config.h"
 
 namespace multiscope::cli {
@@ -81,6 +88,181 @@ void run_stage_node(const NodeArgs& a) {
   node.run(g_stop);
   std::fprintf(stderr, "stage node: stopped by a signal\n");
 }
+
+struct VisionArgs {
+  std::string rig = "paper", state_dir = ".multiscope/vision", stage_state = ".multiscope/stage";
+  std::string stage, stage_telemetry, db;
+  std::vector<std::string> place{"700,450,15"};
+  double fps = 30;
+  uint64_t seed = 1;
+  bool json = false;
+};
+
+// "x,y,angle": a part's plate pose (um, um, degrees counter-clockwise).
+cv::Point3d parse_pose(const std::string& text) {
+  std::istringstream s(text);
+  cv::Point3d p;
+  char c1 = 0, c2 = 0;
+  std::string rest;
+  if (!(s >> p.x >> c1 >> p.y >> c2 >> p.z) || c1 != ',' || c2 != ',' || (s >> rest) || !std::isfinite(p.x) ||
+      !std::isfinite(p.y) || !std::isfinite(p.z))
+    throw InputError("--place " + text + ": not x,y,angle");
+  return p;
+}
+
+// The stage node as a client of this rig sees it (keys, endpoints).
+net::RequestClientOptions stage_client(const rig::RigConfig& r, const nodes::ClientSecurity& keys,
+                                       const std::string& endpoint, const std::string& name) {
+  net::RequestClientOptions o;
+  o.endpoint = nodes::local_connect_endpoint(endpoint.empty() ? r.network.stage : endpoint);
+  o.client_name = name;
+  o.curve = true;
+  o.client_keys = keys.client_keys;
+  o.server_public_z85 = keys.server_public_z85;
+  // Retries for ten seconds: long enough to ride out a restart of the stage node.
+  o.timeout = std::chrono::milliseconds(500);
+  o.attempts = 20;
+  return o;
+}
+
+void run_vision_node(const VisionArgs& a) {
+  const rig::RigConfig r = rig::load_rig(a.rig);
+  // Clients' keys first: with the presets they exist once the stage node has started.
+  const nodes::ClientSecurity keys = nodes::client_security(r.network.security, a.stage_state);
+  const nodes::ServerSecurity sec = nodes::server_security(r.network.security, a.stage_state);
+  nodes::VisionNodeOptions o;
+  o.rig = r;
+  o.scene = sim::default_scene(a.seed);
+  o.scene.parts.clear();
+  for (const auto& text : a.place) {
+    const cv::Point3d pose = parse_pose(text);
+    sim::PlacedPart p;
+    p.spec.seed = a.seed;  // the IC of the default scene: the demo part's model fits it
+    p.x_um = pose.x, p.y_um = pose.y, p.angle_deg = pose.z;
+    o.scene.parts.push_back(p);
+  }
+  o.command_endpoint = r.network.vision;
+  o.telemetry_endpoint = r.network.vision_telemetry;
+  o.curve = true;
+  o.server_keys = sec.server_keys;
+  o.authorised_client_keys = sec.authorised_client_keys;
+  o.authenticate_telemetry = sec.authenticate_telemetry;
+  o.stage = stage_client(r, keys, a.stage, "vision");
+  o.stage_telemetry.endpoint =
+      nodes::local_connect_endpoint(a.stage_telemetry.empty() ? r.network.stage_telemetry : a.stage_telemetry);
+  o.stage_telemetry.curve = sec.authenticate_telemetry;
+  o.stage_telemetry.client_keys = keys.client_keys;
+  o.stage_telemetry.server_public_z85 = keys.server_public_z85;
+  o.parts_db = a.db.empty() ? r.parts_db : a.db;
+  o.frame_rate_hz = a.fps;
+  o.state_dir = a.state_dir;
+  o.log = [](const std::string& line) { std::fprintf(stderr, "vision node: %s\n", line.c_str()); };
+  install_stop_signals();
+  nodes::VisionNode node(o);
+  if (a.json) {
+    std::cout << nlohmann::json{{"node", "vision"},
+                                {"commands", node.command_endpoint()},
+                                {"telemetry", node.telemetry_endpoint()},
+                                {"curve", true},
+                                {"server_public_key", o.server_keys.public_z85},
+                                {"stage", o.stage.endpoint},
+                                {"stage_telemetry", o.stage_telemetry.endpoint},
+                                {"cameras", node.cameras()},
+                                {"frame_rate_hz", o.frame_rate_hz},
+                                {"parts_db", o.parts_db},
+                                {"state_dir", o.state_dir}}
+                     .dump()
+              << std::endl;
+  } else {
+    std::printf("vision node (rig %s, %zu cameras at %.0f Hz)\n  commands  %s  (CURVE)\n  telemetry %s  (%s)\n"
+                "  stage     %s, telemetry %s\n  parts     %s\n",
+                r.name.c_str(), node.cameras(), o.frame_rate_hz, node.command_endpoint().c_str(),
+                node.telemetry_endpoint().c_str(), o.authenticate_telemetry ? "CURVE" : "open", o.stage.endpoint.c_str(),
+                o.stage_telemetry.endpoint.c_str(), o.parts_db.c_str());
+    std::fflush(stdout);
+  }
+  node.run(g_stop);
+  std::fprintf(stderr, "vision node: stopped by a signal\n");
+}
+
+struct OperatorArgs {
+  std::string rig = "paper", stage_state = ".multiscope/stage", stage, vision, master = "idle";
+  double scale_um_per_mm = 100, input_timeout_ms = 100;
+  bool json = false;
+};
+
+std::unique_ptr<nodes::MasterDevice> make_master(const std::string& spec) {
+  if (spec == "keyboard") return std::make_unique<nodes::KeyboardMaster>();
+  // A master that never says anything: the operator never moves the stage.
+  if (spec == "idle") return std::make_unique<nodes::ScriptedMaster>(std::vector<nodes::ScriptSegment>{}, "idle");
+  if (spec.rfind("script:", 0) == 0) {
+    const std::string file = spec.substr(7);
+    std::ifstream f(file);
+    if (!f) throw InputError("--master " + spec + ": cannot read " + file);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return std::make_unique<nodes::ScriptedMaster>(nodes::parse_master_script(ss.str(), file), file);
+  }
+  throw InputError("--master " + spec + ": not idle, keyboard or script:FILE");
+}
+
+void run_operator_node(const OperatorArgs& a) {
+  const rig::RigConfig r = rig::load_rig(a.rig);
+  const nodes::ClientSecurity keys = nodes::client_security(r.network.security, a.stage_state);
+  const nodes::ServerSecurity sec = nodes::server_security(r.network.security, a.stage_state);
+  nodes::OperatorNodeOptions o;
+  o.command_endpoint = r.network.operator_node;
+  o.curve = true;
+  o.server_keys = sec.server_keys;
+  o.authorised_client_keys = sec.authorised_client_keys;
+  o.stage = stage_client(r, keys, a.stage, "operator");
+  // A teleoperation loop cannot wait ten seconds for an answer.
+  o.stage.timeout = std::chrono::milliseconds(300);
+  o.stage.attempts = 3;
+  if (a.vision != "none") {
+    net::RequestClientOptions v = o.stage;
+    v.endpoint = nodes::local_connect_endpoint(a.vision.empty() ? r.network.vision : a.vision);
+    v.timeout = std::chrono::milliseconds(3000);  // a take-over waits for the task to stop the stage
+    o.vision = v;
+  }
+  o.travel = r.stage;
+  o.scale_um_per_mm = a.scale_um_per_mm;
+  o.input_timeout_ms = a.input_timeout_ms;
+  o.log = [](const std::string& line) { std::fprintf(stderr, "operator node: %s\n", line.c_str()); };
+  const bool json = a.json;
+  o.on_event = [json](const std::string& ev, const std::string& detail) {
+    if (json)
+      std::cout << nlohmann::json{{"event", ev}, {"detail", detail}}.dump() << std::endl;
+    else
+      std::cout << ev << (detail.empty() ? "" : ": " + detail) << std::endl;
+  };
+  install_stop_signals();
+  auto master = make_master(a.master);
+  const std::string master_name = master->describe();
+  nodes::OperatorNode node(o, std::move(master));
+  if (json) {
+    std::cout << nlohmann::json{{"node", "operator"},
+                                {"commands", node.command_endpoint()},
+                                {"curve", true},
+                                {"stage", o.stage.endpoint},
+                                {"vision", o.vision ? o.vision->endpoint : ""},
+                                {"master", master_name},
+                                {"scale_um_per_mm", o.scale_um_per_mm},
+                                {"input_timeout_ms", o.input_timeout_ms}}
+                     .dump()
+              << std::endl;
+  } else {
+    std::printf("operator node (%s)\n  commands  %s  (CURVE, status)\n  stage     %s\n  vision    %s\n"
+                "  scale %.0f um/mm, dead-man after %.0f ms without input\n",
+                master_name.c_str(), node.command_endpoint().c_str(), o.stage.endpoint.c_str(),
+                o.vision ? o.vision->endpoint.c_str() : "none", o.scale_um_per_mm, o.input_timeout_ms);
+    if (a.master == "keyboard")
+      std::printf("  keys: t take over, arrows/wasd move (r/f z), space stop, h hand back, q quit\n");
+    std::fflush(stdout);
+  }
+  node.run(g_stop);
+  std::fprintf(stderr, "operator node: stopped\n");
+}
 }  // namespace
 
 void add_node_command(CLI::App& app) {
@@ -93,6 +275,36 @@ void add_node_command(CLI::App& app) {
   s->add_option("--publish-hz", a->publish_hz, "Position telemetry rate (default 50)")->check(CLI::Range(1.0, 1000.0));
   s->add_flag("--json", a->json, "Print the endpoints as one JSON object");
   s->callback([a] { run_stage_node(*a); });
+
+  auto v = std::make_shared<VisionArgs>();
+  CLI::App* vc = c->add_subcommand("vision", "The vision node: cameras, pipelines, tracking, frames, selective FOV");
+  vc->add_option("--rig", v->rig, "paper, realistic or a rig JSON file (default paper)");
+  vc->add_option("--state", v->state_dir, "Folder for the node's recent replies (default .multiscope/vision)");
+  vc->add_option("--stage-state", v->stage_state,
+                 "The stage node's state folder, where a rig without keys finds them (default .multiscope/stage)");
+  vc->add_option("--stage", v->stage, "The stage node's command endpoint (default: the rig's)");
+  vc->add_option("--stage-telemetry", v->stage_telemetry, "The stage node's telemetry endpoint (default: the rig's)");
+  vc->add_option("--db", v->db, "Parts database (default: the rig's parts_db)");
+  vc->add_option("--fps", v->fps, "Camera rate (default 30)")->check(CLI::Range(0.1, 1000.0));
+  vc->add_option("--place", v->place, "Simulator: an IC at x,y,angle on the plate (repeatable; default 700,450,15)");
+  vc->add_option("--seed", v->seed, "Simulator: plate, noise and IC marking seed (default 1)");
+  vc->add_flag("--json", v->json, "Print the endpoints as one JSON object");
+  vc->callback([v] { run_vision_node(*v); });
+
+  auto op = std::make_shared<OperatorArgs>();
+  CLI::App* oc = c->add_subcommand("operator", "The operator node: teleoperation from a master device, take-over");
+  oc->add_option("--rig", op->rig, "paper, realistic or a rig JSON file (default paper)");
+  oc->add_option("--stage-state", op->stage_state,
+                 "The stage node's state folder, where a rig without keys finds them (default .multiscope/stage)");
+  oc->add_option("--stage", op->stage, "The stage node's command endpoint (default: the rig's)");
+  oc->add_option("--vision", op->vision, "The vision node's command endpoint (default: the rig's; none: no vision node)");
+  oc->add_option("--master", op->master, "idle, keyboard or script:FILE (a JSON script, docs/net.md; default idle)");
+  oc->add_option("--scale", op->scale_um_per_mm, "Motion scaling: stage um per stylus mm (default 100)")
+      ->check(CLI::PositiveNumber);
+  oc->add_option("--input-timeout-ms", op->input_timeout_ms, "Dead-man: stop after this long without input (default 100)")
+      ->check(CLI::PositiveNumber);
+  oc->add_flag("--json", op->json, "Print the endpoints and then each event as one JSON object per line");
+  oc->callback([op] { run_operator_node(*op); });
 }
 
 }  // namespace multiscope::cli

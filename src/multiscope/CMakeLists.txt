@@ -25,6 +25,7 @@ add_library(multiscope_core
   rig/rig_config.cpp
   rig/calibration.cpp
   camera/frame_source.cpp
+  camera/rig_cameras.cpp
   stage/stage.cpp
   stage/simulated_stage.cpp
   track/multi_view_tracker.cpp

@@ -56,18 +56,10 @@ ParsedRequest parse_request(const void* data, std::size_t size) {
 }
 
 std::string payload_name(const pb::Envelope& e) {
-  switch (e.payload_case()) {
-    case pb::Envelope::kMoveTo: return "move_to";
-    case pb::Envelope::kMoveBy: return "move_by";
-    case pb::Envelope::kStop: return "stop";
-    case pb::Envelope::kHome: return "home";
-    case pb::Envelope::kSetVelocity: return "set_velocity";
-    case pb::Envelope::kGetPosition: return "get_position";
-    case pb::Envelope::kHeartbeat: return "heartbeat";
-    case pb::Envelope::kGetMoveStatus: return "get_move_status";
-    case pb::Envelope::PAYLOAD_NOT_SET: return "none";
-  }
-  return "unknown";
+  if (e.payload_case() == pb::Envelope::PAYLOAD_NOT_SET) return "none";
+  // The field's name in messages.proto ("move_to", "center_target", ...).
+  const auto* field = pb::Envelope::descriptor()->FindFieldByNumber(int(e.payload_case()));
+  return field ? std::string(field->name()) : "unknown";
 }
 
 std::string new_command_id() {

@@ -4,6 +4,9 @@ add_library(multiscope_nodes
   node_security.cpp
   stage_node.cpp
   remote_stage.cpp
+  vision_node.cpp
+  master_device.cpp
+  operator_node.cpp
 )
 add_library(multiscope::nodes ALIAS multiscope_nodes)
-target_link_libraries(multiscope_nodes PUBLIC multiscope::net multiscope::core)
+target_link_libraries(multiscope_nodes PUBLIC multiscope::net multiscope::core multiscope::db)

@@ -208,6 +208,8 @@ pb::Reply StageNode::start_move(const pb::Envelope& e, const stage::MoveRequest&
     log("refused " + net::payload_name(e) + " from '" + e.client() + "': " + r.reason);
     return reply;
   }
+  // One line per executed move: a command is never executed twice, also across restarts.
+  log("executing " + net::payload_name(e) + " " + e.command_id() + " from '" + e.client() + "'");
   move_ = ActiveMove{e.command_id(), e.client(), std::move(f)};
   controller_ = e.client();
   last_heard_ = Clock::now();
@@ -287,7 +289,7 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
       *reply.mutable_move() = it->second;
       return reply;
     }
-    case pb::Envelope::PAYLOAD_NOT_SET: break;
+    default: break;  // another node's request
   }
   return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD, "the stage node does not serve " + net::payload_name(e));
 }

@@ -1,0 +1,101 @@
+// multiscope task center: a network client that asks the vision node to run
+// the selective field of view for a part, waits for the end and prints the
+// result with the keys `experiment servo` prints per run.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "commands.h"
+#include "multiscope/common/error.h"
+#include "multiscope/net/request_client.h"
+#include "multiscope/nodes/endpoints.h"
+#include "multiscope/nodes/node_security.h"
+#include "multiscope/rig/rig_config.h"
+
+namespace multiscope::cli {
+
+namespace {
+namespace pb = net::pb;
+
+struct TaskArgs {
+  std::string part, rig = "paper", vision, stage_state = ".multiscope/stage";
+  double tolerance_px = 0.5, timeout_s = 60;
+  bool json = false;
+};
+
+void run_center(const TaskArgs& a) {
+  const rig::RigConfig r = rig::load_rig(a.rig);
+  const nodes::ClientSecurity keys = nodes::client_security(r.network.security, a.stage_state);
+  net::RequestClientOptions o;
+  o.endpoint = nodes::local_connect_endpoint(a.vision.empty() ? r.network.vision : a.vision);
+  o.client_name = "task-center";
+  o.curve = true;
+  o.client_keys = keys.client_keys;
+  o.server_public_z85 = keys.server_public_z85;
+  o.timeout = std::chrono::milliseconds(2000);
+  o.attempts = 3;
+  zmq::context_t context(1);
+  net::RequestClient client(context, o);
+
+  pb::Envelope e;
+  pb::CenterTarget* c = e.mutable_center_target();
+  c->set_part(a.part);
+  c->set_tolerance_px(a.tolerance_px);
+  c->set_timeout_s(a.timeout_s);
+  const pb::Reply started = net::require_reply(client.request(e), o);
+  if (!started.ok())
+    throw InputError("vision node " + o.endpoint + ": " + pb::ErrorCode_Name(started.code()) + ": " + started.reason());
+  const std::string task_id = started.task().task_id();
+  // The task ends on the node within its timeout; the margin covers a busy machine.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.timeout_s + 60);
+  pb::TaskStatus s = started.task();
+  while (s.state() == pb::TASK_RUNNING) {
+    if (std::chrono::steady_clock::now() > deadline)
+      throw InputError("vision node " + o.endpoint + ": task " + task_id + " still running past its timeout");
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    pb::Envelope q;
+    q.mutable_get_task_status()->set_task_id(task_id);
+    const pb::Reply r2 = net::require_reply(client.request(q), o);
+    if (!r2.ok()) throw InputError("vision node " + o.endpoint + ": " + r2.reason());
+    s = r2.task();
+  }
+  const bool ok = s.state() == pb::TASK_SUCCEEDED;
+  if (a.json) {
+    nlohmann::json j{{"part", s.part()},         {"task_id", task_id},          {"succeeded", ok},
+                     {"time_s", s.time_s()},     {"residual_px", s.residual_px()}, {"residual_um", s.residual_um()},
+                     {"frames", s.frames()},     {"state", pb::TaskState_Name(s.state())}};
+    if (!ok) j["reason"] = s.reason();
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::printf("part %s: %s after %.2f s (%d frames), residual %.4f px / %.4f um\n", s.part().c_str(),
+                ok ? "centred" : "NOT centred", s.time_s(), s.frames(), s.residual_px(), s.residual_um());
+    std::fflush(stdout);
+  }
+  if (!ok) {
+    std::fprintf(stderr, "multiscope: task center %s: %s: %s\n", a.part.c_str(), pb::TaskState_Name(s.state()).c_str(),
+                 s.reason().c_str());
+    std::exit(1);
+  }
+}
+}  // namespace
+
+void add_task_command(CLI::App& app) {
+  auto a = std::make_shared<TaskArgs>();
+  CLI::App* t = app.add_subcommand("task", "Run a task through the nodes (docs/net.md)");
+  t->require_subcommand(1);
+  CLI::App* c = t->add_subcommand("center", "Selective field of view: centre a part in the high zoom through the vision node");
+  c->add_option("--part", a->part, "The part's name in the parts database")->required();
+  c->add_option("--rig", a->rig, "paper, realistic or a rig JSON file: endpoints and keys (default paper)");
+  c->add_option("--vision", a->vision, "The vision node's command endpoint (default: the rig's)");
+  c->add_option("--stage-state", a->stage_state,
+                "The stage node's state folder, where a rig without keys finds them (default .multiscope/stage)");
+  c->add_option("--tolerance-px", a->tolerance_px, "Residual in the high zoom (default 0.5)")->check(CLI::PositiveNumber);
+  c->add_option("--timeout-s", a->timeout_s, "Give up after (default 60)")->check(CLI::PositiveNumber);
+  c->add_flag("--json", a->json, "Print one JSON object");
+  c->callback([a] { run_center(*a); });
+}
+
+}  // namespace multiscope::cli

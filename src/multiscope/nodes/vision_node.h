@@ -1,0 +1,144 @@
+#pragma once
+// The vision node: the rig's cameras (the simulator renders the plate where
+// the stage node's telemetry says the stage is), each camera's filter
+// pipeline, and the multi-view tracker. Every frame it publishes the
+// tracker's results ("vision.frame": all targets in all views, and the stage
+// position they were seen at) at the camera rate. It answers requests: list,
+// add (by part name, models from the parts database) and remove targets;
+// frames as JPEG (polled, or streamed on "vision.images"); a camera's
+// pipeline; and the selective field of view (control::center_target), which
+// runs on a task thread and drives the stage node through a RemoteStage,
+// whose move-status polls are the heartbeats that keep the stage watchdog
+// quiet. The operator may take the stage over (the task stops) and hand back.
+//
+// Threads: one loop (cameras, tracking, requests, telemetry) owns everything
+// but the task; the task has its own tracker and RemoteStage, and gets each
+// new frame set from the loop.
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+#include <zmq.hpp>
+
+#include "multiscope/camera/rig_cameras.h"
+#include "multiscope/net/request_client.h"
+#include "multiscope/net/request_server.h"
+#include "multiscope/net/telemetry.h"
+#include "multiscope/net/zap_handler.h"
+#include "multiscope/rig/rig_config.h"
+#include "multiscope/track/multi_view_tracker.h"
+
+namespace multiscope::nodes {
+
+struct VisionNodeOptions {
+  rig::RigConfig rig;
+  sim::Scene scene;  // what the "sim" cameras see
+  std::string command_endpoint = "tcp://127.0.0.1:*";
+  std::string telemetry_endpoint = "tcp://127.0.0.1:*";
+  bool curve = true;
+  net::KeyPair server_keys;
+  std::set<std::string> authorised_client_keys;
+  bool authenticate_telemetry = false;
+  // The stage node: commands (a RemoteStage per task) and its telemetry.
+  net::RequestClientOptions stage;
+  net::SubscriberOptions stage_telemetry;
+  std::string parts_db;       // the parts database file (created with the demo part when missing)
+  bool ensure_demo_part = true;
+  double frame_rate_hz = 30;
+  std::string state_dir;      // recent replies; "" = in memory
+  net::LogFn log;
+};
+
+class VisionNode {
+ public:
+  explicit VisionNode(VisionNodeOptions options);  // binds both sockets
+  ~VisionNode();
+  const std::string& command_endpoint() const { return server_->endpoint(); }
+  const std::string& telemetry_endpoint() const { return publisher_->endpoint(); }
+  size_t cameras() const { return cameras_->count(); }
+  // Runs until `stop` (looked at every few milliseconds).
+  void run(const std::atomic<bool>& stop);
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Target {
+    int id = 0;
+    track::TargetModel model;
+    std::optional<cv::Point2d> near_um;
+    double near_radius_um = 0;
+  };
+  struct Task;  // the running selective field of view
+
+  void process_frame();
+  void read_stage_telemetry();
+  net::pb::Reply handle(const net::pb::Envelope& e);
+  net::pb::Reply add_target(const net::pb::Envelope& e);
+  net::pb::Reply remove_target(const net::pb::Envelope& e);
+  net::pb::Reply get_frames(const net::pb::Envelope& e);
+  net::pb::Reply set_pipeline(const net::pb::Envelope& e);
+  net::pb::Reply center_target(const net::pb::Envelope& e);
+  net::pb::Reply task_status(const net::pb::Envelope& e);
+  net::pb::TargetList target_list() const;
+  int add_tracked(track::TargetModel model, std::optional<cv::Point2d> near_um, double radius_um);
+  void rebuild_tracker();
+  track::TargetModel model_of_part(const std::string& part) const;
+  net::pb::FrameImages images(const std::vector<int>& views, int quality, bool raw) const;
+  void start_task(const std::string& task_id, const net::pb::CenterTarget& request, int target_id);
+  // Stops the running task (if any) with `why` and waits for its thread.
+  void cancel_task(const std::string& why);
+  void finish_task_if_done();
+  void publish_task_progress();
+  void log(const std::string& line) const;
+
+  VisionNodeOptions options_;
+  std::vector<rig::ViewGeometry> views_;
+  int high_view_ = 0;
+  zmq::context_t context_;
+  std::unique_ptr<net::ZapHandler> zap_;
+  std::unique_ptr<net::RequestServer> server_;
+  std::unique_ptr<net::Publisher> publisher_;
+  std::unique_ptr<net::Subscriber> stage_sub_;
+  std::unique_ptr<camera::RigCameras> cameras_;
+
+  // Tracking (the loop's).
+  std::unique_ptr<track::MultiViewTracker> tracker_;
+  std::vector<Target> targets_;  // in the tracker's order
+  std::vector<net::pb::TargetState> last_states_;  // of the last frame, in the tracker's order
+  int next_target_id_ = 1;
+
+  // The newest frames and stage position.
+  camera::RigCapture latest_;
+  uint64_t frame_ = 0;
+  Clock::time_point start_, next_frame_;
+  net::pb::StagePosition stage_;
+  bool stage_known_ = false;
+
+  // Streaming frames on telemetry.
+  struct Stream {
+    std::vector<int> views;
+    int quality = 80;
+    bool raw = false;
+    double max_fps = 10;
+    Clock::time_point until{}, next{};
+  };
+  std::optional<Stream> stream_;
+
+  // The task and its thread; frames are handed to it under frames_mu_.
+  std::mutex frames_mu_;
+  std::condition_variable frames_cv_;
+  std::shared_ptr<const std::vector<cv::Mat>> task_frames_;
+  uint64_t task_frame_ = 0;
+  std::unique_ptr<Task> task_;
+  std::optional<net::pb::TaskStatus> last_task_;  // the newest finished or running task
+  std::optional<net::pb::CenterTarget> interrupted_;  // the task the operator's take-over stopped
+  std::string interrupted_part_;
+  bool operator_in_control_ = false;
+};
+
+}  // namespace multiscope::nodes
