@@ -64,3 +64,6 @@ target_link_libraries(test_net PRIVATE multiscope::nodes)
 multiscope_test(test_db db/schema_test.cpp db/parts_db_test.cpp db/teach_test.cpp db/demo_part_test.cpp
   db/concurrency_test.cpp db/cli_parts_test.cpp)
 target_link_libraries(test_db PRIVATE multiscope::db)
+
+# The operator page in a real browser (Playwright + Debian chromium) against the real nodes.
+add_subdirectory(web)

@@ -9,3 +9,6 @@ target_link_libraries(multiscope PRIVATE multiscope::nodes)
 # The parts database (docs/db.md).
 target_sources(multiscope PRIVATE cmd_parts.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::db)
+# The web node (docs/web.md).
+target_sources(multiscope PRIVATE cmd_web.cpp)
+target_link_libraries(multiscope PRIVATE multiscope::web)

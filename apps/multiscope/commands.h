@@ -20,6 +20,7 @@ void add_spectrum_command(CLI::App& app);
 void add_parts_command(CLI::App& app);
 void add_node_command(CLI::App& app);
 void add_keys_command(CLI::App& app);
+void add_web_command(CLI::App& app);
 void add_task_command(CLI::App& app);
 
 // A view's geometry as JSON (shared by rig show and calibrate).

@@ -62,3 +62,5 @@ add_subdirectory(db)
 # Messages and ZeroMQ plumbing (protobuf, libzmq), and the nodes on top of them.
 add_subdirectory(net)
 add_subdirectory(nodes)
+# The web node: the operator page over HTTP (cpp-httplib), a client of the nodes.
+add_subdirectory(web)

@@ -29,7 +29,8 @@ export class HistogramChart {
     bins.forEach((n, g) => (mean += g * n));
     this.element.dataset.seq = seq;
     this.element.dataset.mean = (mean / total).toFixed(2);
-    this.element.dataset.zeroFraction = (bins[0] / total).toFixed(4);
+    // Below grey 8: the black reference's zero, blurred a little by the JPEG.
+    this.element.dataset.darkFraction = (bins.slice(0, 8).reduce((a, b) => a + b, 0) / total).toFixed(4);
     this.element.dataset.rendered = 'true';
     // Bin counts on a square-root scale: the dark background would flatten the rest.
     this.chart.setData([levelsX, bins.map(Math.sqrt)]);

@@ -1,0 +1,227 @@
+#include "multiscope/web/web_node.h"
+
+#include <httplib.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "multiscope/common/error.h"
+#include "multiscope/db/parts_db.h"
+#include "multiscope/web/page_config.h"
+
+namespace multiscope::web {
+
+using nlohmann::json;
+
+namespace {
+void reply_json(httplib::Response& res, const json& body, int status = 200) {
+  res.status = status;
+  res.set_header("Cache-Control", "no-store");
+  res.set_content(body.dump(), "application/json");
+}
+
+void reply_error(httplib::Response& res, int status, const std::string& why) { reply_json(res, {{"error", why}}, status); }
+
+json body_of(const httplib::Request& req) {
+  if (req.body.empty()) return json::object();
+  json j = json::parse(req.body, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw InputError("request body: not a JSON object");
+  return j;
+}
+
+double number_field(const json& j, const char* key, double fallback) {
+  if (!j.contains(key)) return fallback;
+  if (!j.at(key).is_number()) throw InputError(std::string(key) + ": not a number");
+  return j.at(key).get<double>();
+}
+
+json parts_json(const std::string& path) {
+  json out = json::array();
+  if (path.empty() || !std::filesystem::exists(path)) return out;
+  const db::PartsDb parts = db::PartsDb::open(path, db::PartsDb::Access::read_only);
+  for (const db::PartSummary& p : parts.list())
+    out.push_back({{"name", p.name},
+                   {"description", p.description},
+                   {"size_um", {p.size_um.width, p.size_um.height}},
+                   {"created_utc", p.created_utc},
+                   {"zooms", p.zooms}});
+  return out;
+}
+}  // namespace
+
+WebNode::WebNode(WebNodeOptions options) : options_(std::move(options)) {
+  check_access_settings(options_.bind, options_.token);
+  if (!std::filesystem::exists(std::filesystem::path(options_.assets_dir) / "index.html"))
+    throw InputError("--assets " + options_.assets_dir + ": no index.html (build the page: cmake --build builds it)");
+  if (options_.stage) stage_ = std::make_unique<StageLink>(*options_.stage);
+  if (options_.vision) vision_ = std::make_unique<VisionLink>(*options_.vision);
+  server_ = std::make_unique<httplib::Server>();
+  const int threads = options_.http_threads;
+  server_->new_task_queue = [threads] { return new httplib::ThreadPool(std::size_t(threads)); };
+  server_->set_payload_max_length(64 * 1024);
+  add_routes();
+  if (!server_->set_mount_point("/", options_.assets_dir))
+    throw InputError("--assets " + options_.assets_dir + ": not a folder");
+  port_ = options_.bind.port == 0 ? server_->bind_to_any_port(options_.bind.host)
+                                  : (server_->bind_to_port(options_.bind.host, options_.bind.port) ? options_.bind.port : -1);
+  if (port_ <= 0)
+    throw InputError("--bind " + options_.bind.host + ":" + std::to_string(options_.bind.port) + ": cannot bind (in use?)");
+}
+
+WebNode::~WebNode() {
+  if (server_) server_->stop();
+}
+
+std::string WebNode::url() const {
+  const bool v6 = options_.bind.host.find(':') != std::string::npos;
+  return "http://" + (v6 ? "[" + options_.bind.host + "]" : options_.bind.host) + ":" + std::to_string(port_) + "/";
+}
+
+void WebNode::log(const std::string& line) const {
+  if (options_.log) options_.log(line);
+}
+
+void WebNode::run(const std::atomic<bool>& stop) {
+  std::thread serving([this] { server_->listen_after_bind(); });
+  while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  server_->stop();
+  serving.join();
+}
+
+void WebNode::add_routes() {
+  httplib::Server& s = *server_;
+  const std::string token = options_.token;
+  // Every request, the page's files included, passes the token check.
+  s.set_pre_routing_handler([this, token](const httplib::Request& req, httplib::Response& res) {
+    if (token.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    std::string given;
+    const std::string auth = req.get_header_value("Authorization");
+    if (auth.rfind("Bearer ", 0) == 0) given = auth.substr(7);
+    if (given.empty()) given = token_from_cookie(req.get_header_value("Cookie"));
+    if (given.empty() && req.has_param("token")) {
+      given = req.get_param_value("token");
+      if (tokens_equal(given, token))  // the page opened with ?token=: later requests carry the cookie
+        res.set_header("Set-Cookie", std::string(kTokenCookie) + "=" + token + "; Path=/; HttpOnly; SameSite=Strict");
+    }
+    if (tokens_equal(given, token)) return httplib::Server::HandlerResponse::Unhandled;
+    log("refused " + req.method + " " + req.path + " from " + req.remote_addr + ": no valid token");
+    reply_error(res, 401, "a valid token is required (open the page as /?token=...)");
+    return httplib::Server::HandlerResponse::Handled;
+  });
+  s.set_exception_handler([this](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+    try {
+      std::rethrow_exception(ep);
+    } catch (const InputError& e) {
+      reply_error(res, 400, e.what());
+    } catch (const std::exception& e) {
+      log(req.method + " " + req.path + ": " + e.what());
+      reply_error(res, 500, e.what());
+    }
+  });
+
+  const json config = page_config(options_.rig);
+  s.Get("/api/config", [this, config](const httplib::Request&, httplib::Response& res) {
+    json c = config;
+    c["stage"] = bool(stage_);
+    c["vision"] = bool(vision_);
+    reply_json(res, c);
+  });
+
+  s.Get("/api/stage", [this](const httplib::Request&, httplib::Response& res) {
+    if (!stage_) return reply_error(res, 503, "no stage node");
+    const StageReadout r = stage_->readout();
+    if (!r.known) return reply_error(res, 503, "no position from the stage node yet");
+    json j{{"x_um", r.x_um}, {"y_um", r.y_um}, {"z_um", r.z_um}, {"moving", r.moving}, {"age_s", r.age_s}};
+    if (!r.last_move_state.empty()) j["last_move"] = {{"state", r.last_move_state}, {"reason", r.last_move_reason}};
+    reply_json(res, j);
+  });
+  s.Post("/api/stage/jog", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!stage_) return reply_error(res, 503, "no stage node");
+    const json b = body_of(req);
+    stage_->jog(number_field(b, "dx_um", 0), number_field(b, "dy_um", 0));
+    reply_json(res, {{"ok", true}});
+  });
+  s.Post("/api/stage/move_to", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!stage_) return reply_error(res, 503, "no stage node");
+    const json b = body_of(req);
+    if (!b.contains("x_um") || !b.contains("y_um")) throw InputError("move_to: x_um and y_um are required");
+    stage_->move_to(number_field(b, "x_um", 0), number_field(b, "y_um", 0));
+    reply_json(res, {{"ok", true}});
+  });
+  s.Post("/api/stage/stop", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!stage_) return reply_error(res, 503, "no stage node");
+    const json b = body_of(req);
+    stage_->stop(b.value("reason", std::string("stop from the web page")));
+    log("stop from " + req.remote_addr);
+    reply_json(res, {{"ok", true}});
+  });
+
+  add_view_routes();
+
+  const std::string parts_db = options_.parts_db;
+  s.Get("/api/parts", [parts_db](const httplib::Request&, httplib::Response& res) { reply_json(res, parts_json(parts_db)); });
+}
+
+}  // namespace multiscope::web
+
+namespace multiscope::web {
+
+void WebNode::add_view_routes() {
+  httplib::Server& s = *server_;
+  // Long poll: the next frame newer than ?after=, or 204 after a second without one.
+  s.Get(R"(/api/views/(\d+)/frame)", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    const int view = std::stoi(req.matches[1]);
+    const std::uint64_t after = req.has_param("after") ? std::stoull(req.get_param_value("after")) : 0;
+    const std::optional<ViewFrame> f = vision_->next_frame(view, after, std::chrono::milliseconds(1000));
+    if (!f) {
+      res.status = 204;
+      return;
+    }
+    res.set_header("Cache-Control", "no-store");
+    res.set_header("X-Multiscope-Frame", f->meta.dump());
+    res.set_content(f->jpeg, "image/jpeg");
+  });
+  s.Get(R"(/api/views/(\d+)/histogram)", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    const auto [seq, h] = vision_->histogram(std::stoi(req.matches[1]));
+    reply_json(res, {{"seq", seq}, {"bins", h.bins}, {"mean", h.stats.mean}, {"p1", h.stats.p1}, {"p99", h.stats.p99}});
+  });
+  s.Post(R"(/api/views/(\d+)/levels)", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    const json b = body_of(req);
+    if (!b.contains("black") || !b.contains("white")) throw InputError("levels: black and white are required");
+    const int view = std::stoi(req.matches[1]);
+    const std::string pipeline = vision_->set_levels(view, number_field(b, "black", 0), number_field(b, "white", 255));
+    log("camera " + std::to_string(view) + " pipeline: " + pipeline);
+    reply_json(res, {{"ok", true}, {"pipeline", pipeline}});
+  });
+  // Click-to-centre: a part and a pixel of one view.
+  s.Post("/api/center", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    const json b = body_of(req);
+    const std::string part = b.value("part", std::string());
+    if (part.empty()) throw InputError("center: part is required");
+    const int view = int(number_field(b, "view", 0));
+    if (view < 0 || std::size_t(view) >= options_.rig.cameras.size()) throw InputError("center: no view " + std::to_string(view));
+    const rig::ViewGeometry& g = options_.rig.cameras[std::size_t(view)].geometry;
+    const cv::Point2d um = g.to_um({number_field(b, "x_px", 0), number_field(b, "y_px", 0)});
+    // Near enough: within the part's own length of the click.
+    double radius_um = 500;
+    for (const json& p : parts_json(options_.parts_db))
+      if (p["name"] == part) radius_um = std::max(p["size_um"][0].get<double>(), p["size_um"][1].get<double>());
+    const std::string task_id = vision_->center_part(part, um.x, um.y, radius_um);
+    log("centre " + part + " near (" + std::to_string(um.x) + ", " + std::to_string(um.y) + ") um: task " + task_id);
+    json t = vision_->task();
+    if (t.empty() || t.value("task_id", "") != task_id) t = {{"task_id", task_id}, {"state", "running"}, {"part", part}};
+    reply_json(res, t);
+  });
+  s.Get("/api/task", [this](const httplib::Request&, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    reply_json(res, vision_->task());
+  });
+}
+
+}  // namespace multiscope::web

@@ -1,0 +1,17 @@
+# End-to-end tests of the operator page in Debian's Chromium (docs/web.md):
+# node's test runner with playwright-core, against the real nodes on loopback.
+# Screenshots and figures land in web-artifacts/ under this build folder.
+set(MULTISCOPE_WEB_TEST_ENV
+  MULTISCOPE_BIN=$<TARGET_FILE:multiscope>
+  MULTISCOPE_WEB_NODE_MODULES=${MULTISCOPE_WEB_NODE_MODULES}
+  MULTISCOPE_WEB_ARTIFACTS=${CMAKE_CURRENT_BINARY_DIR}/web-artifacts)
+foreach(suite stage views centre)
+  add_test(NAME test_web_e2e_${suite}
+    COMMAND ${MULTISCOPE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
+  set_tests_properties(test_web_e2e_${suite} PROPERTIES ENVIRONMENT "${MULTISCOPE_WEB_TEST_ENV}" TIMEOUT 300
+    # Browser and nodes take most of the two cores.
+    RUN_SERIAL TRUE)
+endforeach()
+
+multiscope_test(test_web web_units_test.cpp)
+target_link_libraries(test_web PRIVATE multiscope::web)
