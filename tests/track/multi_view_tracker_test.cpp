@@ -163,6 +163,51 @@ TEST(Tracker, DistancesBetweenPartsScaleWithZoom) {
   EXPECT_NEAR(d.um, std::hypot(1400, 600), 0.5);
 }
 
+TEST(Tracker, AHintPicksOneOfTwoIdenticalParts) {
+  // Two copies of the same IC: the operator points near the second one, and
+  // it is the one acquired (at whatever angle), while an unhinted target
+  // takes the other.
+  TrackScene s("paper");
+  sim::PlacedPart a = s.sim.scene().parts[0], b = a;
+  b.x_um = 650, b.y_um = -350, b.angle_deg = -63;
+  const auto twins = s.sim.with_objects({a, b}, std::nullopt);
+  for (const cv::Point2d hint : {cv::Point2d(620, -330), cv::Point2d(-680, 320)}) {
+    MultiViewTracker tracker(s.views);
+    const int picked = tracker.add_target_near(s.models[0], hint, 400);
+    const int other = tracker.add_target(s.models[0]);
+    const TrackFrame f = tracker.update(twins.render({0, 0}, 1), 0.0);
+    ASSERT_TRUE(f.targets[size_t(picked)].tracked);
+    const sim::PlacedPart& want = hint.x > 0 ? b : a;
+    const sim::PlacedPart& rest = hint.x > 0 ? a : b;
+    EXPECT_NEAR(f.targets[size_t(picked)].um.x, want.x_um, 1.0);
+    EXPECT_NEAR(f.targets[size_t(picked)].um.y, want.y_um, 1.0);
+    EXPECT_NEAR(match::wrap_deg(f.targets[size_t(picked)].angle_deg - want.angle_deg), 0, 0.3);
+    ASSERT_TRUE(f.targets[size_t(other)].tracked);
+    EXPECT_NEAR(f.targets[size_t(other)].um.x, rest.x_um, 1.0);
+  }
+  // Nothing near the hint: not acquired, rather than taking a part elsewhere.
+  MultiViewTracker tracker(s.views);
+  const int lonely = tracker.add_target_near(s.models[0], {0, -2000}, 300);
+  EXPECT_FALSE(tracker.update(twins.render({0, 0}, 2), 0.0).targets[size_t(lonely)].tracked);
+  EXPECT_THROW(tracker.add_target_near(s.models[0], {0, 0}, 0), InputError);
+}
+
+TEST(Teach, ExcludedRegionsAreLeftOutOfTheMask) {
+  TrackScene s("paper");
+  const auto frames = s.frames({0, 0}, 0);
+  const sim::PlacedPart& p = s.sim.scene().parts[0];
+  const cv::RotatedRect whole = part_region(p, {0, 0});
+  const cv::RotatedRect hole(whole.center, cv::Size2f(whole.size.width * 0.5f, whole.size.height * 0.5f), whole.angle);
+  const TargetModel full = teach_target("IC", frames, s.views, whole, {p.spec.length_um, p.spec.width_um});
+  const TargetModel holed = teach_target("IC", frames, s.views, whole, {p.spec.length_um, p.spec.width_um}, 12, {hole});
+  for (size_t v = 0; v < s.views.size(); ++v) {
+    ASSERT_TRUE(full.per_view[v] && holed.per_view[v]);
+    const double n_full = cv::countNonZero(full.per_view[v]->mask()), n_holed = cv::countNonZero(holed.per_view[v]->mask());
+    // A quarter of the area is cut out.
+    EXPECT_NEAR(n_holed / n_full, 0.75, 0.03) << v;
+  }
+}
+
 TEST(Tracker, BadInputIsAnError) {
   TrackScene s("paper");
   MultiViewTracker tracker(s.views);

@@ -28,6 +28,11 @@ cv::Point2d object_center(cv::Point2d model_px, double turn_deg, cv::Point2d off
 }
 }  // namespace
 
+cv::Point2d object_center_px(const TargetModel& model, int view, cv::Point2d match_px, double match_angle_deg) {
+  const cv::Point2d off = size_t(view) < model.center_offset_px.size() ? model.center_offset_px[size_t(view)] : cv::Point2d();
+  return object_center(match_px, match_angle_deg, off);
+}
+
 MultiViewTracker::MultiViewTracker(std::vector<rig::ViewGeometry> views, TrackerOptions options)
     : views_(std::move(views)), opt_(options) {
   if (views_.empty()) throw InputError("tracker: no views");
@@ -61,6 +66,15 @@ int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> i
   }
   tracks_.push_back(std::move(t));
   return int(tracks_.size()) - 1;
+}
+
+int MultiViewTracker::add_target_near(TargetModel model, cv::Point2d near_um, double radius_um) {
+  if (!(radius_um > 0) || !std::isfinite(near_um.x) || !std::isfinite(near_um.y))
+    throw InputError("tracker: target " + model.name + ": the acquisition hint needs a finite point and a positive radius");
+  const int id = add_target(std::move(model));
+  tracks_.back().near_um = near_um;
+  tracks_.back().near_radius_um = radius_um;
+  return id;
 }
 
 void MultiViewTracker::shift_world(cv::Point2d d) {
@@ -172,6 +186,15 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
   so.angles = {-180, 180};
   so.min_score = opt_.min_score;
   so.max_results = int(tracks_.size()) + 2;
+  const rig::ViewGeometry& g = views_[size_t(v)];
+  if (t.near_um) {  // search only around the hint
+    const cv::Point2d c = g.to_px(*t.near_um);
+    const double r = t.near_radius_um / g.um_per_px();
+    const cv::Rect want(int(std::floor(c.x - r)), int(std::floor(c.y - r)), int(std::ceil(2 * r)) + 1, int(std::ceil(2 * r)) + 1);
+    const cv::Rect in = want & cv::Rect(0, 0, frames[size_t(v)].cols, frames[size_t(v)].rows);
+    if (in.area() <= 0) return false;
+    so.region = in;
+  }
   const auto found = match::find_matches(model, frames[size_t(v)], so);
   const double clear_um = 0.5 * std::max(t.model.size_um.width, t.model.size_um.height);
   for (const auto& m : found) {
@@ -181,6 +204,8 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
     for (const auto& o : tracks_)
       if (&o != &t && o.acquired && cv::norm(cv::Point2d(o.x.x, o.y.x) - um) < clear_um) taken = true;
     if (taken) continue;
+    if (t.near_um && cv::norm(um - *t.near_um) > t.near_radius_um) continue;
+    t.near_um.reset();
     t.x = AlphaBeta{}, t.y = AlphaBeta{}, t.a = AlphaBeta{};
     t.x.reset(um.x), t.y.reset(um.y), t.a.reset(t.model.angle0_deg + m.angle_deg);
     t.acquired = true;

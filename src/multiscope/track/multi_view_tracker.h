@@ -29,6 +29,10 @@ struct TargetModel {
   cv::Size2d size_um;     // physical size (length x width)
 };
 
+// The object's centre in view `view`'s pixels for a match of that view's
+// model (the model's centre plus its offset, turned with the match).
+cv::Point2d object_center_px(const TargetModel& model, int view, cv::Point2d match_px, double match_angle_deg);
+
 struct TrackerOptions {
   double min_score = 75;          // percent, per view (similar parts score 60-70)
   double window_px = 12;          // search radius around the prediction (plus motion)
@@ -78,6 +82,9 @@ class MultiViewTracker {
   // Adds a target; with an initial world pose it starts tracked, otherwise it
   // is acquired from the lowest-zoom view on the next update.
   int add_target(TargetModel model, std::optional<cv::Point2d> initial_um = std::nullopt, double initial_angle_deg = 0);
+  // Adds a target to acquire only within radius_um of near_um, at any angle:
+  // the operator pointed at one of several identical parts.
+  int add_target_near(TargetModel model, cv::Point2d near_um, double radius_um);
   // One frame per view, taken at time t_s.
   TrackFrame update(const std::vector<cv::Mat>& frames, double t_s);
   const std::vector<rig::ViewGeometry>& views() const { return views_; }
@@ -90,6 +97,8 @@ class MultiViewTracker {
     TargetModel model;
     AlphaBeta x, y, a;
     bool acquired = false;
+    std::optional<cv::Point2d> near_um;  // acquire only around here (until first acquired)
+    double near_radius_um = 0;
     int lost = 0;
     double last_t = 0;
     TargetState state;

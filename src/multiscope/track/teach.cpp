@@ -10,7 +10,7 @@ namespace multiscope::track {
 
 TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& frames,
                          const std::vector<rig::ViewGeometry>& views, const cv::RotatedRect& region_um,
-                         cv::Size2d size_um, int min_side_px) {
+                         cv::Size2d size_um, int min_side_px, const std::vector<cv::RotatedRect>& exclude_um) {
   if (frames.size() != views.size())
     throw InputError("teach " + name + ": " + std::to_string(frames.size()) + " frames for " +
                      std::to_string(views.size()) + " views");
@@ -47,6 +47,16 @@ TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& fr
       poly.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
     }
     cv::fillConvexPoly(mask, poly, cv::Scalar(255), cv::LINE_8, 4);
+    for (const cv::RotatedRect& ex : exclude_um) {
+      cv::Point2f ec[4];
+      ex.points(ec);
+      std::vector<cv::Point> hole;
+      for (const cv::Point2f& c : ec) {
+        const cv::Point2d p = views[v].to_px(c) - cv::Point2d(box.x, box.y);
+        hole.emplace_back(int(std::lround(p.x * 16)), int(std::lround(p.y * 16)));
+      }
+      cv::fillConvexPoly(mask, hole, cv::Scalar(0), cv::LINE_8, 4);
+    }
     try {
       t.per_view[v] = match::NccModel::create(frames[v](box).clone(), mask, mo);
     } catch (const InputError&) {

@@ -16,9 +16,12 @@ namespace multiscope::track {
 // turns clockwise on screen) around the object; only pixels inside it make
 // the model (a mask), so the surroundings do not count when it is found. Views where the mapped region
 // does not fit inside the frame, or covers fewer than min_side_px on a side,
-// get no model. Throws InputError when no view gets one.
+// get no model. Throws InputError when no view gets one. `exclude_um`: parts
+// of the region that are not the object (the gap between a gripper's jaws,
+// where the plate moves), left out of the mask.
 TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& frames,
                          const std::vector<rig::ViewGeometry>& views, const cv::RotatedRect& region_um,
-                         cv::Size2d size_um, int min_side_px = 12);
+                         cv::Size2d size_um, int min_side_px = 12,
+                         const std::vector<cv::RotatedRect>& exclude_um = {});
 
 }  // namespace multiscope::track
