@@ -31,6 +31,7 @@ if(NOT TARGET opencv_ximgproc)
 endif()
 
 add_subdirectory(src/multiscope)
+add_subdirectory(experiments)
 add_subdirectory(apps/multiscope)
 add_subdirectory(web)  # the operator page (npm + esbuild), docs/web.md
 

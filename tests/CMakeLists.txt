@@ -60,6 +60,11 @@ set_tests_properties(test_match_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE
 multiscope_test(test_net net/protocol_test.cpp net/stage_node_test.cpp net/remote_stage_test.cpp)
 target_link_libraries(test_net PRIVATE multiscope::nodes)
 
+# The paper's experiments (experiments/), at full size, and their CLI.
+multiscope_test(test_experiments experiments/experiments_test.cpp)
+target_link_libraries(test_experiments PRIVATE multiscope::experiments)
+multiscope_test(test_experiment_cli experiments/cli_experiment_test.cpp)
+
 # The parts database (SQLite) and its CLI.
 multiscope_test(test_db db/schema_test.cpp db/parts_db_test.cpp db/teach_test.cpp db/demo_part_test.cpp
   db/concurrency_test.cpp db/cli_parts_test.cpp)

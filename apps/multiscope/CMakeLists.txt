@@ -9,6 +9,9 @@ target_link_libraries(multiscope PRIVATE multiscope::nodes)
 # The parts database (docs/db.md).
 target_sources(multiscope PRIVATE cmd_parts.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::db)
+# The paper's experiments and the demo (experiments/).
+target_sources(multiscope PRIVATE cmd_experiment.cpp cmd_demo.cpp)
+target_link_libraries(multiscope PRIVATE multiscope::experiments)
 # The web node (docs/web.md).
 target_sources(multiscope PRIVATE cmd_web.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::web)

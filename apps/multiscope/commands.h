@@ -17,6 +17,8 @@ void add_calibrate_command(CLI::App& app);
 void add_filter_command(CLI::App& app);
 void add_histogram_command(CLI::App& app);
 void add_spectrum_command(CLI::App& app);
+void add_experiment_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
 void add_parts_command(CLI::App& app);
 void add_node_command(CLI::App& app);
 void add_keys_command(CLI::App& app);

@@ -1,0 +1,219 @@
+// multiscope demo: the main job on the built-in simulator. The part "IC" is
+// found in the low zoom and centred in the high zoom (selective field of
+// view); then the stage sweeps while both ICs and the gripper are tracked in
+// every view. Prints the steps and per-second tracking lines, writes the
+// annotated views, plots and a JSON log into --out.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "commands.h"
+#include "experiments/demo.h"
+#include "experiments/results_json.h"
+#include "gnuplot.h"
+#include "multiscope/common/error.h"
+#include "multiscope/db/demo_part.h"
+#include "multiscope/db/parts_db.h"
+#include "multiscope/db/teach_part.h"
+
+namespace multiscope::cli {
+
+namespace {
+namespace ex = multiscope::experiments;
+
+struct DemoArgs {
+  std::string rig = "realistic", calibrate = "auto", out = "out/demo", db;
+  uint64_t seed = 1;
+  int cycles = 3;
+  bool json = false;
+};
+
+std::string target_line(const track::TargetState& s, size_t nv) {
+  char b[256];
+  if (!s.tracked) {
+    std::snprintf(b, sizeof b, "%-8s lost", s.name.c_str());
+    return b;
+  }
+  std::string scores;
+  for (size_t v = 0; v < nv; ++v) {
+    char sc[16];
+    std::snprintf(sc, sizeof sc, "%s%s", v ? "/" : "", s.views[v].found ? std::to_string(int(std::lround(s.views[v].score))).c_str() : "-");
+    scores += sc;
+  }
+  std::snprintf(b, sizeof b, "%-8s (%8.1f, %8.1f) um %7.1f deg  scores %-10s", s.name.c_str(), s.um.x, s.um.y,
+                s.angle_deg, scores.c_str());
+  return b;
+}
+
+void run_demo_command(const DemoArgs& a) {
+  if (a.cycles < 0) throw InputError("demo: --cycles must be 0 or more");
+  ex::RigSetup setup;
+  setup.rig = a.rig;
+  setup.calibrate = ex::calibrate_from_string(a.calibrate);
+  setup.seed = a.seed;
+  const std::filesystem::path out(a.out);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (!std::filesystem::is_directory(out)) throw InputError("--out " + a.out + ": cannot create the directory");
+  const bool text = !a.json;
+  const ex::ExperimentRig rig = ex::make_rig(setup);
+  if (text) {
+    std::printf("multiscope demo on the %s rig (simulated cameras", rig.rig.name.c_str());
+    if (rig.calibrated) std::printf(", geometry calibrated from stage moves in %.1f s", rig.calibration_s);
+    std::printf(")\n");
+    for (const auto& g : rig.views) std::printf("  %-5s x%.1f  %.4f um/px\n", g.name.c_str(), g.zoom, g.um_per_px());
+  }
+  ex::DemoOptions o;
+  o.sweep_cycles = a.cycles;
+  // The part comes from the parts database; a fresh set-up teaches it there
+  // first (through the geometry the vision uses: calibrated when measured).
+  {
+    const std::string db_path = a.db.empty() ? rig.rig.parts_db : a.db;
+    db::PartsDb parts = db::PartsDb::open(db_path);
+    rig::RigConfig taught_rig = rig.rig;
+    for (size_t v = 0; v < taught_rig.cameras.size(); ++v) taught_rig.cameras[v].geometry = rig.views[v];
+    sim::PlacedPart alone;
+    alone.spec = ex::demo_part_spec();
+    const sim::MicroscopeSimulator teach_sim(rig.optics, ex::scene_with(rig, {alone}));
+    const bool added = db::ensure_demo_part(parts, taught_rig, teach_sim);
+    o.part_model = db::to_target_model(parts.get(db::kDemoPartName), rig.views);
+    if (text)
+      std::printf("  part %s %s the parts database %s\n", db::kDemoPartName, added ? "taught into" : "taken from",
+                  db_path.c_str());
+  }
+  if (text) {
+    std::printf("1. selective field of view: find IC in the low zoom and centre it in the high zoom\n");
+    std::fflush(stdout);
+  }
+  std::vector<std::string> written;
+  nlohmann::json log = nlohmann::json::array();
+  std::vector<std::array<double, 6>> series;  // t, IC x, IC y, stage-free IC-2 x, gripper x, views seeing IC
+  int last_second = -1;
+  double start_s = 0;
+  bool header = false;
+  const size_t nv = rig.views.size();
+  o.on_frame = [&](const track::TrackFrame& f, const sim::FrameTruth& truth) {
+    const auto& ic = f.targets[0];
+    int seen = 0;
+    for (size_t v = 0; v < nv; ++v) seen += ic.views[v].found ? 1 : 0;
+    series.push_back({f.t_s, ic.um.x, ic.um.y, f.targets[1].um.x, f.targets[2].um.x, double(seen)});
+    nlohmann::json targets = nlohmann::json::array();
+    for (const auto& s : f.targets) {
+      nlohmann::json views = nlohmann::json::array();
+      for (const auto& ob : s.views)
+        views.push_back({{"found", ob.found}, {"px", {ob.px.x, ob.px.y}}, {"angle_deg", ob.angle_deg}, {"score", ob.score}});
+      targets.push_back({{"name", s.name}, {"tracked", s.tracked}, {"um", {s.um.x, s.um.y}}, {"angle_deg", s.angle_deg},
+                         {"size_um", {s.size_um.width, s.size_um.height}}, {"views", views}});
+    }
+    nlohmann::json d = nlohmann::json::array();
+    for (const auto& x : f.distances) d.push_back({{"a", x.a}, {"b", x.b}, {"um", x.um}, {"px", x.px}});
+    log.push_back({{"t_s", f.t_s}, {"stage_um", {truth.stage_um.x, truth.stage_um.y}}, {"targets", targets}, {"distances", d}});
+    if (!text) return;
+    if (!header) {
+      std::printf("2. tracking IC, IC-2 and the gripper in every view while the stage sweeps x by +-%.0f um "
+                  "(scores per view low/mid/high; - = not in that view)\n", o.sweep_amplitude_um);
+      header = true;
+    }
+    if (log.size() == 1) start_s = f.t_s;
+    const int second = int(std::floor(f.t_s - start_s + 1e-9));
+    if (second != last_second) {
+      last_second = second;
+      std::printf("  t %6.2f s stage (%7.1f, %7.1f) | %s | %s | %s | IC to IC-2 %.1f um\n", f.t_s, truth.stage_um.x,
+                  truth.stage_um.y, target_line(f.targets[0], nv).c_str(), target_line(f.targets[1], nv).c_str(),
+                  target_line(f.targets[2], nv).c_str(), f.distances.empty() ? NAN : f.distances[0].um);
+      std::fflush(stdout);
+    }
+  };
+  std::vector<track::TargetModel> models;  // for the box sizes only
+  o.on_snapshot = [&](const std::string& moment, const std::vector<cv::Mat>& views, const track::TrackFrame& f) {
+    std::vector<track::TargetModel> sizes(f.targets.size());
+    for (size_t k = 0; k < f.targets.size(); ++k) sizes[k].size_um = f.targets[k].size_um;
+    const auto annotated = ex::annotate_views(views, rig.views, f, sizes);
+    cv::Mat row;
+    cv::hconcat(annotated, row);
+    const std::string path = (out / ("views_" + moment + ".png")).string();
+    if (!cv::imwrite(path, row)) throw InputError("--out: cannot write " + path);
+    written.push_back(path);
+  };
+  const ex::DemoResult r = ex::run_demo(rig, o);
+
+  if (!r.servo.path_um.empty()) {
+    std::ostringstream s;
+    s << gnuplot_png_terminal(900, 420) << "set output " << gnuplot_quote((out / "demo.png").string()) << "\n"
+      << "set multiplot layout 1,2 title " << gnuplot_quote("multiscope demo (" + rig.rig.name + " rig)") << " noenhanced\n"
+      << "set grid\nset title 'selective field of view: stage path'\nset xlabel 'stage x (um)'\nset ylabel 'stage y (um)'\n"
+      << "unset key\nset yrange [*:*] reverse\n$p << EOD\n";
+    for (const auto& q : r.servo.path_um) s << q.x << " " << q.y << "\n";
+    s << "EOD\nplot $p using 1:2 with linespoints pt 7 ps 0.3\nset yrange [*:*] noreverse\n"
+      << "set title 'tracking: world x of each target'\nset xlabel 'time (s)'\nset ylabel 'x (um)'\nset key bottom right\n$t << EOD\n";
+    for (const auto& x : series) s << x[0] << " " << x[1] << " " << x[3] << " " << x[4] << "\n";
+    s << "EOD\nplot $t using 1:2 with lines title 'IC', '' using 1:3 with lines title 'IC-2', '' using 1:4 with lines title 'gripper'\n"
+      << "unset multiplot\n";
+    run_gnuplot(s.str(), "demo plot");
+    written.push_back((out / "demo.png").string());
+  }
+  nlohmann::json targets = nlohmann::json::array();
+  for (const auto& t : r.targets)
+    targets.push_back({{"name", t.name}, {"frames", t.frames}, {"tracked_frames", t.tracked_frames},
+                       {"max_error_um", t.max_error_um}, {"view_frames", t.view_frames}, {"handoffs", t.handoffs}});
+  nlohmann::json j = {{"rig", ex::rig_json(rig)},
+                      {"part", "IC"},
+                      {"servo", ex::to_json(r.servo)},
+                      {"tracking", {{"frames", r.frames}, {"sim_time_s", r.sim_time_s}, {"mean_frame_ms", r.mean_frame_ms},
+                                    {"max_distance_error_um", r.max_distance_error_um}, {"targets", targets}}}};
+  {
+    const std::string path = (out / "demo.json").string();
+    std::ofstream f(path);
+    nlohmann::json full = j;
+    full["frames"] = log;
+    f << full.dump() << "\n";
+    if (!f) throw InputError("--out: cannot write " + path);
+    written.push_back(path);
+  }
+  j["written"] = written;
+  if (a.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    const auto& s = r.servo;
+    std::printf("%s IC %s in %.2f s of stage time (%d frames): residual %.3f px / %.3f um in the high zoom "
+                "(truth %.3f px)\n",
+                s.succeeded ? "  " : "  FAILED:", s.succeeded ? "centred" : s.reason.c_str(), s.time_s, s.frames,
+                s.residual_px, s.residual_um, s.true_residual_px);
+    if (s.succeeded) {
+      std::printf("3. summary: %d frames (%.1f s), %.2f ms per frame triple (render + filters + tracking)\n", r.frames,
+                  r.sim_time_s, r.mean_frame_ms);
+      for (const auto& t : r.targets) {
+        std::printf("  %-8s tracked %d/%d frames, worst error %.2f um, frames per view", t.name.c_str(),
+                    t.tracked_frames, t.frames, t.max_error_um);
+        for (int n : t.view_frames) std::printf(" %d", n);
+        if (t.handoffs) std::printf(", back into the high zoom %d times", t.handoffs);
+        std::printf("\n");
+      }
+    }
+    std::printf("written:");
+    for (const auto& w : written) std::printf(" %s", w.c_str());
+    std::printf("\n");
+  }
+  if (!r.servo.succeeded) throw InputError("demo: selective field of view failed: " + r.servo.reason);
+}
+}  // namespace
+
+void add_demo_command(CLI::App& app) {
+  auto a = std::make_shared<DemoArgs>();
+  CLI::App* c = app.add_subcommand("demo", "The main job on the simulator: centre the IC, then track everything");
+  c->add_option("--rig", a->rig, "realistic (default), paper or a rig JSON file with \"sim\" cameras");
+  c->add_option("--calibrate", a->calibrate, "auto (default), yes, no");
+  c->add_option("--out", a->out, "Directory for the views, plots and the JSON log (default out/demo)");
+  c->add_option("--seed", a->seed, "Plate and noise seed (default 1)");
+  c->add_option("--db", a->db, "Parts database (default: the rig's parts_db); IC is taught into it when missing");
+  c->add_option("--cycles", a->cycles, "Sweep cycles of the tracking run, 10 s each (default 3)");
+  c->add_flag("--json", a->json, "Print one JSON object (the summary; the per-frame log is in demo.json)");
+  c->callback([a] { run_demo_command(*a); });
+}
+
+}  // namespace multiscope::cli

@@ -1,0 +1,143 @@
+// Tracking benchmark: per frame triple (three 640x480 views), each camera's
+// noise-exclusion pipeline and the tracker on three targets (two ICs and the
+// gripper) while the stage moves: the vision's whole per-frame cost, one
+// thread. Beside it, the peer a lab would write with OpenCV: per target and
+// view, cv::matchTemplate (TM_CCOEFF_NORMED) over the same search window,
+// once with the unrotated model (translation only) and once per degree of the
+// tracker's angle window (templates rotated beforehand, not timed); neither
+// has sub-pixel, masks or fusion. ratio = peer with angles / our tracking.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "experiments/world.h"
+
+namespace ex = multiscope::experiments;
+namespace ms = multiscope;
+
+namespace {
+using Clock = std::chrono::steady_clock;
+
+struct TrackBench {
+  ex::ExperimentRig rig;
+  std::vector<ms::track::TargetModel> models;
+  std::vector<std::vector<cv::Mat>> raw;  // rendered frames (the cameras' output)
+  std::vector<cv::Point2d> stage_um;
+};
+
+const TrackBench& bench_data() {
+  static const TrackBench b = [] {
+    TrackBench t;
+    ex::RigSetup s;
+    s.rig = "realistic";
+    s.calibrate = ex::Calibrate::no;  // the nominal geometry is close enough to time the work
+    t.rig = ex::make_rig(s);
+    const ms::sim::PartSpec spec = ex::ic_part(7, {0, 0}, 0).spec;
+    const ms::track::TargetModel ic = ex::teach_part(t.rig, spec);
+    ms::sim::Gripper g;
+    g.x_um = -1000, g.y_um = 1250;
+    t.models = {ic, ic, ex::teach_gripper(t.rig, g)};
+    t.models[1].name = "IC-2";
+    ex::SimCameras cams(t.rig, ex::scene_with(t.rig, {ex::ic_part(7, {-450, 300}, 35), ex::ic_part(7, {650, -350}, -20)}, g));
+    const ms::sim::MicroscopeSimulator& sim = cams.simulator();
+    for (int i = 0; i < 60; ++i) {
+      const cv::Point2d st(400 * std::sin(2 * CV_PI * i / 60.0), 0);
+      t.raw.push_back(sim.render(st, uint64_t(i + 1)));
+      t.stage_um.push_back(st);
+    }
+    return t;
+  }();
+  return b;
+}
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+void BM_Track_three_targets_three_views(benchmark::State& state) {
+  const TrackBench& b = bench_data();
+  std::vector<ms::filter::Pipeline> pipes;
+  for (const auto& c : b.rig.rig.cameras) pipes.push_back(ms::filter::Pipeline::parse(c.pipeline));
+  ms::track::MultiViewTracker tracker(b.rig.views);
+  tracker.add_target(b.models[0], cv::Point2d(-450, 300), 35);
+  tracker.add_target(b.models[1], cv::Point2d(650, -350), -20);
+  tracker.add_target(b.models[2], cv::Point2d(-1000, 1250), 0);
+  // The peer's inputs: each target's unrotated model image, searched over the
+  // window the tracker would search (model + 2 x window) around the truth.
+  const double window_px = ms::track::TrackerOptions{}.window_px;
+  const double angle_window = ms::track::TrackerOptions{}.angle_window_deg;
+  // Rotated templates for the peer, made once.
+  std::vector<std::vector<std::vector<cv::Mat>>> rotated(b.models.size());
+  for (size_t k = 0; k < b.models.size(); ++k) {
+    rotated[k].resize(b.rig.views.size());
+    for (size_t v = 0; v < b.rig.views.size(); ++v) {
+      const auto& m = b.models[k].per_view[v];
+      if (!m) continue;
+      for (double a = -angle_window; a <= angle_window + 1e-9; a += 1) {
+        const cv::Mat src = m->image();
+        const cv::Mat r = cv::getRotationMatrix2D(cv::Point2f((src.cols - 1) / 2.f, (src.rows - 1) / 2.f), a, 1.0);
+        cv::Mat out;
+        cv::warpAffine(src, out, r, src.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+        rotated[k][v].push_back(out);
+      }
+    }
+  }
+  std::vector<double> ours, ours_track, peer, peer_angles;
+  size_t i = 0;
+  double t = 0;
+  int tracked = 0, frames = 0;
+  for (auto _ : state) {
+    const auto& raw = b.raw[i % b.raw.size()];
+    const auto t0 = Clock::now();
+    std::vector<cv::Mat> f(raw.size());
+    for (size_t v = 0; v < raw.size(); ++v) f[v] = pipes[v].apply(raw[v]);
+    const auto tm = Clock::now();
+    const ms::track::TrackFrame tf = tracker.update(f, t);
+    const auto t1 = Clock::now();
+    benchmark::DoNotOptimize(tf);
+    for (const auto& s : tf.targets) tracked += s.tracked ? 1 : 0;
+    frames += 3;
+    ours.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    ours_track.push_back(std::chrono::duration<double, std::milli>(t1 - tm).count());
+    // The peer on the same filtered frames (its filtering is not counted).
+    state.PauseTiming();
+    for (const bool with_angles : {false, true}) {
+      const auto p0 = Clock::now();
+      for (size_t k = 0; k < tf.targets.size(); ++k)
+        for (size_t v = 0; v < f.size(); ++v) {
+          const auto& m = b.models[k].per_view[v];
+          if (!m || !tf.targets[k].tracked) continue;
+          const cv::Point2d c = tf.targets[k].px[v];
+          const int w = m->width() + 2 * int(window_px), h = m->height() + 2 * int(window_px);
+          const cv::Rect roi = cv::Rect(int(c.x) - w / 2, int(c.y) - h / 2, w, h) & cv::Rect(0, 0, f[v].cols, f[v].rows);
+          if (roi.width < m->width() || roi.height < m->height()) continue;
+          const size_t mid = rotated[k][v].size() / 2;
+          for (size_t r = with_angles ? 0 : mid; r < (with_angles ? rotated[k][v].size() : mid + 1); ++r) {
+            cv::Mat res;
+            cv::matchTemplate(f[v](roi), rotated[k][v][r], res, cv::TM_CCOEFF_NORMED);
+            double mx;
+            cv::Point loc;
+            cv::minMaxLoc(res, nullptr, &mx, nullptr, &loc);
+            benchmark::DoNotOptimize(loc);
+          }
+        }
+      (with_angles ? peer_angles : peer).push_back(std::chrono::duration<double, std::milli>(Clock::now() - p0).count());
+    }
+    state.ResumeTiming();
+    ++i;
+    t += 1.0 / 30;
+  }
+  state.counters["median_ms"] = median(ours);        // filters + tracking: the <= 5 ms target
+  state.counters["track_ms"] = median(ours_track);   // tracking alone
+  state.counters["peer_ms"] = median(peer);          // matchTemplate, translation only
+  state.counters["peer_angles_ms"] = median(peer_angles);
+  state.counters["ratio"] = median(peer_angles) / median(ours_track);
+  state.counters["tracked_pct"] = frames ? 100.0 * tracked / frames : 0;
+}
+BENCHMARK(BM_Track_three_targets_three_views)->Unit(benchmark::kMillisecond)->Iterations(300);
+
+}  // namespace

@@ -1,0 +1,13 @@
+# The paper's experiments, re-run on the simulator (multiscope experiment, demo).
+add_library(multiscope_experiments
+  world.cpp
+  table2.cpp
+  table3.cpp
+  recognition.cpp
+  servo_runs.cpp
+  results_json.cpp
+  demo.cpp
+)
+add_library(multiscope::experiments ALIAS multiscope_experiments)
+target_include_directories(multiscope_experiments PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(multiscope_experiments PUBLIC multiscope::core nlohmann_json::nlohmann_json)

@@ -1,0 +1,194 @@
+#include "demo.h"
+
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "multiscope/common/error.h"
+#include "multiscope/control/selective_fov.h"
+#include "multiscope/stage/simulated_stage.h"
+#include "multiscope/track/teach.h"
+
+namespace multiscope::experiments {
+
+namespace {
+cv::Point2d truth_px(const sim::ObjectTruth& o, size_t v) { return o.views[v].center_px; }
+}  // namespace
+
+sim::PartSpec demo_part_spec() { return ic_part(7, {0, 0}, 0).spec; }
+
+DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
+  if (o.sweep_cycles < 0 || !(o.sweep_period_s > 0) || !(o.frame_rate_hz > 0) || !(o.sweep_amplitude_um >= 0))
+    throw InputError("demo: sweep cycles, period, amplitude and frame rate must be positive");
+  const size_t nv = rig.views.size();
+  const int high = rig.rig.reference_camera();
+  const sim::PartSpec spec = demo_part_spec();
+  track::TargetModel ic = o.part_model ? *o.part_model : teach_part(rig, spec);
+  ic.name = spec.name;
+  sim::Gripper gripper;
+  gripper.x_um = o.gripper.x, gripper.y_um = o.gripper.y, gripper.angle_deg = o.gripper.z;
+  const track::TargetModel grip = teach_gripper(rig, gripper);
+
+  std::vector<sim::PlacedPart> parts(2);
+  parts[0].spec = parts[1].spec = spec;
+  parts[0].x_um = o.target.x, parts[0].y_um = o.target.y, parts[0].angle_deg = o.target.z;
+  parts[1].x_um = o.other.x, parts[1].y_um = o.other.y, parts[1].angle_deg = o.other.z;
+  SimCameras cams(rig, scene_with(rig, parts, gripper));
+  stage::SimulatedStage st(rig.rig.stage);
+  uint64_t frame = 0;
+  std::vector<cv::Mat> last;
+  control::ServoIO io;
+  io.stage = &st;
+  io.capture = [&] {
+    const stage::StagePosition s = st.position();
+    last = cams.capture({s.x_um, s.y_um}, ++frame);
+    return last;
+  };
+  io.wait = [&](double dt) { st.advance(dt); };
+
+  // 1. Selective field of view on "IC".
+  track::MultiViewTracker tracker(rig.views);
+  // The operator points at the part in the low zoom (a click a few pixels
+  // off its centre): of the two identical ICs, this one is to be centred.
+  const sim::FrameTruth before = cams.simulator().truth({0, 0}, 0);
+  const rig::ViewGeometry& low = rig.views[0];
+  const cv::Point2d click_px = before.objects[0].views[0].center_px + cv::Point2d(3, -2);
+  const int target = tracker.add_target_near(ic, low.to_um(click_px), 0.5 * spec.length_um);
+  const control::ServoResult sr = control::center_target(tracker, target, high, io, o.servo);
+  DemoResult r;
+  r.servo.start_um = {o.target.x, o.target.y};
+  r.servo.angle_deg = o.target.z;
+  r.servo.succeeded = sr.succeeded;
+  r.servo.reason = sr.reason;
+  r.servo.time_s = sr.time_s;
+  r.servo.frames = sr.frames;
+  r.servo.residual_px = sr.residual_px;
+  r.servo.residual_um = sr.residual_um;
+  r.servo.path_um = sr.path_um;
+  {
+    const stage::StagePosition s = st.position();
+    const sim::FrameTruth truth = cams.simulator().truth({s.x_um, s.y_um}, frame);
+    const rig::ViewGeometry& g = rig.true_views[size_t(high)];
+    const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
+    r.servo.true_residual_px = cv::norm(truth_px(truth.objects[0], size_t(high)) - centre);
+    r.servo.true_residual_um = r.servo.true_residual_px * g.um_per_px();
+  }
+  if (!sr.succeeded) return r;
+
+  // 2. The other IC and the gripper join; the stage sweeps along x about
+  // where the part was centred, so the part leaves the high zoom and returns.
+  track::TargetModel ic2 = ic;
+  ic2.name = "IC-2";
+  tracker.add_target(ic2);
+  tracker.add_target(grip);
+  const std::vector<track::TargetModel> models = {ic, ic2, grip};
+  const stage::StagePosition centred = st.position();
+  control::SineTrajectory sine;
+  // As wide as asked, but within the travel on both sides of the centred position.
+  const rig::StageTravel& tr = rig.rig.stage;
+  sine.amplitude_um = std::max(0.0, std::min({o.sweep_amplitude_um, tr.x_max_um - centred.x_um - 1, centred.x_um - tr.x_min_um - 1}));
+  sine.period_s = o.sweep_period_s;
+  sine.offset_um = {centred.x_um, centred.y_um};
+  const double dt = 1.0 / o.frame_rate_hz;
+  const int total = int(std::lround(o.sweep_cycles * o.sweep_period_s * o.frame_rate_hz));
+  r.targets.resize(3);
+  for (size_t k = 0; k < 3; ++k) r.targets[k].name = models[k].name, r.targets[k].view_frames.assign(nv, 0);
+  bool was_in_high = true, out_shot = false;
+  double wall_ms = 0;
+  const double t0 = sr.time_s;
+  for (int i = 0; i <= total; ++i) {
+    const double t = i * dt;
+    const auto w0 = std::chrono::steady_clock::now();
+    const stage::StagePosition s = st.position();
+    const auto views = cams.capture({s.x_um, s.y_um}, ++frame);
+    const track::TrackFrame f = tracker.update(views, t0 + t);
+    wall_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
+    const sim::FrameTruth truth = cams.simulator().truth({s.x_um, s.y_um}, frame);
+    // Tracker order IC, IC-2, gripper; truth order parts, then the gripper.
+    for (size_t k = 0; k < 3 && k < f.targets.size(); ++k) {
+      const track::TargetState& ts = f.targets[k];
+      DemoTargetSummary& sum = r.targets[k];
+      ++sum.frames;
+      if (!ts.tracked) continue;
+      ++sum.tracked_frames;
+      sum.max_error_um = std::max(sum.max_error_um, cv::norm(ts.um - truth.objects[k].world_um));
+      for (size_t v = 0; v < nv; ++v) sum.view_frames[v] += ts.views[v].found ? 1 : 0;
+    }
+    if (f.targets[0].tracked && f.targets[1].tracked && !f.distances.empty())
+      r.max_distance_error_um =
+          std::max(r.max_distance_error_um,
+                   std::abs(f.distances[0].um - cv::norm(truth.objects[0].world_um - truth.objects[1].world_um)));
+    const bool in_high = f.targets[0].views[size_t(high)].found;
+    if (in_high && !was_in_high) ++r.targets[0].handoffs;
+    if (!in_high && !out_shot && o.on_snapshot) o.on_snapshot("out-of-high-zoom", views, f), out_shot = true;
+    was_in_high = in_high;
+    if (i == 0 && o.on_snapshot) o.on_snapshot("centred", views, f);
+    if (i == total && o.on_snapshot) o.on_snapshot("end", views, f);
+    if (o.on_frame) o.on_frame(f, truth);
+    if (i == total) break;
+    const cv::Point2d next = sine.at(t + dt);
+    stage::MoveRequest mr;
+    mr.target = {next.x, next.y, s.z_um};
+    mr.speed_um_s = std::min(rig.rig.stage.max_speed_um_s, cv::norm(next - cv::Point2d(s.x_um, s.y_um)) / dt * 1.05 + 1);
+    const std::string why = stage::refusal_reason(rig.rig.stage, mr);
+    if (!why.empty()) throw InputError("demo: the sweep leaves the stage's travel: " + why);
+    st.move_to(mr);
+    st.advance(dt);
+  }
+  r.frames = total + 1;
+  r.sim_time_s = total * dt;
+  r.mean_frame_ms = wall_ms / r.frames;
+  return r;
+}
+
+std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views, const std::vector<rig::ViewGeometry>& geometry,
+                                    const track::TrackFrame& frame, const std::vector<track::TargetModel>& models) {
+  std::vector<cv::Mat> out;
+  const size_t high = geometry.size() - 1;
+  for (size_t v = 0; v < views.size(); ++v) {
+    cv::Mat c;
+    cv::cvtColor(views[v], c, cv::COLOR_GRAY2BGR);
+    const rig::ViewGeometry& g = geometry[v];
+    if (v != high) {  // the high zoom's field
+      const rig::ViewGeometry& h = geometry[high];
+      std::vector<cv::Point> poly;
+      for (const cv::Point2d corner : {cv::Point2d(-0.5, -0.5), cv::Point2d(h.size_px.width - 0.5, -0.5),
+                                       cv::Point2d(h.size_px.width - 0.5, h.size_px.height - 0.5),
+                                       cv::Point2d(-0.5, h.size_px.height - 0.5)}) {
+        const cv::Point2d p = g.to_px(h.to_um(corner));
+        poly.emplace_back(int(std::lround(p.x)), int(std::lround(p.y)));
+      }
+      cv::polylines(c, poly, true, cv::Scalar(200, 160, 0), 1, cv::LINE_AA);
+    }
+    for (size_t k = 0; k < frame.targets.size(); ++k) {
+      const track::TargetState& s = frame.targets[k];
+      if (!s.tracked || v >= s.views.size()) continue;
+      const track::ViewObservation& ob = s.views[v];
+      const cv::Point2d at = ob.found ? ob.px : s.px[v];
+      const double angle = ob.found ? ob.angle_deg : g.angle_to_view_deg(s.angle_deg);
+      const cv::Size2d size_um = k < models.size() ? models[k].size_um : s.size_um;
+      const cv::RotatedRect box(cv::Point2f(float(at.x), float(at.y)),
+                                cv::Size2f(float(size_um.width / g.um_per_px()), float(size_um.height / g.um_per_px())),
+                                float(-angle));
+      cv::Point2f pts[4];
+      box.points(pts);
+      const cv::Scalar colour = ob.found ? cv::Scalar(40, 200, 40) : cv::Scalar(60, 60, 220);
+      for (int i = 0; i < 4; ++i) cv::line(c, pts[i], pts[(i + 1) % 4], colour, 1, cv::LINE_AA);
+      char label[64];
+      std::snprintf(label, sizeof label, "%s %.0f", s.name.c_str(), ob.found ? ob.score : 0.0);
+      cv::putText(c, label, cv::Point(int(at.x) + 4, int(at.y) - 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, colour, 1,
+                  cv::LINE_AA);
+    }
+    // A scale bar: 500 um.
+    const double bar_px = 500 / g.um_per_px();
+    const cv::Point p0(12, c.rows - 14), p1(12 + int(std::lround(bar_px)), c.rows - 14);
+    cv::line(c, p0, p1, cv::Scalar(255, 255, 255), 2);
+    cv::putText(c, "500 um", cv::Point(p0.x, p0.y - 6), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
+    cv::putText(c, g.name, cv::Point(8, 16), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace multiscope::experiments

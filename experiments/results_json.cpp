@@ -1,0 +1,124 @@
+#include "results_json.h"
+
+#include <cmath>
+
+namespace multiscope::experiments {
+
+namespace {
+nlohmann::json num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+nlohmann::json point(cv::Point2d p) { return nlohmann::json::array({p.x, p.y}); }
+}  // namespace
+
+nlohmann::json rig_json(const ExperimentRig& rig) {
+  nlohmann::json views = nlohmann::json::array();
+  for (size_t v = 0; v < rig.views.size(); ++v)
+    views.push_back({{"name", rig.views[v].name},
+                     {"zoom", rig.views[v].zoom},
+                     {"um_per_px", rig.views[v].um_per_px()},
+                     {"true_um_per_px", rig.true_views[v].um_per_px()}});
+  return {{"name", rig.rig.name}, {"simulator", rig.rig.simulator}, {"calibrated", rig.calibrated},
+          {"calibration_s", rig.calibration_s}, {"seed", rig.seed}, {"views", views}};
+}
+
+nlohmann::json to_json(const Table2Result& r) {
+  nlohmann::json views = nlohmann::json::array();
+  for (const auto& v : r.views)
+    views.push_back({{"name", v.name},
+                     {"zoom", v.zoom},
+                     {"frames", v.frames},
+                     {"distance_px", num(v.frames ? v.distance_px : NAN)},
+                     {"distance_std_px", num(v.distance_std_px)},
+                     {"true_distance_px", num(v.true_distance_px)},
+                     {"ratio", num(v.frames ? v.ratio : NAN)},
+                     {"expected_ratio", num(v.expected_ratio)},
+                     {"ratio_error_pct", num(v.ratio_error_pct)},
+                     {"true_ratio", num(v.true_ratio)},
+                     {"paper_distance_px", v.paper_distance_px},
+                     {"paper_ratio", v.paper_ratio}});
+  return {{"rig", r.rig}, {"calibrated", r.calibrated}, {"true_distance_um", r.true_distance_um},
+          {"distance_um", r.measured_distance_um}, {"views", views}};
+}
+
+nlohmann::json to_json(const Table3Result& r) {
+  nlohmann::json views = nlohmann::json::array();
+  for (const auto& v : r.views)
+    views.push_back({{"name", v.name},
+                     {"zoom", v.zoom},
+                     {"moving_distance_px", num(v.moving_distance_px > 0 ? v.moving_distance_px : NAN)},
+                     {"peak_to_peak_px", num(v.peak_to_peak_px)},
+                     {"ratio", num(v.ratio > 0 ? v.ratio : NAN)},
+                     {"expected_ratio", num(v.expected_ratio)},
+                     {"ratio_error_pct", num(v.ratio_error_pct)},
+                     {"fit_rms_px", num(v.fit_rms_px)},
+                     {"true_moving_distance_px", num(v.true_moving_distance_px)},
+                     {"frames", v.frames},
+                     {"lost_frames", v.lost_frames},
+                     {"paper_moving_distance_px", v.paper_moving_distance_px}});
+  return {{"rig", r.rig}, {"calibrated", r.calibrated}, {"frames", r.frames}, {"max_error_um", num(r.max_error_um)},
+          {"views", views}};
+}
+
+nlohmann::json to_json(const RecognitionResult& r, bool with_trials) {
+  nlohmann::json views = nlohmann::json::array();
+  for (const auto& v : r.views)
+    views.push_back({{"name", v.name},
+                     {"zoom", v.zoom},
+                     {"trials", v.trials},
+                     {"recognised", v.recognised},
+                     {"rate_pct", v.rate_pct},
+                     {"worst_angle_deg", v.worst_angle_deg},
+                     {"max_position_error_px", v.max_position_error_px},
+                     {"max_angle_error_deg", v.max_angle_error_deg},
+                     {"min_score", v.min_score},
+                     {"mean_search_ms", v.mean_search_ms}});
+  nlohmann::json j = {{"rig", r.rig}, {"angles", r.angles}, {"views", views}};
+  if (with_trials) {
+    nlohmann::json t = nlohmann::json::array();
+    for (const auto& x : r.trials) {
+      nlohmann::json pe = nlohmann::json::array(), ae = nlohmann::json::array();
+      for (double e : x.position_error_px) pe.push_back(num(e));
+      for (double e : x.angle_error_deg) ae.push_back(num(e));
+      t.push_back({{"angle_deg", x.angle_deg}, {"random", x.random}, {"recognised", x.recognised},
+                   {"score", x.score}, {"position_error_px", pe}, {"angle_error_deg", ae}});
+    }
+    j["trials"] = t;
+  }
+  return j;
+}
+
+nlohmann::json to_json(const ServoRun& r, bool with_path) {
+  nlohmann::json j = {{"start_um", point(r.start_um)},
+                      {"angle_deg", r.angle_deg},
+                      {"succeeded", r.succeeded},
+                      {"time_s", r.time_s},
+                      {"frames", r.frames},
+                      {"residual_px", r.residual_px},
+                      {"residual_um", r.residual_um},
+                      {"true_residual_px", r.true_residual_px},
+                      {"true_residual_um", r.true_residual_um}};
+  if (!r.succeeded) j["reason"] = r.reason;
+  if (with_path) {
+    nlohmann::json p = nlohmann::json::array();
+    for (const auto& q : r.path_um) p.push_back(point(q));
+    j["path_um"] = p;
+  }
+  return j;
+}
+
+nlohmann::json to_json(const ServoRunsResult& r, bool with_paths) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& x : r.list) list.push_back(to_json(x, with_paths));
+  return {{"rig", r.rig},
+          {"runs", r.runs},
+          {"succeeded", r.succeeded},
+          {"median_time_s", r.median_time_s},
+          {"max_time_s", r.max_time_s},
+          {"max_residual_px", r.max_residual_px},
+          {"max_residual_um", r.max_residual_um},
+          {"max_true_residual_px", r.max_true_residual_px},
+          {"max_true_residual_um", r.max_true_residual_um},
+          {"start_region_um", {r.start_region_um.x, r.start_region_um.y, r.start_region_um.width, r.start_region_um.height}},
+          {"list", list}};
+}
+
+}  // namespace multiscope::experiments

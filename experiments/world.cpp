@@ -1,0 +1,127 @@
+#include "world.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "multiscope/common/error.h"
+#include "multiscope/rig/calibration.h"
+#include "multiscope/track/teach.h"
+
+namespace multiscope::experiments {
+
+Calibrate calibrate_from_string(const std::string& s) {
+  if (s == "auto") return Calibrate::automatic;
+  if (s == "yes") return Calibrate::yes;
+  if (s == "no") return Calibrate::no;
+  throw InputError("calibrate: '" + s + "' is not auto, yes or no");
+}
+
+ExperimentRig make_rig(const RigSetup& setup) {
+  ExperimentRig e;
+  e.rig = rig::load_rig(setup.rig);
+  e.seed = setup.seed;
+  for (const auto& c : e.rig.cameras)
+    if (c.source != "sim")
+      throw InputError("experiment: camera " + c.name + " is '" + c.source +
+                       "': the experiments run on the built-in simulator (source \"sim\")");
+  if (e.rig.simulator.empty()) throw InputError(setup.rig + ": the rig names no simulator preset");
+  e.optics = sim::optics_preset(e.rig.simulator);
+  const sim::MicroscopeSimulator bare(e.optics, scene_with(e, {}));
+  e.true_views = bare.true_views();
+  if (e.true_views.size() != e.rig.cameras.size())
+    throw InputError(setup.rig + ": " + std::to_string(e.rig.cameras.size()) + " cameras, but the simulator '" +
+                     e.rig.simulator + "' has " + std::to_string(e.true_views.size()));
+  for (const auto& c : e.rig.cameras) e.views.push_back(c.geometry);
+  bool all_calibrated = true;
+  for (const auto& c : e.rig.cameras) all_calibrated = all_calibrated && c.calibrated;
+  const bool calibrate = setup.calibrate == Calibrate::yes ||
+                         (setup.calibrate == Calibrate::automatic && !all_calibrated && e.rig.name != "paper");
+  if (calibrate) {
+    const auto t0 = std::chrono::steady_clock::now();
+    SimCameras cams(e, scene_with(e, {}));
+    uint64_t frame = 1u << 20;  // away from the experiments' own frame indices
+    const rig::CaptureFn capture = [&](cv::Point2d stage_um) { return cams.capture(stage_um, frame++); };
+    const auto cal = rig::calibrate_views(e.rig, capture, rig::default_plan(e.rig));
+    for (size_t v = 0; v < cal.size(); ++v) e.views[v] = cal[v].geometry;
+    e.calibrated = true;
+    e.calibration_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return e;
+}
+
+SimCameras::SimCameras(const ExperimentRig& rig, const sim::Scene& scene)
+    : sim_(rig.optics, scene) {
+  for (const auto& c : rig.rig.cameras) pipelines_.push_back(filter::Pipeline::parse(c.pipeline));
+}
+
+std::vector<cv::Mat> SimCameras::capture(cv::Point2d stage_um, uint64_t frame_index) {
+  std::vector<cv::Mat> f = sim_.render(stage_um, frame_index);
+  for (size_t v = 0; v < f.size() && v < pipelines_.size(); ++v) f[v] = pipelines_[v].apply(f[v]);
+  return f;
+}
+
+sim::PlacedPart ic_part(uint64_t marking_seed, cv::Point2d plate_um, double angle_deg) {
+  sim::PlacedPart p;
+  p.spec.seed = marking_seed;
+  p.x_um = plate_um.x, p.y_um = plate_um.y, p.angle_deg = angle_deg;
+  return p;
+}
+
+sim::Scene scene_with(const ExperimentRig& rig, std::vector<sim::PlacedPart> parts, std::optional<sim::Gripper> gripper) {
+  sim::Scene s = sim::default_scene(rig.seed);
+  s.parts = std::move(parts);
+  s.gripper = gripper;
+  return s;
+}
+
+cv::RotatedRect part_region_um(const sim::PartSpec& spec, cv::Point2d c, double angle_deg) {
+  const double w = spec.width_um + 2 * spec.lead_length_um;
+  // RotatedRect turns clockwise on screen; the part's angle counter-clockwise.
+  return cv::RotatedRect(cv::Point2f(float(c.x), float(c.y)), cv::Size2f(float(spec.length_um), float(w)),
+                         float(-angle_deg));
+}
+
+track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spec, int exposures) {
+  sim::PlacedPart p;
+  p.spec = spec;
+  SimCameras cams(rig, scene_with(rig, {p}));
+  std::vector<cv::Mat> sum;
+  const int n = std::max(1, exposures);
+  for (int i = 0; i < n; ++i) {
+    const auto f = cams.capture({0, 0}, (1u << 24) + uint64_t(i));
+    if (sum.empty())
+      for (const auto& m : f) sum.push_back(cv::Mat::zeros(m.size(), CV_32F));
+    for (size_t v = 0; v < f.size(); ++v) cv::add(sum[v], f[v], sum[v], cv::noArray(), CV_32F);
+  }
+  std::vector<cv::Mat> frames;
+  for (auto& s : sum) {
+    cv::Mat m;
+    s.convertTo(m, CV_8U, 1.0 / n);
+    frames.push_back(m);
+  }
+  return track::teach_target(spec.name, frames, rig.views, part_region_um(spec, {0, 0}, 0),
+                             {spec.length_um, spec.width_um});
+}
+
+// The gripper's model: the last 700 um of both jaws, with a thin band of
+// plate along their edges (the edges locate it) but not the gap between
+// them, where the plate moves; taught from a render of the gripper alone.
+track::TargetModel teach_gripper(const ExperimentRig& rig, const sim::Gripper& g) {
+  SimCameras cams(rig, scene_with(rig, {}, g));
+  const auto frames = cams.capture({0, 0}, 1u << 25);
+  const double a = g.angle_deg * CV_PI / 180, back_um = 700, band_um = 60;
+  const cv::Point2d dir(std::cos(a), -std::sin(a));  // along the jaws, towards the tips
+  const cv::Point2d tip(g.x_um, g.y_um), c = tip - dir * ((back_um - band_um) / 2);
+  const double length = back_um + band_um, span = g.opening_um + 2 * (g.tip_width_um + band_um);
+  const cv::RotatedRect region(cv::Point2f(float(c.x), float(c.y)), cv::Size2f(float(length), float(span)),
+                               float(-g.angle_deg));
+  const cv::RotatedRect gap(cv::Point2f(float(c.x), float(c.y)), cv::Size2f(float(length + 2), float(g.opening_um - 2 * band_um)),
+                            float(-g.angle_deg));
+  track::TargetModel m = track::teach_target("gripper", frames, rig.views, region, {length, span}, 12, {gap});
+  // The gripper's point is the midpoint between its tips, not the model's centre.
+  for (size_t v = 0; v < rig.views.size(); ++v)
+    m.center_offset_px[v] += rig.views[v].to_px(tip) - rig.views[v].to_px(c);
+  return m;
+}
+
+}  // namespace multiscope::experiments

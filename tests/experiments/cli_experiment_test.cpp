@@ -1,0 +1,103 @@
+// multiscope experiment, run as a process: JSON keys, plots, errors.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "common/cli_runner.h"
+
+namespace multiscope::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+class ExperimentCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("multiscope_expcli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  CliResult run(std::vector<std::string> a) const {
+    a.insert(a.begin(), "experiment");
+    return run_cli(a, dir_);
+  }
+  nlohmann::json run_json(std::vector<std::string> a) const {
+    a.push_back("--json");
+    a.push_back("--out");
+    a.push_back((dir_ / "out").string());
+    const CliResult r = run(a);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  }
+  void expect_input_error(const std::vector<std::string>& a, const std::string& names) const {
+    const CliResult r = run(a);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(names), std::string::npos) << "stderr should name '" << names << "': " << r.err;
+  }
+  static bool is_png(const fs::path& p) { return slurp(p).rfind("\x89PNG", 0) == 0; }
+  fs::path dir_;
+};
+
+TEST_F(ExperimentCli, Table2KeysAndPlot) {
+  const auto j = run_json({"table2", "--rig", "paper", "--frames", "2"});
+  ASSERT_EQ(j["views"].size(), 3u);
+  for (const auto& v : j["views"])
+    for (const char* k : {"zoom", "distance_px", "ratio", "ratio_error_pct"}) EXPECT_TRUE(v.contains(k)) << k;
+  EXPECT_DOUBLE_EQ(j["views"][2]["zoom"].get<double>(), 3.0);
+  EXPECT_NEAR(j["views"][2]["ratio"].get<double>(), 3.0, 0.003);
+  EXPECT_TRUE(is_png(dir_ / "out" / "table2.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "table2.json"));
+}
+
+TEST_F(ExperimentCli, Table3KeysSamplesAndPlot) {
+  const auto j = run_json({"table3", "--rig", "paper", "--cycles", "1"});
+  ASSERT_EQ(j["views"].size(), 3u);
+  for (const auto& v : j["views"]) {
+    for (const char* k : {"zoom", "moving_distance_px", "ratio", "ratio_error_pct", "frames", "lost_frames"})
+      EXPECT_TRUE(v.contains(k)) << k;
+    EXPECT_EQ(v["frames"].get<int>(), 120);
+  }
+  EXPECT_NEAR(j["views"][0]["moving_distance_px"].get<double>(), 69.49, 0.1);
+  EXPECT_TRUE(is_png(dir_ / "out" / "table3.png"));
+  EXPECT_EQ(count_lines(slurp(dir_ / "out" / "table3_samples.csv")), 121);
+}
+
+TEST_F(ExperimentCli, RecognitionAndServoKeys) {
+  const auto r = run_json({"recognition", "--rig", "paper", "--random-angles", "2", "--sweep-step", "90"});
+  EXPECT_EQ(r["angles"].get<int>(), 6);
+  for (const auto& v : r["views"])
+    for (const char* k : {"zoom", "rate_pct", "worst_angle_deg"}) EXPECT_TRUE(v.contains(k)) << k;
+  EXPECT_TRUE(is_png(dir_ / "out" / "recognition.png"));
+  const auto s = run_json({"servo", "--rig", "paper", "--runs", "2"});
+  for (const char* k : {"runs", "succeeded", "median_time_s", "max_residual_px", "max_residual_um"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  EXPECT_EQ(s["runs"].get<int>(), 2);
+  EXPECT_EQ(s["succeeded"].get<int>(), 2);
+  EXPECT_TRUE(is_png(dir_ / "out" / "servo.png"));
+}
+
+TEST_F(ExperimentCli, TextTableShowsThePaperBeside) {
+  const CliResult r = run({"table2", "--rig", "paper", "--frames", "1", "--no-plots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("383.237"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("paper"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(ExperimentCli, BadInputIsOneLineAndExit2) {
+  expect_input_error({"tableX"}, "unknown experiment 'tableX'");
+  expect_input_error({"servo", "--runs", "0"}, "--runs");
+  expect_input_error({"table2", "--calibrate", "maybe"}, "maybe");
+  expect_input_error({"table2", "--rig", (dir_ / "missing.json").string()}, "missing.json");
+}
+
+}  // namespace
+}  // namespace multiscope::testing
