@@ -21,7 +21,6 @@ TEST(MatchingAfterFiltering, DefaultPipelineRaisesTheRecognitionRate) {
   const match::NccModel model = match::NccModel::create(model_img, {}, mo);
   match::SearchOptions so;
   so.angles = {-180, 180};
-  Pipeline pipeline = Pipeline::parse(kDefaultPipeline);
   cv::RNG rng(2024);
   const int trials = 27;  // every contrast with every noise amplitude, three times
   int found_before = 0, found_after = 0;
@@ -43,6 +42,10 @@ TEST(MatchingAfterFiltering, DefaultPipelineRaisesTheRecognitionRate) {
              std::abs(std::remainder(m[0].angle_deg - angle, 360.0)) <= 2.0;
     };
     found_before += recognised(noisy);
+    // Every pose has gratings of its own, as if from another camera: a fresh
+    // pipeline each (a camera's pipeline reuses its peaks between frames,
+    // which is right for a camera's fixed-pattern noise, not here).
+    Pipeline pipeline = Pipeline::parse(kDefaultPipeline);
     found_after += recognised(pipeline.apply(noisy));
   }
   const double before = 100.0 * found_before / trials, after = 100.0 * found_after / trials;
