@@ -15,9 +15,9 @@ build: deps
 	@cmake --preset release -DMULTISCOPE_BUILD_TESTS=ON -DMULTISCOPE_BUILD_BENCH=ON >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
 
+# The main job on the built-in simulator (docs/experiments.md, "The demo").
 run: build
-	@$(BIN) example --out out/example
-	@$(BIN) match --model out/example/model.png --image out/example/scene.png --angles=-180:180 --repeat 5
+	@$(BIN) demo --out out/demo --db out/parts.sqlite
 
 testdata: deps
 	@scripts/fetch-test-data.sh $(BUILD)/testdata
