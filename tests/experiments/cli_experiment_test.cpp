@@ -4,27 +4,17 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/cli_runner.h"
+#include "common/cli_fixture.h"
 
 namespace multiscope::testing {
 namespace {
 
 namespace fs = std::filesystem;
 
-class ExperimentCli : public ::testing::Test {
+class ExperimentCli : public CliTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("multiscope_expcli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  CliResult run(std::vector<std::string> a) const {
+  CliResult run(const std::vector<std::string>& args) const override {
+    std::vector<std::string> a = args;
     a.insert(a.begin(), "experiment");
     return run_cli(a, dir_);
   }
@@ -36,14 +26,7 @@ class ExperimentCli : public ::testing::Test {
     EXPECT_EQ(r.code, 0) << r.err;
     return nlohmann::json::parse(r.out);
   }
-  void expect_input_error(const std::vector<std::string>& a, const std::string& names) const {
-    const CliResult r = run(a);
-    EXPECT_EQ(r.code, 2) << r.err;
-    EXPECT_EQ(count_lines(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(names), std::string::npos) << "stderr should name '" << names << "': " << r.err;
-  }
   static bool is_png(const fs::path& p) { return slurp(p).rfind("\x89PNG", 0) == 0; }
-  fs::path dir_;
 };
 
 TEST_F(ExperimentCli, Table2KeysAndPlot) {

@@ -4,35 +4,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "common/cli_runner.h"
+#include "common/cli_fixture.h"
 
 namespace multiscope::testing {
 namespace {
 
 namespace fs = std::filesystem;
 
-class RigCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("multiscope_rigcli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  CliResult run(const std::vector<std::string>& a) const { return run_cli(a, dir_); }
-  void expect_input_error(const std::vector<std::string>& a, const std::string& names) const {
-    const CliResult r = run(a);
-    EXPECT_EQ(r.code, 2) << r.err;
-    EXPECT_EQ(count_lines(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(names), std::string::npos) << "stderr should name '" << names << "': " << r.err;
-  }
-  fs::path dir_;
-};
+using RigCli = CliTest;
 
 TEST_F(RigCli, ShowJsonHasEveryView) {
   const CliResult r = run({"rig", "show", "--rig", "paper", "--json"});
