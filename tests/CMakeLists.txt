@@ -59,6 +59,9 @@ set_tests_properties(test_match_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE
 # Messaging and the stage node (real processes on loopback).
 multiscope_test(test_net net/protocol_test.cpp net/stage_node_test.cpp net/remote_stage_test.cpp)
 target_link_libraries(test_net PRIVATE multiscope::nodes)
+# The vision and operator nodes, serve and task center (real processes on loopback).
+multiscope_test(test_nodes net/vision_node_test.cpp net/operator_node_test.cpp net/serve_test.cpp)
+target_link_libraries(test_nodes PRIVATE multiscope::nodes)
 
 # The paper's experiments (experiments/), at full size, and their CLI.
 multiscope_test(test_experiments experiments/experiments_test.cpp)

@@ -5,6 +5,7 @@ set_target_properties(multiscope PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_B
 # The nodes and their keys (ZeroMQ + protobuf, docs/net.md).
 target_sources(multiscope PRIVATE cmd_node.cpp cmd_keys.cpp)
 target_sources(multiscope PRIVATE cmd_task.cpp)
+target_sources(multiscope PRIVATE cmd_serve.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::nodes)
 # The parts database (docs/db.md).
 target_sources(multiscope PRIVATE cmd_parts.cpp)

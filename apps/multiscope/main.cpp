@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   multiscope::cli::add_node_command(app);
   multiscope::cli::add_keys_command(app);
   multiscope::cli::add_task_command(app);
+  multiscope::cli::add_serve_command(app);
   multiscope::cli::add_web_command(app);
   try {
     app.parse(argc, argv);
