@@ -5,6 +5,8 @@ target_link_libraries(multiscope_bench PRIVATE PkgConfig::FFTW3F)
 # bench_net.cpp: the stage node and telemetry on loopback (ZeroMQ).
 target_sources(multiscope_bench PRIVATE bench_net.cpp)
 target_link_libraries(multiscope_bench PRIVATE multiscope::nodes)
+# bench_nodes.cpp: the vision node's telemetry (latency, 30 fps for a minute, memory).
+target_sources(multiscope_bench PRIVATE bench_nodes.cpp)
 # bench_track.cpp: filters + tracking per frame triple (experiments/ builds the scene).
 target_sources(multiscope_bench PRIVATE bench_track.cpp)
 target_link_libraries(multiscope_bench PRIVATE multiscope::experiments)

@@ -211,7 +211,10 @@ void VisionNode::process_frame() {
       pb::Telemetry it;
       *it.mutable_frame_images() = images(stream_->views, stream_->quality, stream_->raw);
       publisher_->publish("vision.images", std::move(it));
-      stream_->next = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / stream_->max_fps));
+      // On the schedule, not from now: a stream at the camera rate sends every frame.
+      const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / stream_->max_fps));
+      stream_->next += period;
+      if (stream_->next + period < now) stream_->next = now;
     }
   }
   if (task_) publish_task_progress();
