@@ -29,9 +29,12 @@ ServoResult center_target(track::MultiViewTracker& tracker, int target, int high
   double t = 0;
   int stable = 0, unseen = 0;
   while (t <= opt.timeout_s) {
-    const stage::StagePosition sp = io.stage->position();
+    stage::StagePosition sp = io.stage->position();
+    const std::vector<cv::Mat> frames = io.capture();
+    if (io.frame_stage)
+      if (const auto at = io.frame_stage()) sp = *at;
     res.path_um.emplace_back(sp.x_um, sp.y_um);
-    const track::TrackFrame f = tracker.update(io.capture(), t);
+    const track::TrackFrame f = tracker.update(frames, t);
     ++res.frames;
     const track::TargetState& s = f.targets.at(size_t(target));
     if (!s.tracked) {

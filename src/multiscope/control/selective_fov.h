@@ -5,6 +5,7 @@
 // within the speed limit) until the part sits in the centre of the
 // high-zoom view, within a tolerance and stable; then report.
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,11 @@ struct ServoIO {
   std::function<std::vector<cv::Mat>()> capture;
   std::function<void(double dt_s)> wait;  // simulated: advance the stage clock; real: sleep
   stage::Stage* stage = nullptr;
+  // Optional: where the stage was when the frames capture() last returned
+  // were taken. A camera and a networked stage run on their own clocks, so
+  // the position read after a capture may be newer than the frame; moves are
+  // then planned from the frame's own position, or they overshoot by the lag.
+  std::function<std::optional<stage::StagePosition>()> frame_stage;
 };
 
 // Centres `target` of the tracker in view `high_view`. The tracker must have

@@ -176,6 +176,7 @@ void VisionNode::process_frame() {
       std::lock_guard<std::mutex> lock(frames_mu_);
       task_frames_ = std::move(copy);
       task_frame_ = frame_;
+      task_frame_stage_ = {stage_um.x, stage_um.y, stage_.z_um()};
     }
     frames_cv_.notify_all();
   }
@@ -437,6 +438,7 @@ void VisionNode::start_task(const std::string& task_id, const pb::CenterTarget& 
     try {
       stage = std::make_unique<RemoteStage>(options_.stage, options_.rig.stage);
       uint64_t seen = 0;
+      stage::StagePosition seen_stage;
       control::ServoIO io;
       io.stage = stage.get();
       io.capture = [&] {
@@ -445,9 +447,11 @@ void VisionNode::start_task(const std::string& task_id, const pb::CenterTarget& 
           throw InputError("vision node: no camera frame for 10 s");
         if (t->cancel) throw TaskCancelled{};
         seen = task_frame_;
+        seen_stage = task_frame_stage_;
         ++t->frames;
         return *task_frames_;
       };
+      io.frame_stage = [&]() -> std::optional<stage::StagePosition> { return seen_stage; };
       io.wait = [&](double) {  // the next capture waits for the camera's next frame
         if (t->cancel) throw TaskCancelled{};
       };

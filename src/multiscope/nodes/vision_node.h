@@ -32,6 +32,7 @@
 #include "multiscope/net/telemetry.h"
 #include "multiscope/net/zap_handler.h"
 #include "multiscope/rig/rig_config.h"
+#include "multiscope/stage/stage.h"
 #include "multiscope/track/multi_view_tracker.h"
 
 namespace multiscope::nodes {
@@ -134,6 +135,7 @@ class VisionNode {
   std::condition_variable frames_cv_;
   std::shared_ptr<const std::vector<cv::Mat>> task_frames_;
   uint64_t task_frame_ = 0;
+  stage::StagePosition task_frame_stage_;  // where the stage was for task_frames_
   std::unique_ptr<Task> task_;
   std::optional<net::pb::TaskStatus> last_task_;  // the newest finished or running task
   std::optional<net::pb::CenterTarget> interrupted_;  // the task the operator's take-over stopped
