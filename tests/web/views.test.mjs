@@ -36,12 +36,17 @@ const pixels = (i) => page.getByTestId(`view-${i}`).evaluate((c) => {
 test('three views whose frames change over time', async () => {
   for (const i of [0, 1, 2]) await page.waitForFunction((i) => +document.querySelector(`[data-testid=view-${i}]`).dataset.frames >= 3, i);
   const first = await Promise.all([0, 1, 2].map(pixels));
-  const seq = await Promise.all([0, 1, 2].map((i) => page.getByTestId(`view-${i}`).evaluate((c) => +c.dataset.seq)));
   // The simulator's frames of a still plate may repeat; move the plate under the cameras.
+  await page.waitForFunction(() => document.querySelector('[data-testid=stage-x]').dataset.um !== undefined);
+  const x0 = +(await page.getByTestId('stage-x').getAttribute('data-um'));
   await page.getByTestId('jog-step').selectOption('100');
   await page.getByTitle('Jog +x').click();
+  // Frames are compared once the stage has arrived (a still, noiseless plate
+  // renders the same bytes), and a few frames after that.
+  await page.waitForFunction((x0) => Math.abs(+document.querySelector('[data-testid=stage-x]').dataset.um - x0 - 100) < 1, x0);
+  const seq2 = await Promise.all([0, 1, 2].map((i) => page.getByTestId(`view-${i}`).evaluate((c) => +c.dataset.seq)));
   for (const i of [0, 1, 2]) {
-    await page.waitForFunction(([i, s]) => +document.querySelector(`[data-testid=view-${i}]`).dataset.seq > s + 3, [i, seq[i]]);
+    await page.waitForFunction(([i, s]) => +document.querySelector(`[data-testid=view-${i}]`).dataset.seq > s + 3, [i, seq2[i]]);
   }
   const later = await Promise.all([0, 1, 2].map(pixels));
   for (const i of [0, 1, 2]) {
