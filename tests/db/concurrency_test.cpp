@@ -108,7 +108,7 @@ TEST_F(Concurrency, AChildProcessWritesWhileWeRead) {
   }
   // Free phase: every read must succeed, see whole parts only, never fewer than before.
   size_t last = kLockstep;
-  int reads = 0, reads_mid_write = 0;
+  int reads = 0, reads_mid_write = 0, child_status = -1;
   for (;;) {
     const auto all = reader.list();
     ++reads;
@@ -124,13 +124,19 @@ TEST_F(Concurrency, AChildProcessWritesWhileWeRead) {
     if (last == size_t(kLockstep + kFree)) break;
     int status = 0;
     if (waitpid(pid, &status, WNOHANG) == pid) {
+      // It may have made its last commit between our read and this check:
+      // then one more read sees every part, and it must have succeeded.
+      child_status = status;
+      if (reader.list().size() == size_t(kLockstep + kFree)) break;
       ADD_FAILURE() << "child ended early, status " << status;
       return;
     }
   }
   EXPECT_EQ(read_char(to_parent[0]), 'd');
-  int status = 0;
-  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  int status = child_status;
+  if (status < 0) {
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  }
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
   std::cout << "[ figures  ] " << reads << " reads while the child wrote " << kFree << " parts, " << reads_mid_write
             << " of them between its first and last commit\n";
