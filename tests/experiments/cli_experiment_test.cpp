@@ -84,3 +84,35 @@ TEST_F(ExperimentCli, BadInputIsOneLineAndExit2) {
 
 }  // namespace
 }  // namespace multiscope::testing
+
+namespace multiscope::testing {
+namespace {
+
+using DemoCli = CliTest;
+
+TEST_F(DemoCli, CentresTheIcFromTheDatabaseAndTracksEverything) {
+  const std::string out = (dir_ / "demo").string(), db = (dir_ / "parts.sqlite").string();
+  const CliResult r = run({"demo", "--rig", "paper", "--cycles", "1", "--out", out, "--db", db, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["servo"]["succeeded"].get<bool>());
+  EXPECT_LE(j["servo"]["true_residual_px"].get<double>(), 0.5);
+  ASSERT_EQ(j["tracking"]["targets"].size(), 3u);
+  for (const auto& t : j["tracking"]["targets"]) EXPECT_EQ(t["tracked_frames"], t["frames"]) << t["name"];
+  EXPECT_GE(j["tracking"]["targets"][0]["handoffs"].get<int>(), 1);
+  for (const char* f : {"views_centred.png", "views_end.png", "demo.png", "demo.json"})
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / f)) << f;
+  EXPECT_TRUE(std::filesystem::exists(db));  // the IC was taught into the database
+}
+
+TEST_F(DemoCli, BadInputIsOneLineAndExit2) {
+  expect_input_error({"demo", "--cycles", "-1", "--out", (dir_ / "o").string()}, "--cycles");
+  expect_input_error({"demo", "--calibrate", "maybe", "--out", (dir_ / "o").string()}, "maybe");
+  expect_input_error({"demo", "--rig", (dir_ / "nope.json").string(), "--out", (dir_ / "o").string()}, "nope.json");
+  const std::string bad_db = (dir_ / "foreign.sqlite").string();
+  { std::ofstream(bad_db) << "not a database"; }
+  expect_input_error({"demo", "--rig", "paper", "--db", bad_db, "--out", (dir_ / "o").string()}, "foreign.sqlite");
+}
+
+}  // namespace
+}  // namespace multiscope::testing
