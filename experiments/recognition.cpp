@@ -33,7 +33,7 @@ RecognitionResult run_recognition(const ExperimentRig& rig, const RecognitionOpt
   if (o.sweep_step_deg > 0)
     for (int a = 0; a < 360; a += o.sweep_step_deg) poses.push_back({{0, 0}, double(a), false});
 
-  const sim::MicroscopeSimulator base(rig.optics, scene_with(rig, {}));
+  const sim::MicroscopeSimulator base = simulator_with(rig, {});
   std::vector<filter::Pipeline> pipelines;
   for (const auto& c : rig.rig.cameras) pipelines.push_back(filter::Pipeline::parse(c.pipeline));
 

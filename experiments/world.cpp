@@ -26,8 +26,8 @@ ExperimentRig make_rig(const RigSetup& setup) {
                        "': the experiments run on the built-in simulator (source \"sim\")");
   if (e.rig.simulator.empty()) throw InputError(setup.rig + ": the rig names no simulator preset");
   e.optics = sim::optics_preset(e.rig.simulator);
-  const sim::MicroscopeSimulator bare(e.optics, scene_with(e, {}));
-  e.true_views = bare.true_views();
+  e.plate.emplace(e.optics, scene_with(e, {}));
+  e.true_views = e.plate->true_views();
   if (e.true_views.size() != e.rig.cameras.size())
     throw InputError(setup.rig + ": " + std::to_string(e.rig.cameras.size()) + " cameras, but the simulator '" +
                      e.rig.simulator + "' has " + std::to_string(e.true_views.size()));
@@ -38,7 +38,7 @@ ExperimentRig make_rig(const RigSetup& setup) {
                          (setup.calibrate == Calibrate::automatic && !all_calibrated && e.rig.name != "paper");
   if (calibrate) {
     const auto t0 = std::chrono::steady_clock::now();
-    SimCameras cams(e, scene_with(e, {}));
+    SimCameras cams(e, *e.plate);
     uint64_t frame = 1u << 20;  // away from the experiments' own frame indices
     const rig::CaptureFn capture = [&](cv::Point2d stage_um) { return cams.capture(stage_um, frame++); };
     const auto cal = rig::calibrate_views(e.rig, capture, rig::default_plan(e.rig));
@@ -49,8 +49,16 @@ ExperimentRig make_rig(const RigSetup& setup) {
   return e;
 }
 
+sim::MicroscopeSimulator simulator_with(const ExperimentRig& rig, std::vector<sim::PlacedPart> parts,
+                                        std::optional<sim::Gripper> gripper) {
+  if (!rig.plate) return sim::MicroscopeSimulator(rig.optics, scene_with(rig, std::move(parts), gripper));
+  return rig.plate->with_objects(std::move(parts), gripper);
+}
+
 SimCameras::SimCameras(const ExperimentRig& rig, const sim::Scene& scene)
-    : sim_(rig.optics, scene) {
+    : SimCameras(rig, simulator_with(rig, scene.parts, scene.gripper)) {}
+
+SimCameras::SimCameras(const ExperimentRig& rig, sim::MicroscopeSimulator simulator) : sim_(std::move(simulator)) {
   for (const auto& c : rig.rig.cameras) pipelines_.push_back(filter::Pipeline::parse(c.pipeline));
 }
 

@@ -29,6 +29,9 @@ struct RigSetup {
 struct ExperimentRig {
   rig::RigConfig rig;
   sim::OpticsPreset optics;                   // what the "sim" cameras render
+  // The bare plate under those optics, built once: every scene of the rig is
+  // this with other objects (building a simulator renders its plate caches).
+  std::optional<sim::MicroscopeSimulator> plate;
   std::vector<rig::ViewGeometry> views;       // what the vision uses
   std::vector<rig::ViewGeometry> true_views;  // the simulator's, for scoring only
   bool calibrated = false;
@@ -43,10 +46,15 @@ struct ExperimentRig {
 // InputError for a rig whose cameras are not the simulator's.
 ExperimentRig make_rig(const RigSetup& setup);
 
+// The rig's simulator with these objects on its plate (cheap: shares the plate).
+sim::MicroscopeSimulator simulator_with(const ExperimentRig& rig, std::vector<sim::PlacedPart> parts,
+                                        std::optional<sim::Gripper> gripper = std::nullopt);
+
 // The cameras of a rig over one scene: render + each camera's pipeline.
 class SimCameras {
  public:
-  SimCameras(const ExperimentRig& rig, const sim::Scene& scene);
+  SimCameras(const ExperimentRig& rig, const sim::Scene& scene);  // the scene on the rig's plate
+  SimCameras(const ExperimentRig& rig, sim::MicroscopeSimulator simulator);
   std::vector<cv::Mat> capture(cv::Point2d stage_um, uint64_t frame_index);
   const sim::MicroscopeSimulator& simulator() const { return sim_; }
 

@@ -79,7 +79,7 @@ void run_demo_command(const DemoArgs& a) {
     for (size_t v = 0; v < taught_rig.cameras.size(); ++v) taught_rig.cameras[v].geometry = rig.views[v];
     sim::PlacedPart alone;
     alone.spec = ex::demo_part_spec();
-    const sim::MicroscopeSimulator teach_sim(rig.optics, ex::scene_with(rig, {alone}));
+    const sim::MicroscopeSimulator teach_sim = ex::simulator_with(rig, {alone});
     const bool added = db::ensure_demo_part(parts, taught_rig, teach_sim);
     o.part_model = db::to_target_model(parts.get(db::kDemoPartName), rig.views);
     if (text)

@@ -109,7 +109,7 @@ void plot_table3(const ex::Table3Result& r, const ex::ExperimentRig& rig, const 
     for (const auto& smp : r.samples)
       if (std::isfinite(smp.along_px[v])) mean_px += smp.along_px[v], mean_st += smp.stage_um, ++n;
     if (n) mean_px /= n, mean_st /= n;
-    const double px_per_um = r.views[v].expected_ratio * (rig.views[0].zoom > 0 ? 1.0 : 1.0) / rig.views[0].um_per_px();
+    const double px_per_um = r.views[v].expected_ratio / rig.views[0].um_per_px();
     s << "set ylabel " << gnuplot_quote(r.views[v].name + " (px)") << "\n"
       << (v + 1 == nv ? "set xlabel 'time (s)'\n" : "unset xlabel\n") << "$v" << v << " << EOD\n";
     for (const auto& smp : r.samples)
