@@ -77,6 +77,86 @@ __attribute__((target("avx2,fma"))) RowSums dense_row_avx2(const uchar* r0, cons
 }
 #endif
 
+// The sums one rotated Gauss-Newton step needs over the selected points:
+// bilinear image samples v at the warped offsets, and v times 1, v, the model
+// value and the three steepest-descent columns.
+struct PointSums {
+  double si = 0, sii = 0, sti = 0, sjx = 0, sjy = 0, sjt = 0;
+};
+struct PointSet {
+  const float *dx, *dy, *t, *jx, *jy, *jt;
+};
+
+// Every sample must lie inside the image with its right and lower neighbour.
+void point_sums_portable(const uchar* base, std::ptrdiff_t step, float tx, float ty, float c, float s,
+                         const PointSet& q, std::size_t k0, std::size_t k1, PointSums& out) {
+  double si = 0, sii = 0, sti = 0, sjxi = 0, sjyi = 0, sjti = 0;
+  for (std::size_t k = k0; k < k1; ++k) {
+    const float px = tx + c * q.dx[k] + s * q.dy[k];
+    const float py = ty - s * q.dx[k] + c * q.dy[k];
+    const int x0 = int(px), y0 = int(py);  // inside the image: truncation is floor
+    const float fx = px - float(x0), fy = py - float(y0);
+    const uchar* r0 = base + y0 * step + x0;
+    const uchar* r1 = r0 + step;
+    const float top = float(r0[0]) + fx * (float(r0[1]) - float(r0[0]));
+    const float bot = float(r1[0]) + fx * (float(r1[1]) - float(r1[0]));
+    const float v = top + fy * (bot - top);
+    si += v;
+    sii += v * v;
+    sti += v * q.t[k];
+    sjxi += v * q.jx[k];
+    sjyi += v * q.jy[k];
+    sjti += v * q.jt[k];
+  }
+  out.si += si, out.sii += sii, out.sti += sti, out.sjx += sjxi, out.sjy += sjyi, out.sjt += sjti;
+}
+
+#if defined(__x86_64__)
+// Eight points at a time with gathers. Each gather reads the 32 bits that
+// end at a sample's right neighbour (x0 - 2 .. x0 + 1), so it never reads
+// past a row the portable loop reads; the caller guarantees x0 >= 2.
+// Lanes sum in float over blocks of 256 points, then into doubles.
+__attribute__((target("avx2,fma"))) void point_sums_avx2(const uchar* base, std::ptrdiff_t step, float tx, float ty,
+                                                        float c, float s, const PointSet& q, std::size_t n,
+                                                        PointSums& out) {
+  const __m256 C = _mm256_set1_ps(c), S = _mm256_set1_ps(s), TX = _mm256_set1_ps(tx), TY = _mm256_set1_ps(ty);
+  const __m256i STEP = _mm256_set1_epi32(int(step)), TWO = _mm256_set1_epi32(2), FF = _mm256_set1_epi32(0xff);
+  const int* b = reinterpret_cast<const int*>(base);
+  std::size_t k = 0;
+  const std::size_t n8 = n / 8 * 8;
+  while (k < n8) {
+    __m256 A = _mm256_setzero_ps(), B = A, T = A, X = A, Y = A, R = A;
+    const std::size_t end = std::min(n8, k + 256);
+    for (; k < end; k += 8) {
+      const __m256 dx = _mm256_loadu_ps(q.dx + k), dy = _mm256_loadu_ps(q.dy + k);
+      const __m256 px = _mm256_fmadd_ps(S, dy, _mm256_fmadd_ps(C, dx, TX));
+      const __m256 py = _mm256_fmadd_ps(C, dy, _mm256_fnmadd_ps(S, dx, TY));
+      const __m256i x0 = _mm256_cvttps_epi32(px), y0 = _mm256_cvttps_epi32(py);
+      const __m256 fx = _mm256_sub_ps(px, _mm256_cvtepi32_ps(x0)), fy = _mm256_sub_ps(py, _mm256_cvtepi32_ps(y0));
+      const __m256i i0 = _mm256_sub_epi32(_mm256_add_epi32(_mm256_mullo_epi32(y0, STEP), x0), TWO);
+      const __m256i g0 = _mm256_i32gather_epi32(b, i0, 1);
+      const __m256i g1 = _mm256_i32gather_epi32(b, _mm256_add_epi32(i0, STEP), 1);
+      const __m256 a0 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(g0, 16), FF));
+      const __m256 a1 = _mm256_cvtepi32_ps(_mm256_srli_epi32(g0, 24));
+      const __m256 b0 = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(g1, 16), FF));
+      const __m256 b1 = _mm256_cvtepi32_ps(_mm256_srli_epi32(g1, 24));
+      const __m256 top = _mm256_fmadd_ps(fx, _mm256_sub_ps(a1, a0), a0);
+      const __m256 bot = _mm256_fmadd_ps(fx, _mm256_sub_ps(b1, b0), b0);
+      const __m256 v = _mm256_fmadd_ps(fy, _mm256_sub_ps(bot, top), top);
+      A = _mm256_add_ps(A, v);
+      B = _mm256_fmadd_ps(v, v, B);
+      T = _mm256_fmadd_ps(v, _mm256_loadu_ps(q.t + k), T);
+      X = _mm256_fmadd_ps(v, _mm256_loadu_ps(q.jx + k), X);
+      Y = _mm256_fmadd_ps(v, _mm256_loadu_ps(q.jy + k), Y);
+      R = _mm256_fmadd_ps(v, _mm256_loadu_ps(q.jt + k), R);
+    }
+    out.si += hsum8(A), out.sii += hsum8(B), out.sti += hsum8(T);
+    out.sjx += hsum8(X), out.sjy += hsum8(Y), out.sjt += hsum8(R);
+  }
+  point_sums_portable(base, step, tx, ty, c, s, q, n8, n, out);
+}
+#endif
+
 using DenseRowFn = RowSums (*)(const uchar*, const uchar*, const float*, const float*, const float*, const float*,
                                int, float, float, float, float);
 DenseRowFn dense_row() {
@@ -178,42 +258,33 @@ std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, 
   const std::ptrdiff_t step = std::ptrdiff_t(img8.step[0]);
   const uchar* base = img8.data;
   const double dn = double(n);
+  const PointSet points{dx_.data(), dy_.data(), t_.data(), jx_.data(), jy_.data(), jt_.data()};
+#if defined(__x86_64__)
+  const bool avx2 = use_avx2_fma();
+#endif
   double last_step = 1e9;
   for (int it = 0; it < 20; ++it) {
     const float c = float(std::cos(th)), s = float(std::sin(th));
-    // The whole point set must stay inside the image (one check, not n).
-    {
-      // The corners of the selected points' box, turned, bound the samples.
-      double ex = 0, ey = 0;
-      for (double u : {dx_min_, dx_max_})
-        for (double v : {dy_min_, dy_max_}) {
-          ex = std::max(ex, std::abs(c * u + s * v));
-          ey = std::max(ey, std::abs(-s * u + c * v));
-        }
-      if (tx - ex < 0 || ty - ey < 0 || tx + ex + 1 >= w || ty + ey + 1 >= h) return std::nullopt;
-    }
-    const float ftx = float(tx), fty = float(ty);
+    // The whole point set must stay inside the image (one check, not n):
+    // the corners of the selected points' box, turned, bound the samples.
+    double ex = 0, ey = 0;
+    for (double u : {dx_min_, dx_max_})
+      for (double v : {dy_min_, dy_max_}) {
+        ex = std::max(ex, std::abs(c * u + s * v));
+        ey = std::max(ey, std::abs(-s * u + c * v));
+      }
+    if (tx - ex < 0 || ty - ey < 0 || tx + ex + 1 >= w || ty + ey + 1 >= h) return std::nullopt;
     // Sample the image at the warped model pixels (bilinear) and gather the
     // sums the gain/offset fit and the Gauss-Newton step need in one pass:
     // b = sum J (alpha I + beta - T) = alpha sum J I + beta sum J - sum J T.
-    double si = 0, sii = 0, sti = 0, sjxi = 0, sjyi = 0, sjti = 0;
-    for (std::size_t k = 0; k < n; ++k) {
-      const float px = ftx + c * dx_[k] + s * dy_[k];
-      const float py = fty - s * dx_[k] + c * dy_[k];
-      const int x0 = int(px), y0 = int(py);  // inside the image: truncation is floor
-      const float fx = px - float(x0), fy = py - float(y0);
-      const uchar* r0 = base + y0 * step + x0;
-      const uchar* r1 = r0 + step;
-      const float top = float(r0[0]) + fx * (float(r0[1]) - float(r0[0]));
-      const float bot = float(r1[0]) + fx * (float(r1[1]) - float(r1[0]));
-      const float v = top + fy * (bot - top);
-      si += v;
-      sii += v * v;
-      sti += v * t_[k];
-      sjxi += v * jx_[k];
-      sjyi += v * jy_[k];
-      sjti += v * jt_[k];
-    }
+    PointSums ps;
+#if defined(__x86_64__)
+    if (avx2 && tx - ex >= 2)
+      point_sums_avx2(base, step, float(tx), float(ty), c, s, points, n, ps);
+    else
+#endif
+      point_sums_portable(base, step, float(tx), float(ty), c, s, points, 0, n, ps);
+    const double si = ps.si, sii = ps.sii, sti = ps.sti, sjxi = ps.sjx, sjyi = ps.sjy, sjti = ps.sjt;
     const double mi = si / dn, vi = sii - si * mi;
     if (vi <= 1e-9 * dn) return std::nullopt;
     // Least-squares gain and offset mapping the image samples onto the model.
