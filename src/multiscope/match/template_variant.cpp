@@ -9,39 +9,48 @@ namespace multiscope::match {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-RotatedModel trimmed(const cv::Mat& values, const cv::Mat& valid, double cx, double cy) {
+// copy = false: the result views values and valid (buffers made for it).
+RotatedModel trimmed(const cv::Mat& values, const cv::Mat& valid, double cx, double cy, bool copy) {
   cv::Rect box = cv::boundingRect(valid);
   RotatedModel rm;
   if (box.area() == 0) return rm;
-  rm.values = values(box).clone();
-  rm.valid = valid(box).clone();
+  rm.values = copy ? values(box).clone() : values(box);
+  rm.valid = copy ? valid(box).clone() : valid(box);
   rm.center_x = cx - box.x;
   rm.center_y = cy - box.y;
   return rm;
 }
 }  // namespace
 
-RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy,
-                          double angle_deg) {
-  CV_Assert(values32f.type() == CV_32FC1 && mask8.type() == CV_8UC1 && values32f.size() == mask8.size());
-  if (angle_deg == 0.0) return trimmed(values32f, mask8, cx, cy);
-
+RotationBox rotation_box(int model_w, int model_h, double cx, double cy, double angle_deg) {
   const double a = angle_deg * kPi / 180.0, c = std::cos(a), s = std::sin(a);
   // Forward (model -> screen) is q = [c s; -s c] d, the matrix of getRotationMatrix2D.
   double qx_min = 1e300, qx_max = -1e300, qy_min = 1e300, qy_max = -1e300;
-  for (double u : {-0.5, values32f.cols - 0.5})
-    for (double v : {-0.5, values32f.rows - 0.5}) {
+  for (double u : {-0.5, model_w - 0.5})
+    for (double v : {-0.5, model_h - 0.5}) {
       const double dx = u - cx, dy = v - cy;
       const double qx = c * dx + s * dy, qy = -s * dx + c * dy;
       qx_min = std::min(qx_min, qx), qx_max = std::max(qx_max, qx);
       qy_min = std::min(qy_min, qy), qy_max = std::max(qy_max, qy);
     }
+  RotationBox rb;
   const double fx = cx - std::floor(cx), fy = cy - std::floor(cy);
-  const double bcx = std::ceil(-qx_min) + 1 + fx, bcy = std::ceil(-qy_min) + 1 + fy;
-  const int bw = int(std::ceil(qx_max + bcx)) + 2, bh = int(std::ceil(qy_max + bcy)) + 2;
-
+  rb.cx = std::ceil(-qx_min) + 1 + fx, rb.cy = std::ceil(-qy_min) + 1 + fy;
+  rb.width = int(std::ceil(qx_max + rb.cx)) + 2, rb.height = int(std::ceil(qy_max + rb.cy)) + 2;
   // Box -> model (inverse map): d = [c -s; s c] q.
-  cv::Matx23d inv(c, -s, cx - (c * bcx - s * bcy), s, c, cy - (s * bcx + c * bcy));
+  rb.inv = cv::Matx23d(c, -s, cx - (c * rb.cx - s * rb.cy), s, c, cy - (s * rb.cx + c * rb.cy));
+  return rb;
+}
+
+RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy,
+                          double angle_deg) {
+  CV_Assert(values32f.type() == CV_32FC1 && mask8.type() == CV_8UC1 && values32f.size() == mask8.size());
+  if (angle_deg == 0.0) return trimmed(values32f, mask8, cx, cy, true);
+
+  const RotationBox rb = rotation_box(values32f.cols, values32f.rows, cx, cy, angle_deg);
+  const double bcx = rb.cx, bcy = rb.cy;
+  const int bw = rb.width, bh = rb.height;
+  const cv::Matx23d& inv = rb.inv;
   const int flags = cv::INTER_LINEAR | cv::WARP_INVERSE_MAP;
   cv::Mat valid(bh, bw, CV_8UC1), values(bh, bw, CV_32FC1);
   if (cv::countNonZero(mask8) == int(mask8.total())) {
@@ -64,29 +73,31 @@ RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double
         out[x] = ok ? pv[x] : 0.f;
       }
     }
-    return trimmed(values, valid, bcx, bcy);
+    return trimmed(values, valid, bcx, bcy, false);
   }
   // With a mask, normalised interpolation: sum(w T M) / sum(w M), valid where
-  // most of the interpolation weight falls on model pixels.
-  cv::Mat m32, vm32;
-  mask8.convertTo(m32, CV_32F, 1.0 / 255.0);
-  cv::threshold(m32, m32, 0.0, 1.0, cv::THRESH_BINARY);
-  cv::multiply(values32f, m32, vm32);
-  cv::Mat wv, wm;
-  cv::warpAffine(vm32, wv, inv, cv::Size(bw, bh), flags, cv::BORDER_CONSTANT, 0);
-  cv::warpAffine(m32, wm, inv, cv::Size(bw, bh), flags, cv::BORDER_CONSTANT, 0);
+  // most of the interpolation weight falls on model pixels. T M and M warp
+  // together as one two-channel image (one set of interpolation weights).
+  cv::Mat src(values32f.size(), CV_32FC2);
+  for (int y = 0; y < src.rows; ++y) {
+    const float* t = values32f.ptr<float>(y);
+    const uchar* m = mask8.ptr<uchar>(y);
+    cv::Vec2f* o = src.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < src.cols; ++x) o[x] = m[x] ? cv::Vec2f(t[x], 1.f) : cv::Vec2f(0.f, 0.f);
+  }
+  cv::Mat warped;
+  cv::warpAffine(src, warped, inv, cv::Size(bw, bh), flags, cv::BORDER_CONSTANT, 0);
   for (int y = 0; y < bh; ++y) {
-    const float* pv = wv.ptr<float>(y);
-    const float* pm = wm.ptr<float>(y);
+    const cv::Vec2f* pw = warped.ptr<cv::Vec2f>(y);
     uchar* pvalid = valid.ptr<uchar>(y);
     float* out = values.ptr<float>(y);
     for (int x = 0; x < bw; ++x) {
-      const bool ok = pm[x] >= 0.5f;
+      const bool ok = pw[x][1] >= 0.5f;
       pvalid[x] = ok ? 255 : 0;
-      out[x] = ok ? pv[x] / pm[x] : 0.f;
+      out[x] = ok ? pw[x][0] / pw[x][1] : 0.f;
     }
   }
-  return trimmed(values, valid, bcx, bcy);
+  return trimmed(values, valid, bcx, bcy, false);
 }
 
 TemplateVariant make_variant(const RotatedModel& rm, double angle_deg) {

@@ -21,6 +21,16 @@ struct RotatedModel {
   double center_x = 0, center_y = 0;  // the model centre in box coordinates
 };
 
+// The box a model turned by angle_deg is resampled into: the model centre at
+// (cx, cy) of the box (the model's fractional centre kept), its size, and the
+// inverse map box -> model, d = inv * (x, y, 1).
+struct RotationBox {
+  double cx = 0, cy = 0;
+  int width = 0, height = 0;
+  cv::Matx23d inv;
+};
+RotationBox rotation_box(int model_w, int model_h, double cx, double cy, double angle_deg);
+
 // values32f/mask8 are the model (at some pyramid level); (cx, cy) its centre.
 // The angle is in degrees, counter-clockwise on screen (cv::getRotationMatrix2D).
 // Angle 0 is an exact copy. The box is trimmed to the support, and the
