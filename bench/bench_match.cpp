@@ -12,6 +12,8 @@
 #include "multiscope/image/synthetic.h"
 #include "multiscope/match/corr_kernel.h"
 #include "multiscope/match/ncc_search.h"
+#include "multiscope/match/rotated_score.h"
+#include "multiscope/match/template_variant.h"
 
 namespace ms = multiscope;
 
@@ -119,6 +121,33 @@ BENCHMARK(BM_Multiscope_find)
     ->Args({512, 512, 1})
     ->Args({640, 480, 1})
     ->Unit(benchmark::kMillisecond);
+// The final score of a turned match (a 252x160 masked model, the high
+// zoom's IC): one pass of RotatedScorer against rotating the model with
+// cv::warpAffine (rotate_model) and scoring it (exact_ncc).
+void BM_Score_turned_match(benchmark::State& st) {
+  cv::setNumThreads(1);
+  const cv::Mat tex = ms::image::random_texture({640, 480}, 7, 2.5);
+  cv::Mat values, mask(160, 252, CV_8U, cv::Scalar(255));
+  tex(cv::Rect(200, 160, 252, 160)).convertTo(values, CV_32F);
+  cv::rectangle(mask, cv::Rect(0, 0, 252, 12), cv::Scalar(0), cv::FILLED);
+  const double cx = 125.5, cy = 79.5, angle = 35.4, x = 320.3, y = 240.6;
+  const ms::match::RotatedScorer scorer(values, mask, cx, cy);
+  std::vector<double> ours, stored;
+  for (auto _ : st) {
+    auto t0 = Clock::now();
+    benchmark::DoNotOptimize(scorer.ncc(angle, tex, x, y));
+    ours.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    t0 = Clock::now();
+    const ms::match::RotatedModel rm = ms::match::rotate_model(values, mask, cx, cy, angle);
+    benchmark::DoNotOptimize(ms::match::exact_ncc(rm, tex, int(std::lround(x - rm.center_x)), int(std::lround(y - rm.center_y))));
+    stored.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  st.counters["median_ms"] = median(ours);
+  st.counters["rotate_then_score_ms"] = median(stored);
+  st.counters["ratio"] = median(stored) / median(ours);
+}
+BENCHMARK(BM_Score_turned_match)->Unit(benchmark::kMillisecond)->MinTime(0.5);
+
 BENCHMARK(BM_Multiscope_model_build)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 BENCHMARK_MAIN();

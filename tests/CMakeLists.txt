@@ -22,6 +22,7 @@ multiscope_test(test_match
   match/ncc_search_test.cpp
   match/ncc_model_test.cpp
   match/real_images_test.cpp
+  match/rotated_score_test.cpp
 )
 multiscope_test(test_cli match/cli_test.cpp)
 multiscope_test(test_sim

@@ -16,6 +16,7 @@ add_library(multiscope_core
   match/angle_range.cpp
   match/corr_kernel.cpp
   match/template_variant.cpp
+  match/rotated_score.cpp
   match/pose_refiner.cpp
   match/ncc_model.cpp
   match/ncc_search.cpp

@@ -75,6 +75,7 @@ struct NccModel::Data {
   int top = 0;
   std::vector<ModelLevel> levels;
   PoseRefiner refiner;
+  RotatedScorer scorer;
 };
 
 NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const ModelOptions& options) {
@@ -139,6 +140,7 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
     d->levels.push_back(std::move(lv));
   }
   d->refiner = PoseRefiner(v0, d->mask, cx0, cy0);
+  d->scorer = RotatedScorer(v0, d->mask, cx0, cy0);
   NccModel m;
   m.d_ = std::move(d);
   return m;
@@ -152,6 +154,7 @@ const ModelOptions& NccModel::options() const { return d_->options; }
 int NccModel::top_level() const { return d_->top; }
 const ModelLevel& NccModel::level(int l) const { return d_->levels.at(size_t(l)); }
 const PoseRefiner& NccModel::refiner() const { return d_->refiner; }
+const RotatedScorer& NccModel::scorer() const { return d_->scorer; }
 
 std::string NccModel::serialize() const {
   auto pixels = [](const cv::Mat& m) {

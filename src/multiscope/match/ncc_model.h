@@ -9,6 +9,7 @@
 
 #include "multiscope/match/angle_range.h"
 #include "multiscope/match/pose_refiner.h"
+#include "multiscope/match/rotated_score.h"
 #include "multiscope/match/template_variant.h"
 
 namespace multiscope::match {
@@ -57,6 +58,8 @@ class NccModel {
   int top_level() const;         // the automatic (or requested) top level
   const ModelLevel& level(int l) const;
   const PoseRefiner& refiner() const;
+  // Eq. 3.4 of the full-resolution model at any angle (the final score).
+  const RotatedScorer& scorer() const;
 
  private:
   struct Data;

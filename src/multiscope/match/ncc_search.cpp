@@ -519,7 +519,9 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
       const int left = std::clamp(int(std::lround(p.x - exact0->center_x)), 0, work.cols - exact0->width);
       const int topy = std::clamp(int(std::lround(p.y - exact0->center_y)), 0, work.rows - exact0->height);
       m.r = exact0->ncc(ls0.sums(*exact0, left, topy));
-    } else {
+    } else if (const auto r = model.scorer().ncc(p.angle_deg, work, p.x, p.y)) {
+      m.r = *r;
+    } else {  // near the image's edge: the turned model clamped inside it
       const RotatedModel rm = rotate_model(l0.values, l0.mask, l0.center_x, l0.center_y, p.angle_deg);
       if (rm.values.empty() || rm.values.cols > work.cols || rm.values.rows > work.rows) continue;
       const int left = std::clamp(int(std::lround(p.x - rm.center_x)), 0, work.cols - rm.values.cols);
