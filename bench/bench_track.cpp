@@ -59,6 +59,7 @@ double median(std::vector<double> v) {
 }
 
 void BM_Track_three_targets_three_views(benchmark::State& state) {
+  cv::setNumThreads(1);  // one thread: OpenCV's own pool would add a second core
   const TrackBench& b = bench_data();
   std::vector<ms::filter::Pipeline> pipes;
   for (const auto& c : b.rig.rig.cameras) pipes.push_back(ms::filter::Pipeline::parse(c.pipeline));
