@@ -66,6 +66,22 @@ __attribute__((target("avx2,fma"))) inline float hsum8(__m256 v) {
   return _mm_cvtss_f32(s);
 }
 
+// plane[q] and plane[q + 1] for eight indices q: half the gathered elements of
+// two 32-bit gathers (left and right neighbours are adjacent: one 64-bit
+// element each), then put back in lane order.
+__attribute__((target("avx2,fma"))) inline void pairs(const float* plane, __m256i q, __m256& left, __m256& right) {
+  const double* base = reinterpret_cast<const double*>(plane);
+  // The masked form: GCC 12's plain one reads an uninitialised register.
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), zero = _mm256_setzero_pd();
+  const __m256 lo = _mm256_castpd_ps(_mm256_mask_i32gather_pd(zero, base, _mm256_castsi256_si128(q), all, 4));
+  const __m256 hi = _mm256_castpd_ps(_mm256_mask_i32gather_pd(zero, base, _mm256_extracti128_si256(q, 1), all, 4));
+  // shuffle_ps leaves lanes in the order 0 1 4 5 | 2 3 6 7.
+  const __m256 l = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 r = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+  left = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(l), _MM_SHUFFLE(3, 1, 2, 0)));
+  right = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(r), _MM_SHUFFLE(3, 1, 2, 0)));
+}
+
 // Eight pixels at a time: the four neighbours of each sample gathered from
 // both planes; lanes outside the support are masked to zero.
 __attribute__((target("avx2,fma"))) void score_row_avx2(const Row& r, RowSums& out) {
@@ -89,14 +105,16 @@ __attribute__((target("avx2,fma"))) void score_row_avx2(const Row& r, RowSums& o
     const __m256i j = _mm256_min_epi32(_mm256_max_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(fu), ONE), ZERO), WMAX);
     const __m256i k = _mm256_min_epi32(_mm256_max_epi32(_mm256_add_epi32(_mm256_cvtps_epi32(fv), ONE), ZERO), HMAX);
     const __m256i q = _mm256_add_epi32(_mm256_mullo_epi32(k, PW), j), q2 = _mm256_add_epi32(q, PW);
-    const __m256 m00 = _mm256_i32gather_ps(r.m, q, 4), m01 = _mm256_i32gather_ps(r.m + 1, q, 4);
-    const __m256 m10 = _mm256_i32gather_ps(r.m, q2, 4), m11 = _mm256_i32gather_ps(r.m + 1, q2, 4);
+    __m256 m00, m01, m10, m11;
+    pairs(r.m, q, m00, m01);
+    pairs(r.m, q2, m10, m11);
     const __m256 mt = _mm256_fmadd_ps(a, _mm256_sub_ps(m01, m00), m00);
     const __m256 mb = _mm256_fmadd_ps(a, _mm256_sub_ps(m11, m10), m10);
     const __m256 wm = _mm256_fmadd_ps(b, _mm256_sub_ps(mb, mt), mt);
     if (!r.full) ok = _mm256_and_ps(ok, _mm256_cmp_ps(wm, half, _CMP_GE_OQ));
-    const __m256 t00 = _mm256_i32gather_ps(r.vm, q, 4), t01 = _mm256_i32gather_ps(r.vm + 1, q, 4);
-    const __m256 t10 = _mm256_i32gather_ps(r.vm, q2, 4), t11 = _mm256_i32gather_ps(r.vm + 1, q2, 4);
+    __m256 t00, t01, t10, t11;
+    pairs(r.vm, q, t00, t01);
+    pairs(r.vm, q2, t10, t11);
     const __m256 tt = _mm256_fmadd_ps(a, _mm256_sub_ps(t01, t00), t00);
     const __m256 tb = _mm256_fmadd_ps(a, _mm256_sub_ps(t11, t10), t10);
     const __m256 wv = _mm256_fmadd_ps(b, _mm256_sub_ps(tb, tt), tt);
