@@ -113,10 +113,29 @@ track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spe
 
 // The gripper's model: the last 700 um of both jaws, with a thin band of
 // plate along their edges (the edges locate it) but not the gap between
-// them, where the plate moves; taught from a render of the gripper alone.
+// them; taught from renders of the gripper alone. The gripper hangs from the
+// cameras' side while the plate moves under it, so the model is the mean of
+// nine renders with the plate moved by up to 400 um: the plate's texture in
+// the edge bands averages out and no longer decides the score (taught at
+// one plate position, the mid zoom's score fell from 98 to 62 once the plate
+// had moved 370 um).
 track::TargetModel teach_gripper(const ExperimentRig& rig, const sim::Gripper& g) {
   SimCameras cams(rig, scene_with(rig, {}, g));
-  const auto frames = cams.capture({0, 0}, 1u << 25);
+  std::vector<cv::Mat> sum;
+  int n = 0;
+  for (const double sx : {-400.0, 0.0, 400.0})
+    for (const double sy : {-400.0, 0.0, 400.0}) {
+      const auto f = cams.capture({sx, sy}, (1u << 25) + uint64_t(n++));
+      if (sum.empty())
+        for (const auto& m : f) sum.push_back(cv::Mat::zeros(m.size(), CV_32F));
+      for (size_t v = 0; v < f.size(); ++v) cv::add(sum[v], f[v], sum[v], cv::noArray(), CV_32F);
+    }
+  std::vector<cv::Mat> frames;
+  for (auto& s : sum) {
+    cv::Mat m;
+    s.convertTo(m, CV_8U, 1.0 / n);
+    frames.push_back(m);
+  }
   const double a = g.angle_deg * CV_PI / 180, back_um = 700, band_um = 60;
   const cv::Point2d dir(std::cos(a), -std::sin(a));  // along the jaws, towards the tips
   const cv::Point2d tip(g.x_um, g.y_um), c = tip - dir * ((back_um - band_um) / 2);
