@@ -133,6 +133,10 @@ void BM_Track_three_targets_three_views(benchmark::State& state) {
     t += 1.0 / 30;
   }
   state.counters["median_ms"] = median(ours);        // filters + tracking: the <= 5 ms target
+  // The mean also pays each notch filter's full search, every tenth frame.
+  double sum = 0;
+  for (double v : ours) sum += v;
+  state.counters["mean_ms"] = ours.empty() ? 0 : sum / double(ours.size());
   state.counters["track_ms"] = median(ours_track);   // tracking alone
   state.counters["peer_ms"] = median(peer);          // matchTemplate, translation only
   state.counters["peer_angles_ms"] = median(peer_angles);

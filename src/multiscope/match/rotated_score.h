@@ -4,8 +4,8 @@
 // nearest-pixel placement, but the turned model is never stored; each
 // support pixel is interpolated and correlated with the image as it is
 // visited, and only the rows' spans that can hold support are visited.
-// Scoring a tracked match this way costs about a quarter of rotating the
-// model and then scoring it.
+// For the high zoom's IC this costs a seventh of rotating the model with
+// cv::warpAffine and then scoring it (bench: BM_Score_turned_match).
 #include <opencv2/core.hpp>
 #include <optional>
 
