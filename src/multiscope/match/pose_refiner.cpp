@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "multiscope/match/avx2_sum.h"
 #include "multiscope/match/corr_kernel.h"
 #include <numeric>
 #if defined(__x86_64__)
@@ -40,13 +41,6 @@ RowSums dense_row_portable(const uchar* r0, const uchar* r1, const float* m, con
 }
 
 #if defined(__x86_64__)
-__attribute__((target("avx2,fma"))) inline float hsum8(__m256 v) {
-  __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-  s = _mm_add_ps(s, _mm_movehl_ps(s, s));
-  s = _mm_add_ss(s, _mm_shuffle_ps(s, s, 1));
-  return _mm_cvtss_f32(s);
-}
-
 __attribute__((target("avx2,fma"))) inline __m256 load8_u8(const uchar* p) {
   return _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
 }

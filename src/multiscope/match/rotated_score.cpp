@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "multiscope/match/avx2_sum.h"
 #include "multiscope/match/corr_kernel.h"
 #include "multiscope/match/template_variant.h"
 #if defined(__x86_64__)
@@ -59,13 +60,6 @@ void score_row_portable(const Row& r, int x0, RowSums& out) {
 }
 
 #if defined(__x86_64__)
-__attribute__((target("avx2,fma"))) inline float hsum8(__m256 v) {
-  __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-  s = _mm_add_ps(s, _mm_movehl_ps(s, s));
-  s = _mm_add_ss(s, _mm_shuffle_ps(s, s, 1));
-  return _mm_cvtss_f32(s);
-}
-
 // plane[q] and plane[q + 1] for eight indices q: half the gathered elements of
 // two 32-bit gathers (left and right neighbours are adjacent: one 64-bit
 // element each), then put back in lane order.
