@@ -89,14 +89,14 @@ cv::RotatedRect part_region_um(const sim::PartSpec& spec, cv::Point2d c, double 
                          float(-angle_deg));
 }
 
-track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spec, int exposures) {
-  sim::PlacedPart p;
-  p.spec = spec;
-  SimCameras cams(rig, scene_with(rig, {p}));
+namespace {
+// Each view's mean over one capture per stage position (frame indices
+// first_frame, first_frame + 1, ...): sensor noise, and what moves between
+// the positions, average out of a taught model.
+std::vector<cv::Mat> mean_frames(SimCameras& cams, const std::vector<cv::Point2d>& stage_um, uint64_t first_frame) {
   std::vector<cv::Mat> sum;
-  const int n = std::max(1, exposures);
-  for (int i = 0; i < n; ++i) {
-    const auto f = cams.capture({0, 0}, (1u << 24) + uint64_t(i));
+  for (size_t i = 0; i < stage_um.size(); ++i) {
+    const auto f = cams.capture(stage_um[i], first_frame + i);
     if (sum.empty())
       for (const auto& m : f) sum.push_back(cv::Mat::zeros(m.size(), CV_32F));
     for (size_t v = 0; v < f.size(); ++v) cv::add(sum[v], f[v], sum[v], cv::noArray(), CV_32F);
@@ -104,9 +104,19 @@ track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spe
   std::vector<cv::Mat> frames;
   for (auto& s : sum) {
     cv::Mat m;
-    s.convertTo(m, CV_8U, 1.0 / n);
+    s.convertTo(m, CV_8U, 1.0 / double(stage_um.size()));
     frames.push_back(m);
   }
+  return frames;
+}
+}  // namespace
+
+track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spec, int exposures) {
+  sim::PlacedPart p;
+  p.spec = spec;
+  SimCameras cams(rig, scene_with(rig, {p}));
+  const std::vector<cv::Mat> frames =
+      mean_frames(cams, std::vector<cv::Point2d>(size_t(std::max(1, exposures)), cv::Point2d(0, 0)), 1u << 24);
   return track::teach_target(spec.name, frames, rig.views, part_region_um(spec, {0, 0}, 0),
                              {spec.length_um, spec.width_um});
 }
@@ -121,21 +131,10 @@ track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spe
 // had moved 370 um).
 track::TargetModel teach_gripper(const ExperimentRig& rig, const sim::Gripper& g) {
   SimCameras cams(rig, scene_with(rig, {}, g));
-  std::vector<cv::Mat> sum;
-  int n = 0;
+  std::vector<cv::Point2d> plate_um;
   for (const double sx : {-400.0, 0.0, 400.0})
-    for (const double sy : {-400.0, 0.0, 400.0}) {
-      const auto f = cams.capture({sx, sy}, (1u << 25) + uint64_t(n++));
-      if (sum.empty())
-        for (const auto& m : f) sum.push_back(cv::Mat::zeros(m.size(), CV_32F));
-      for (size_t v = 0; v < f.size(); ++v) cv::add(sum[v], f[v], sum[v], cv::noArray(), CV_32F);
-    }
-  std::vector<cv::Mat> frames;
-  for (auto& s : sum) {
-    cv::Mat m;
-    s.convertTo(m, CV_8U, 1.0 / n);
-    frames.push_back(m);
-  }
+    for (const double sy : {-400.0, 0.0, 400.0}) plate_um.emplace_back(sx, sy);
+  const std::vector<cv::Mat> frames = mean_frames(cams, plate_um, 1u << 25);
   const double a = g.angle_deg * CV_PI / 180, back_um = 700, band_um = 60;
   const cv::Point2d dir(std::cos(a), -std::sin(a));  // along the jaws, towards the tips
   const cv::Point2d tip(g.x_um, g.y_um), c = tip - dir * ((back_um - band_um) / 2);
