@@ -9,8 +9,8 @@
 #include <chrono>
 #include <cmath>
 #include <opencv2/core.hpp>
-#include <string>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "multiscope/filter/fft.h"
 #include "multiscope/filter/notch.h"

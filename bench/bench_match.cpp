@@ -139,7 +139,8 @@ void BM_Score_turned_match(benchmark::State& st) {
     ours.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     t0 = Clock::now();
     const ms::match::RotatedModel rm = ms::match::rotate_model(values, mask, cx, cy, angle);
-    benchmark::DoNotOptimize(ms::match::exact_ncc(rm, tex, int(std::lround(x - rm.center_x)), int(std::lround(y - rm.center_y))));
+    benchmark::DoNotOptimize(
+        ms::match::exact_ncc(rm, tex, int(std::lround(x - rm.center_x)), int(std::lround(y - rm.center_y))));
     stored.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
   st.counters["median_ms"] = median(ours);

@@ -128,7 +128,8 @@ void BM_NodesVisionTelemetrySustained(benchmark::State& state) {
       }
       const auto m = sub.receive(1s);
       if (!m) continue;
-      if (last_sequence && m->message.sequence() > last_sequence + 1) lost += long(m->message.sequence() - last_sequence - 1);
+      if (last_sequence && m->message.sequence() > last_sequence + 1)
+        lost += long(m->message.sequence() - last_sequence - 1);
       last_sequence = m->message.sequence();
       if (m->topic == "vision.frame") {
         ++frames;

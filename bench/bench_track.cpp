@@ -41,7 +41,8 @@ const TrackBench& bench_data() {
     g.x_um = -1000, g.y_um = 1250;
     t.models = {ic, ic, ex::teach_gripper(t.rig, g)};
     t.models[1].name = "IC-2";
-    ex::SimCameras cams(t.rig, ex::scene_with(t.rig, {ex::ic_part(7, {-450, 300}, 35), ex::ic_part(7, {650, -350}, -20)}, g));
+    ex::SimCameras cams(t.rig,
+                        ex::scene_with(t.rig, {ex::ic_part(7, {-450, 300}, 35), ex::ic_part(7, {650, -350}, -20)}, g));
     const ms::sim::MicroscopeSimulator& sim = cams.simulator();
     for (int i = 0; i < 60; ++i) {
       const cv::Point2d st(400 * std::sin(2 * CV_PI * i / 60.0), 0);
@@ -114,7 +115,8 @@ void BM_Track_three_targets_three_views(benchmark::State& state) {
           if (!m || !tf.targets[k].tracked) continue;
           const cv::Point2d c = tf.targets[k].px[v];
           const int w = m->width() + 2 * int(window_px), h = m->height() + 2 * int(window_px);
-          const cv::Rect roi = cv::Rect(int(c.x) - w / 2, int(c.y) - h / 2, w, h) & cv::Rect(0, 0, f[v].cols, f[v].rows);
+          const cv::Rect roi =
+              cv::Rect(int(c.x) - w / 2, int(c.y) - h / 2, w, h) & cv::Rect(0, 0, f[v].cols, f[v].rows);
           if (roi.width < m->width() || roi.height < m->height()) continue;
           const size_t mid = rotated[k][v].size() / 2;
           for (size_t r = with_angles ? 0 : mid; r < (with_angles ? rotated[k][v].size() : mid + 1); ++r) {
@@ -126,19 +128,20 @@ void BM_Track_three_targets_three_views(benchmark::State& state) {
             benchmark::DoNotOptimize(loc);
           }
         }
-      (with_angles ? peer_angles : peer).push_back(std::chrono::duration<double, std::milli>(Clock::now() - p0).count());
+      (with_angles ? peer_angles : peer)
+          .push_back(std::chrono::duration<double, std::milli>(Clock::now() - p0).count());
     }
     state.ResumeTiming();
     ++i;
     t += 1.0 / 30;
   }
-  state.counters["median_ms"] = median(ours);        // filters + tracking: the <= 5 ms target
+  state.counters["median_ms"] = median(ours);  // filters + tracking: the <= 5 ms target
   // The mean also pays each notch filter's full search, every tenth frame.
   double sum = 0;
   for (double v : ours) sum += v;
   state.counters["mean_ms"] = ours.empty() ? 0 : sum / double(ours.size());
-  state.counters["track_ms"] = median(ours_track);   // tracking alone
-  state.counters["peer_ms"] = median(peer);          // matchTemplate, translation only
+  state.counters["track_ms"] = median(ours_track);  // tracking alone
+  state.counters["peer_ms"] = median(peer);         // matchTemplate, translation only
   state.counters["peer_angles_ms"] = median(peer_angles);
   state.counters["ratio"] = median(peer_angles) / median(ours_track);
   state.counters["tracked_pct"] = frames ? 100.0 * tracked / frames : 0;

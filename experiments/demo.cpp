@@ -86,7 +86,8 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   control::SineTrajectory sine;
   // As wide as asked, but within the travel on both sides of the centred position.
   const rig::StageTravel& tr = rig.rig.stage;
-  sine.amplitude_um = std::max(0.0, std::min({o.sweep_amplitude_um, tr.x_max_um - centred.x_um - 1, centred.x_um - tr.x_min_um - 1}));
+  sine.amplitude_um =
+      std::max(0.0, std::min({o.sweep_amplitude_um, tr.x_max_um - centred.x_um - 1, centred.x_um - tr.x_min_um - 1}));
   sine.period_s = o.sweep_period_s;
   sine.offset_um = {centred.x_um, centred.y_um};
   const double dt = 1.0 / o.frame_rate_hz;
@@ -129,7 +130,8 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
     const cv::Point2d next = sine.at(t + dt);
     stage::MoveRequest mr;
     mr.target = {next.x, next.y, s.z_um};
-    mr.speed_um_s = std::min(rig.rig.stage.max_speed_um_s, cv::norm(next - cv::Point2d(s.x_um, s.y_um)) / dt * 1.05 + 1);
+    mr.speed_um_s =
+        std::min(rig.rig.stage.max_speed_um_s, cv::norm(next - cv::Point2d(s.x_um, s.y_um)) / dt * 1.05 + 1);
     const std::string why = stage::refusal_reason(rig.rig.stage, mr);
     if (!why.empty()) throw InputError("demo: the sweep leaves the stage's travel: " + why);
     st.move_to(mr);
@@ -152,9 +154,9 @@ std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views, const std
     if (v != high) {  // the high zoom's field
       const rig::ViewGeometry& h = geometry[high];
       std::vector<cv::Point> poly;
-      for (const cv::Point2d corner : {cv::Point2d(-0.5, -0.5), cv::Point2d(h.size_px.width - 0.5, -0.5),
-                                       cv::Point2d(h.size_px.width - 0.5, h.size_px.height - 0.5),
-                                       cv::Point2d(-0.5, h.size_px.height - 0.5)}) {
+      for (const cv::Point2d corner :
+           {cv::Point2d(-0.5, -0.5), cv::Point2d(h.size_px.width - 0.5, -0.5),
+            cv::Point2d(h.size_px.width - 0.5, h.size_px.height - 0.5), cv::Point2d(-0.5, h.size_px.height - 0.5)}) {
         const cv::Point2d p = g.to_px(h.to_um(corner));
         poly.emplace_back(int(std::lround(p.x)), int(std::lround(p.y)));
       }

@@ -16,11 +16,11 @@
 namespace multiscope::experiments {
 
 struct DemoOptions {
-  cv::Point3d target{-450, 900, 35};      // plate pose of the part to centre (um, deg)
-  cv::Point3d other{-650, -350, -20};    // a second IC of the same kind
-  cv::Point3d gripper{-1000, 1250, 0};    // world pose of the gripper's tips
-  double sweep_amplitude_um = 1500;      // enough to carry the part out of the high zoom and back
-  double sweep_period_s = 10;            // peak speed 2 pi A / T = 942 um/s, under the 1 mm/s limit
+  cv::Point3d target{-450, 900, 35};    // plate pose of the part to centre (um, deg)
+  cv::Point3d other{-650, -350, -20};   // a second IC of the same kind
+  cv::Point3d gripper{-1000, 1250, 0};  // world pose of the gripper's tips
+  double sweep_amplitude_um = 1500;     // enough to carry the part out of the high zoom and back
+  double sweep_period_s = 10;           // peak speed 2 pi A / T = 942 um/s, under the 1 mm/s limit
   int sweep_cycles = 3;
   double frame_rate_hz = 30;
   control::ServoOptions servo;
@@ -29,24 +29,25 @@ struct DemoOptions {
   std::optional<track::TargetModel> part_model;
   // Called once per frame of the tracking run, and with the views at chosen moments.
   std::function<void(const track::TrackFrame&, const sim::FrameTruth&)> on_frame;
-  std::function<void(const std::string& moment, const std::vector<cv::Mat>& views, const track::TrackFrame&)> on_snapshot;
+  std::function<void(const std::string& moment, const std::vector<cv::Mat>& views, const track::TrackFrame&)>
+      on_snapshot;
 };
 
 struct DemoTargetSummary {
   std::string name;
   int frames = 0, tracked_frames = 0;
-  double max_error_um = 0;                // fused estimate against the truth, over tracked frames
-  std::vector<int> view_frames;           // per view: frames measured there
-  int handoffs = 0;                       // times it came back into the high zoom
+  double max_error_um = 0;       // fused estimate against the truth, over tracked frames
+  std::vector<int> view_frames;  // per view: frames measured there
+  int handoffs = 0;              // times it came back into the high zoom
 };
 
 struct DemoResult {
-  ServoRun servo;                         // selective field of view on "IC"
-  int frames = 0;                         // of the tracking run
+  ServoRun servo;  // selective field of view on "IC"
+  int frames = 0;  // of the tracking run
   double sim_time_s = 0;
   std::vector<DemoTargetSummary> targets;
-  double max_distance_error_um = 0;       // IC to IC, against the truth
-  double mean_frame_ms = 0;               // capture + filters + tracking, wall clock per frame triple
+  double max_distance_error_um = 0;  // IC to IC, against the truth
+  double mean_frame_ms = 0;          // capture + filters + tracking, wall clock per frame triple
 };
 
 DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& options = {});

@@ -14,19 +14,19 @@ namespace multiscope::experiments {
 
 struct RecognitionOptions {
   int random_angles = 20;
-  int sweep_step_deg = 1;        // 0..359 in these steps; 0 = no sweep
+  int sweep_step_deg = 1;  // 0..359 in these steps; 0 = no sweep
   double position_tol_px = 2;
   double angle_tol_deg = 1;
-  double min_score = 30;         // what the search still reports as a match
-  double max_offset_um = 150;    // the random poses also shift the part by up to this
+  double min_score = 30;       // what the search still reports as a match
+  double max_offset_um = 150;  // the random poses also shift the part by up to this
   std::function<void(int done, int total)> progress;
 };
 
 struct RecognitionTrial {
-  double angle_deg = 0;          // the part's world angle
-  bool random = false;           // one of the random poses (else the sweep)
-  std::vector<bool> recognised;  // per view
-  std::vector<double> score;     // per view, of the best match (0: none)
+  double angle_deg = 0;                                    // the part's world angle
+  bool random = false;                                     // one of the random poses (else the sweep)
+  std::vector<bool> recognised;                            // per view
+  std::vector<double> score;                               // per view, of the best match (0: none)
   std::vector<double> position_error_px, angle_error_deg;  // per view (NaN: no match)
 };
 
@@ -35,9 +35,9 @@ struct RecognitionView {
   double zoom = 0;
   int trials = 0, recognised = 0;
   double rate_pct = 0;
-  double worst_angle_deg = 0;    // the part angle of the largest angle error (or of a miss)
+  double worst_angle_deg = 0;  // the part angle of the largest angle error (or of a miss)
   double max_position_error_px = 0, max_angle_error_deg = 0;  // over recognised trials
-  double min_score = 100;        // over recognised trials
+  double min_score = 100;                                     // over recognised trials
   double mean_search_ms = 0;
 };
 

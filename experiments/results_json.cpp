@@ -16,8 +16,12 @@ nlohmann::json rig_json(const ExperimentRig& rig) {
                      {"zoom", rig.views[v].zoom},
                      {"um_per_px", rig.views[v].um_per_px()},
                      {"true_um_per_px", rig.true_views[v].um_per_px()}});
-  return {{"name", rig.rig.name}, {"simulator", rig.rig.simulator}, {"calibrated", rig.calibrated},
-          {"calibration_s", rig.calibration_s}, {"seed", rig.seed}, {"views", views}};
+  return {{"name", rig.rig.name},
+          {"simulator", rig.rig.simulator},
+          {"calibrated", rig.calibrated},
+          {"calibration_s", rig.calibration_s},
+          {"seed", rig.seed},
+          {"views", views}};
 }
 
 nlohmann::json to_json(const Table2Result& r) {
@@ -35,8 +39,11 @@ nlohmann::json to_json(const Table2Result& r) {
                      {"true_ratio", num(v.true_ratio)},
                      {"paper_distance_px", v.paper_distance_px},
                      {"paper_ratio", v.paper_ratio}});
-  return {{"rig", r.rig}, {"calibrated", r.calibrated}, {"true_distance_um", r.true_distance_um},
-          {"distance_um", r.measured_distance_um}, {"views", views}};
+  return {{"rig", r.rig},
+          {"calibrated", r.calibrated},
+          {"true_distance_um", r.true_distance_um},
+          {"distance_um", r.measured_distance_um},
+          {"views", views}};
 }
 
 nlohmann::json to_json(const Table3Result& r) {
@@ -54,7 +61,10 @@ nlohmann::json to_json(const Table3Result& r) {
                      {"frames", v.frames},
                      {"lost_frames", v.lost_frames},
                      {"paper_moving_distance_px", v.paper_moving_distance_px}});
-  return {{"rig", r.rig}, {"calibrated", r.calibrated}, {"frames", r.frames}, {"max_error_um", num(r.max_error_um)},
+  return {{"rig", r.rig},
+          {"calibrated", r.calibrated},
+          {"frames", r.frames},
+          {"max_error_um", num(r.max_error_um)},
           {"views", views}};
 }
 
@@ -78,8 +88,12 @@ nlohmann::json to_json(const RecognitionResult& r, bool with_trials) {
       nlohmann::json pe = nlohmann::json::array(), ae = nlohmann::json::array();
       for (double e : x.position_error_px) pe.push_back(num(e));
       for (double e : x.angle_error_deg) ae.push_back(num(e));
-      t.push_back({{"angle_deg", x.angle_deg}, {"random", x.random}, {"recognised", x.recognised},
-                   {"score", x.score}, {"position_error_px", pe}, {"angle_error_deg", ae}});
+      t.push_back({{"angle_deg", x.angle_deg},
+                   {"random", x.random},
+                   {"recognised", x.recognised},
+                   {"score", x.score},
+                   {"position_error_px", pe},
+                   {"angle_error_deg", ae}});
     }
     j["trials"] = t;
   }
@@ -117,7 +131,8 @@ nlohmann::json to_json(const ServoRunsResult& r, bool with_paths) {
           {"max_residual_um", r.max_residual_um},
           {"max_true_residual_px", r.max_true_residual_px},
           {"max_true_residual_um", r.max_true_residual_um},
-          {"start_region_um", {r.start_region_um.x, r.start_region_um.y, r.start_region_um.width, r.start_region_um.height}},
+          {"start_region_um",
+           {r.start_region_um.x, r.start_region_um.y, r.start_region_um.width, r.start_region_um.height}},
           {"list", list}};
 }
 

@@ -57,9 +57,12 @@ ServoRunsResult run_servo(const ExperimentRig& rig, const ServoRunsOptions& o) {
   const double r_um = 0.5 * std::hypot(spec.length_um, spec.width_um + 2 * spec.lead_length_um) + 60;
   const cv::Point2d c = low.to_um({(low.size_px.width - 1) / 2.0, (low.size_px.height - 1) / 2.0});
   const rig::StageTravel& tr = rig.rig.stage;
-  const double x0 = std::max(c.x - fov.width / 2 + r_um, -tr.x_max_um + 50), x1 = std::min(c.x + fov.width / 2 - r_um, -tr.x_min_um - 50);
-  const double y0 = std::max(c.y - fov.height / 2 + r_um, -tr.y_max_um + 50), y1 = std::min(c.y + fov.height / 2 - r_um, -tr.y_min_um - 50);
-  if (!(x1 > x0 && y1 > y0)) throw InputError("servo: no start position is both in the low-zoom field and within travel");
+  const double x0 = std::max(c.x - fov.width / 2 + r_um, -tr.x_max_um + 50),
+               x1 = std::min(c.x + fov.width / 2 - r_um, -tr.x_min_um - 50);
+  const double y0 = std::max(c.y - fov.height / 2 + r_um, -tr.y_max_um + 50),
+               y1 = std::min(c.y + fov.height / 2 - r_um, -tr.y_min_um - 50);
+  if (!(x1 > x0 && y1 > y0))
+    throw InputError("servo: no start position is both in the low-zoom field and within travel");
   ServoRunsResult r;
   r.rig = rig.rig.name;
   r.start_region_um = {x0, y0, x1 - x0, y1 - y0};

@@ -15,16 +15,16 @@ namespace multiscope::experiments {
 
 struct ServoRunsOptions {
   int runs = 20;
-  control::ServoOptions servo;   // tolerance 0.5 px of the high zoom by default
+  control::ServoOptions servo;  // tolerance 0.5 px of the high zoom by default
   std::function<void(int done, int total)> progress;
 };
 
 struct ServoRun {
-  cv::Point2d start_um;          // the part's plate position (the stage starts at 0)
+  cv::Point2d start_um;  // the part's plate position (the stage starts at 0)
   double angle_deg = 0;
   bool succeeded = false;
   std::string reason;
-  double time_s = 0;             // stage clock
+  double time_s = 0;  // stage clock
   int frames = 0;
   double residual_px = 0, residual_um = 0;            // as the vision measured it
   double true_residual_px = 0, true_residual_um = 0;  // the simulator's truth
@@ -35,9 +35,9 @@ struct ServoRunsResult {
   std::string rig;
   int runs = 0, succeeded = 0;
   double median_time_s = 0, max_time_s = 0;
-  double max_residual_px = 0, max_residual_um = 0;          // over succeeded runs, vision
+  double max_residual_px = 0, max_residual_um = 0;            // over succeeded runs, vision
   double max_true_residual_px = 0, max_true_residual_um = 0;  // over succeeded runs, truth
-  cv::Rect2d start_region_um;    // where starts were drawn
+  cv::Rect2d start_region_um;                                 // where starts were drawn
   std::vector<ServoRun> list;
 };
 

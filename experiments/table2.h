@@ -20,15 +20,15 @@ struct Table2Options {
 
 struct Table2View {
   std::string name;
-  double zoom = 0;                 // nominal, from the paper's 1.0 : 1.5 : 3.0
-  int frames = 0;                  // frames where both parts were found in this view
-  double distance_px = 0;          // mean over those frames
+  double zoom = 0;         // nominal, from the paper's 1.0 : 1.5 : 3.0
+  int frames = 0;          // frames where both parts were found in this view
+  double distance_px = 0;  // mean over those frames
   double distance_std_px = 0;
-  double true_distance_px = 0;     // from the simulator's truth (scoring only)
-  double ratio = 0;                // distance_px / distance_px of view 0
-  double expected_ratio = 0;       // from the vision's geometry
-  double ratio_error_pct = 0;      // (ratio / expected_ratio - 1) * 100
-  double true_ratio = 0;           // of the simulator's optics
+  double true_distance_px = 0;  // from the simulator's truth (scoring only)
+  double ratio = 0;             // distance_px / distance_px of view 0
+  double expected_ratio = 0;    // from the vision's geometry
+  double ratio_error_pct = 0;   // (ratio / expected_ratio - 1) * 100
+  double true_ratio = 0;        // of the simulator's optics
   double paper_distance_px = 0;
   double paper_ratio = 0;
 };

@@ -92,7 +92,8 @@ Table3Result run_table3(const ExperimentRig& rig, const Table3Options& o) {
     const double n = double(xy.size());
     if (n >= 2) {
       double sx = 0, sy = 0, sxx = 0, sxy = 0, lo = 1e300, hi = -1e300;
-      for (const auto& p : xy) sx += p.x, sy += p.y, sxx += p.x * p.x, sxy += p.x * p.y, lo = std::min(lo, p.y), hi = std::max(hi, p.y);
+      for (const auto& p : xy)
+        sx += p.x, sy += p.y, sxx += p.x * p.x, sxy += p.x * p.y, lo = std::min(lo, p.y), hi = std::max(hi, p.y);
       const double a = (n * sxy - sx * sy) / (n * sxx - sx * sx), b = (sy - a * sx) / n;
       double e2 = 0;
       for (const auto& p : xy) e2 += (p.y - a * p.x - b) * (p.y - a * p.x - b);
@@ -100,8 +101,7 @@ Table3Result run_table3(const ExperimentRig& rig, const Table3Options& o) {
       tv.peak_to_peak_px = hi - lo;
       tv.fit_rms_px = std::sqrt(e2 / n);
     }
-    tv.true_moving_distance_px =
-        cv::norm(rig.true_views[v].to_px({o.stroke_um, 0}) - rig.true_views[v].to_px({0, 0}));
+    tv.true_moving_distance_px = cv::norm(rig.true_views[v].to_px({o.stroke_um, 0}) - rig.true_views[v].to_px({0, 0}));
     tv.expected_ratio = rig.expected_ratio(v);
     if (v < paper::kTable3MovingPx.size()) tv.paper_moving_distance_px = paper::kTable3MovingPx[v];
     r.views.push_back(tv);

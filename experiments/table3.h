@@ -11,13 +11,13 @@
 namespace multiscope::experiments {
 
 struct Table3Options {
-  double stroke_um = 1000;       // peak to peak, along stage x
+  double stroke_um = 1000;  // peak to peak, along stage x
   int cycles = 10;
-  double period_s = 4;           // peak speed pi * stroke / period = 785 um/s < 1 mm/s
+  double period_s = 4;  // peak speed pi * stroke / period = 785 um/s < 1 mm/s
   double frame_rate_hz = 30;
-  cv::Point3d part_a{-480, 330, 90};   // plate pose: both stay inside the high zoom all the way
+  cv::Point3d part_a{-480, 330, 90};  // plate pose: both stay inside the high zoom all the way
   cv::Point3d part_b{520, -300, 80};
-  bool keep_samples = true;      // per-frame samples for the plot
+  bool keep_samples = true;  // per-frame samples for the plot
   std::function<void(int done, int total)> progress;
 };
 
@@ -31,15 +31,15 @@ struct Table3Sample {
 struct Table3View {
   std::string name;
   double zoom = 0;
-  double moving_distance_px = 0;   // px per stroke, from a line fit of position against the stage readout
-  double peak_to_peak_px = 0;      // measured extremes of part A along the motion
-  double ratio = 0;                // to view 0
-  double expected_ratio = 0;       // from the vision's geometry
+  double moving_distance_px = 0;  // px per stroke, from a line fit of position against the stage readout
+  double peak_to_peak_px = 0;     // measured extremes of part A along the motion
+  double ratio = 0;               // to view 0
+  double expected_ratio = 0;      // from the vision's geometry
   double ratio_error_pct = 0;
-  double fit_rms_px = 0;           // residual of the line fit (tracking noise + stage lag)
+  double fit_rms_px = 0;               // residual of the line fit (tracking noise + stage lag)
   double true_moving_distance_px = 0;  // the simulator's optics (scoring only)
   int frames = 0;
-  int lost_frames = 0;             // frames where a part inside the view was not found there
+  int lost_frames = 0;  // frames where a part inside the view was not found there
   double paper_moving_distance_px = 0;
 };
 
@@ -47,7 +47,7 @@ struct Table3Result {
   std::string rig;
   bool calibrated = false;
   int frames = 0;
-  double max_error_um = 0;         // fused estimate against the truth, worst over targets and frames
+  double max_error_um = 0;  // fused estimate against the truth, worst over targets and frames
   std::vector<Table3View> views;
   std::vector<Table3Sample> samples;
 };

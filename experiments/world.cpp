@@ -75,7 +75,8 @@ sim::PlacedPart ic_part(uint64_t marking_seed, cv::Point2d plate_um, double angl
   return p;
 }
 
-sim::Scene scene_with(const ExperimentRig& rig, std::vector<sim::PlacedPart> parts, std::optional<sim::Gripper> gripper) {
+sim::Scene scene_with(const ExperimentRig& rig, std::vector<sim::PlacedPart> parts,
+                      std::optional<sim::Gripper> gripper) {
   sim::Scene s = sim::default_scene(rig.seed);
   s.parts = std::move(parts);
   s.gripper = gripper;
@@ -141,8 +142,8 @@ track::TargetModel teach_gripper(const ExperimentRig& rig, const sim::Gripper& g
   const double length = back_um + band_um, span = g.opening_um + 2 * (g.tip_width_um + band_um);
   const cv::RotatedRect region(cv::Point2f(float(c.x), float(c.y)), cv::Size2f(float(length), float(span)),
                                float(-g.angle_deg));
-  const cv::RotatedRect gap(cv::Point2f(float(c.x), float(c.y)), cv::Size2f(float(length + 2), float(g.opening_um - 2 * band_um)),
-                            float(-g.angle_deg));
+  const cv::RotatedRect gap(cv::Point2f(float(c.x), float(c.y)),
+                            cv::Size2f(float(length + 2), float(g.opening_um - 2 * band_um)), float(-g.angle_deg));
   track::TargetModel m = track::teach_target("gripper", frames, rig.views, region, {length, span}, 12, {gap});
   // The gripper's point is the midpoint between its tips, not the model's centre.
   for (size_t v = 0; v < rig.views.size(); ++v)

@@ -23,19 +23,19 @@ struct RigSetup {
   // automatic: calibrate unless every camera is marked calibrated or the rig
   // is the paper preset (whose nominal geometry is the paper's exact optics).
   Calibrate calibrate = Calibrate::automatic;
-  uint64_t seed = 1;              // plate texture and noise
+  uint64_t seed = 1;  // plate texture and noise
 };
 
 struct ExperimentRig {
   rig::RigConfig rig;
-  sim::OpticsPreset optics;                   // what the "sim" cameras render
+  sim::OpticsPreset optics;  // what the "sim" cameras render
   // The bare plate under those optics, built once: every scene of the rig is
   // this with other objects (building a simulator renders its plate caches).
   std::optional<sim::MicroscopeSimulator> plate;
   std::vector<rig::ViewGeometry> views;       // what the vision uses
   std::vector<rig::ViewGeometry> true_views;  // the simulator's, for scoring only
   bool calibrated = false;
-  double calibration_s = 0;                   // wall time spent calibrating
+  double calibration_s = 0;  // wall time spent calibrating
   uint64_t seed = 1;
   // Ratio of view v's magnification to view 0's by the vision's geometry.
   double expected_ratio(size_t v) const { return views[0].um_per_px() / views[v].um_per_px(); }

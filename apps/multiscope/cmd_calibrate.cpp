@@ -67,12 +67,12 @@ void run_calibrate(const CalibrateArgs& a) {
   std::printf("calibrated %zu views from %zu stage positions%s%s\n", views.size(), plan.stage_um.size(),
               a.out.empty() ? "" : ", written to ", a.out.c_str());
   for (const auto& j : views)
-    std::printf("  %-6s %9.5f um/px  rot %+8.4f deg  centre (%.3f, %.3f)  residual %.4f px | error: scale %+.5f %%, "
-                "rot %+.5f deg, centre %.4f px\n",
-                j["name"].get<std::string>().c_str(), j["um_per_px"].get<double>(), j["rotation_deg"].get<double>(),
-                j["center_px"][0].get<double>(), j["center_px"][1].get<double>(), j["residual_px"].get<double>(),
-                j["scale_error_pct"].get<double>(), j["rotation_error_deg"].get<double>(),
-                j["center_error_px"].get<double>());
+    std::printf(
+        "  %-6s %9.5f um/px  rot %+8.4f deg  centre (%.3f, %.3f)  residual %.4f px | error: scale %+.5f %%, "
+        "rot %+.5f deg, centre %.4f px\n",
+        j["name"].get<std::string>().c_str(), j["um_per_px"].get<double>(), j["rotation_deg"].get<double>(),
+        j["center_px"][0].get<double>(), j["center_px"][1].get<double>(), j["residual_px"].get<double>(),
+        j["scale_error_pct"].get<double>(), j["rotation_error_deg"].get<double>(), j["center_error_px"].get<double>());
 }
 }  // namespace
 

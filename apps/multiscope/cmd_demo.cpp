@@ -42,7 +42,8 @@ std::string target_line(const track::TargetState& s, size_t nv) {
   std::string scores;
   for (size_t v = 0; v < nv; ++v) {
     char sc[16];
-    std::snprintf(sc, sizeof sc, "%s%s", v ? "/" : "", s.views[v].found ? std::to_string(int(std::lround(s.views[v].score))).c_str() : "-");
+    std::snprintf(sc, sizeof sc, "%s%s", v ? "/" : "",
+                  s.views[v].found ? std::to_string(int(std::lround(s.views[v].score))).c_str() : "-");
     scores += sc;
   }
   std::snprintf(b, sizeof b, "%-8s (%8.1f, %8.1f) um %7.1f deg  scores %-10s", s.name.c_str(), s.um.x, s.um.y,
@@ -106,17 +107,25 @@ void run_demo_command(const DemoArgs& a) {
     for (const auto& s : f.targets) {
       nlohmann::json views = nlohmann::json::array();
       for (const auto& ob : s.views)
-        views.push_back({{"found", ob.found}, {"px", {ob.px.x, ob.px.y}}, {"angle_deg", ob.angle_deg}, {"score", ob.score}});
-      targets.push_back({{"name", s.name}, {"tracked", s.tracked}, {"um", {s.um.x, s.um.y}}, {"angle_deg", s.angle_deg},
-                         {"size_um", {s.size_um.width, s.size_um.height}}, {"views", views}});
+        views.push_back(
+            {{"found", ob.found}, {"px", {ob.px.x, ob.px.y}}, {"angle_deg", ob.angle_deg}, {"score", ob.score}});
+      targets.push_back({{"name", s.name},
+                         {"tracked", s.tracked},
+                         {"um", {s.um.x, s.um.y}},
+                         {"angle_deg", s.angle_deg},
+                         {"size_um", {s.size_um.width, s.size_um.height}},
+                         {"views", views}});
     }
     nlohmann::json d = nlohmann::json::array();
     for (const auto& x : f.distances) d.push_back({{"a", x.a}, {"b", x.b}, {"um", x.um}, {"px", x.px}});
-    log.push_back({{"t_s", f.t_s}, {"stage_um", {truth.stage_um.x, truth.stage_um.y}}, {"targets", targets}, {"distances", d}});
+    log.push_back(
+        {{"t_s", f.t_s}, {"stage_um", {truth.stage_um.x, truth.stage_um.y}}, {"targets", targets}, {"distances", d}});
     if (!text) return;
     if (!header) {
-      std::printf("2. tracking IC, IC-2 and the gripper in every view while the stage sweeps x by +-%.0f um "
-                  "(scores per view low/mid/high; - = not in that view)\n", o.sweep_amplitude_um);
+      std::printf(
+          "2. tracking IC, IC-2 and the gripper in every view while the stage sweeps x by +-%.0f um "
+          "(scores per view low/mid/high; - = not in that view)\n",
+          o.sweep_amplitude_um);
       header = true;
     }
     if (log.size() == 1) start_s = f.t_s;
@@ -145,27 +154,39 @@ void run_demo_command(const DemoArgs& a) {
   if (!r.servo.path_um.empty()) {
     std::ostringstream s;
     s << gnuplot_png_terminal(900, 420) << "set output " << gnuplot_quote((out / "demo.png").string()) << "\n"
-      << "set multiplot layout 1,2 title " << gnuplot_quote("multiscope demo (" + rig.rig.name + " rig)") << " noenhanced\n"
-      << "set grid\nset title 'selective field of view: stage path'\nset xlabel 'stage x (um)'\nset ylabel 'stage y (um)'\n"
+      << "set multiplot layout 1,2 title " << gnuplot_quote("multiscope demo (" + rig.rig.name + " rig)")
+      << " noenhanced\n"
+      << "set grid\nset title 'selective field of view: stage path'\nset xlabel 'stage x (um)'\nset ylabel 'stage y "
+         "(um)'\n"
       << "unset key\nset yrange [*:*] reverse\n$p << EOD\n";
     for (const auto& q : r.servo.path_um) s << q.x << " " << q.y << "\n";
     s << "EOD\nplot $p using 1:2 with linespoints pt 7 ps 0.3\nset yrange [*:*] noreverse\n"
-      << "set title 'tracking: world x of each target'\nset xlabel 'time (s)'\nset ylabel 'x (um)'\nset key bottom right\n$t << EOD\n";
+      << "set title 'tracking: world x of each target'\nset xlabel 'time (s)'\nset ylabel 'x (um)'\nset key bottom "
+         "right\n$t << EOD\n";
     for (const auto& x : series) s << x[0] << " " << x[1] << " " << x[3] << " " << x[4] << "\n";
-    s << "EOD\nplot $t using 1:2 with lines title 'IC', '' using 1:3 with lines title 'IC-2', '' using 1:4 with lines title 'gripper'\n"
+    s << "EOD\nplot $t using 1:2 with lines title 'IC', '' using 1:3 with lines title 'IC-2', '' using 1:4 with lines "
+         "title 'gripper'\n"
       << "unset multiplot\n";
     run_gnuplot(s.str(), "demo plot");
     written.push_back((out / "demo.png").string());
   }
   nlohmann::json targets = nlohmann::json::array();
   for (const auto& t : r.targets)
-    targets.push_back({{"name", t.name}, {"frames", t.frames}, {"tracked_frames", t.tracked_frames},
-                       {"max_error_um", t.max_error_um}, {"view_frames", t.view_frames}, {"handoffs", t.handoffs}});
+    targets.push_back({{"name", t.name},
+                       {"frames", t.frames},
+                       {"tracked_frames", t.tracked_frames},
+                       {"max_error_um", t.max_error_um},
+                       {"view_frames", t.view_frames},
+                       {"handoffs", t.handoffs}});
   nlohmann::json j = {{"rig", ex::rig_json(rig)},
                       {"part", "IC"},
                       {"servo", ex::to_json(r.servo)},
-                      {"tracking", {{"frames", r.frames}, {"sim_time_s", r.sim_time_s}, {"mean_frame_ms", r.mean_frame_ms},
-                                    {"max_distance_error_um", r.max_distance_error_um}, {"targets", targets}}}};
+                      {"tracking",
+                       {{"frames", r.frames},
+                        {"sim_time_s", r.sim_time_s},
+                        {"mean_frame_ms", r.mean_frame_ms},
+                        {"max_distance_error_um", r.max_distance_error_um},
+                        {"targets", targets}}}};
   {
     const std::string path = (out / "demo.json").string();
     std::ofstream f(path);
@@ -180,10 +201,11 @@ void run_demo_command(const DemoArgs& a) {
     std::cout << j.dump() << "\n";
   } else {
     const auto& s = r.servo;
-    std::printf("%s IC %s in %.2f s of stage time (%d frames): residual %.3f px / %.3f um in the high zoom "
-                "(truth %.3f px)\n",
-                s.succeeded ? "  " : "  FAILED:", s.succeeded ? "centred" : s.reason.c_str(), s.time_s, s.frames,
-                s.residual_px, s.residual_um, s.true_residual_px);
+    std::printf(
+        "%s IC %s in %.2f s of stage time (%d frames): residual %.3f px / %.3f um in the high zoom "
+        "(truth %.3f px)\n",
+        s.succeeded ? "  " : "  FAILED:", s.succeeded ? "centred" : s.reason.c_str(), s.time_s, s.frames, s.residual_px,
+        s.residual_um, s.true_residual_px);
     if (s.succeeded) {
       std::printf("3. summary: %d frames (%.1f s), %.2f ms per frame triple (render + filters + tracking)\n", r.frames,
                   r.sim_time_s, r.mean_frame_ms);

@@ -59,7 +59,8 @@ void print_table2(const ex::Table2Result& r) {
 void plot_table2(const ex::Table2Result& r, const std::filesystem::path& out) {
   std::ostringstream s;
   s << gnuplot_png_terminal(760, 420) << "set output " << gnuplot_quote((out / "table2.png").string()) << "\n"
-    << "set title " << gnuplot_quote("Table 2: distance between two parts per view (" + r.rig + " rig)") << " noenhanced\n"
+    << "set title " << gnuplot_quote("Table 2: distance between two parts per view (" + r.rig + " rig)")
+    << " noenhanced\n"
     << "set style data histogram\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
     << "set ylabel 'distance (px)'\nset yrange [0:*]\nset key top left\nset grid ytics\n"
     << "$d << EOD\n";
@@ -128,9 +129,9 @@ void print_recognition(const ex::RecognitionResult& r) {
   std::printf("  %-5s %5s | %9s %7s %12s %12s %10s %10s | %s\n", "view", "zoom", "rate %", "trials", "worst at deg",
               "max err px", "max err deg", "search ms", "paper");
   for (const auto& v : r.views)
-    std::printf("  %-5s %5.2f | %9.2f %7d %12.1f %12.3f %10.3f %10.2f | > %.0f %% for the most part\n",
-                v.name.c_str(), v.zoom, v.rate_pct, v.trials, v.worst_angle_deg, v.max_position_error_px,
-                v.max_angle_error_deg, v.mean_search_ms, ex::paper::kRecognitionRatePct);
+    std::printf("  %-5s %5.2f | %9.2f %7d %12.1f %12.3f %10.3f %10.2f | > %.0f %% for the most part\n", v.name.c_str(),
+                v.zoom, v.rate_pct, v.trials, v.worst_angle_deg, v.max_position_error_px, v.max_angle_error_deg,
+                v.mean_search_ms, ex::paper::kRecognitionRatePct);
 }
 
 void plot_recognition(const ex::RecognitionResult& r, const std::filesystem::path& out) {
@@ -166,7 +167,8 @@ void plot_recognition(const ex::RecognitionResult& r, const std::filesystem::pat
   }
   s << "EOD\nplot ";
   for (size_t v = 0; v < nv; ++v)
-    s << (v ? ", " : "") << "$score using 1:" << v + 2 << " with points pt 7 ps 0.4 title " << gnuplot_quote(r.views[v].name);
+    s << (v ? ", " : "") << "$score using 1:" << v + 2 << " with points pt 7 ps 0.4 title "
+      << gnuplot_quote(r.views[v].name);
   s << "\nunset multiplot\n";
   run_gnuplot(s.str(), "recognition plot");
 }
@@ -178,9 +180,9 @@ void print_servo(const ex::ServoRunsResult& r) {
   std::printf("  %-18s %8s %9s %8s %12s %12s %12s\n", "start (um)", "angle", "result", "time s", "residual px",
               "residual um", "true px");
   for (const auto& x : r.list)
-    std::printf("  (%7.1f, %7.1f) %8.1f %9s %8.2f %12.4f %12.4f %12.4f%s%s\n", x.start_um.x, x.start_um.y,
-                x.angle_deg, x.succeeded ? "centred" : "FAILED", x.time_s, x.residual_px, x.residual_um,
-                x.true_residual_px, x.succeeded ? "" : "  ", x.reason.c_str());
+    std::printf("  (%7.1f, %7.1f) %8.1f %9s %8.2f %12.4f %12.4f %12.4f%s%s\n", x.start_um.x, x.start_um.y, x.angle_deg,
+                x.succeeded ? "centred" : "FAILED", x.time_s, x.residual_px, x.residual_um, x.true_residual_px,
+                x.succeeded ? "" : "  ", x.reason.c_str());
   std::printf("  %d/%d centred, median %.2f s (max %.2f s), residual at most %.4f px / %.4f um (truth: %.4f px)\n",
               r.succeeded, r.runs, r.median_time_s, r.max_time_s, r.max_residual_px, r.max_residual_um,
               r.max_true_residual_px);
@@ -204,10 +206,12 @@ void run_experiment(const ExperimentArgs& a) {
   static const char* kNames[] = {"table2", "table3", "recognition", "servo", "all"};
   bool known = false;
   for (const char* n : kNames) known = known || a.name == n;
-  if (!known) throw InputError("experiment: unknown experiment '" + a.name + "' (table2, table3, recognition, servo, all)");
+  if (!known)
+    throw InputError("experiment: unknown experiment '" + a.name + "' (table2, table3, recognition, servo, all)");
   if (a.frames < 1 || a.cycles < 1 || a.runs < 1 || a.random_angles < 0 || a.sweep_step < 0 || a.sweep_step > 360)
-    throw InputError("experiment: --frames, --cycles and --runs must be at least 1; --random-angles at least 0; "
-                     "--sweep-step 0..360");
+    throw InputError(
+        "experiment: --frames, --cycles and --runs must be at least 1; --random-angles at least 0; "
+        "--sweep-step 0..360");
   ex::RigSetup setup;
   setup.rig = a.rig;
   setup.calibrate = ex::calibrate_from_string(a.calibrate);
@@ -223,8 +227,10 @@ void run_experiment(const ExperimentArgs& a) {
   nlohmann::json j = {{"rig", ex::rig_json(rig)}};
   const bool all = a.name == "all";
   auto section = [&](const char* name, const nlohmann::json& v) {
-    if (all) j[name] = v;
-    else for (auto it = v.begin(); it != v.end(); ++it) j[it.key()] = it.value();
+    if (all)
+      j[name] = v;
+    else
+      for (auto it = v.begin(); it != v.end(); ++it) j[it.key()] = it.value();
   };
   std::vector<std::string> written;
   if (all || a.name == "table2") {

@@ -8,11 +8,11 @@
 
 #include "commands.h"
 #include "filter_json.h"
-#include "quiet_stderr.h"
 #include "multiscope/common/error.h"
 #include "multiscope/filter/histogram.h"
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/image/grey.h"
+#include "quiet_stderr.h"
 
 namespace multiscope::cli {
 
@@ -26,8 +26,8 @@ struct FilterArgs {
 void run_filter(const FilterArgs& a) {
   if (a.repeat < 1) throw InputError("--repeat: must be at least 1");
   // One image: FFTW's quick planning beats its measured plans here.
-  filter::Pipeline p = filter::Pipeline::parse(
-      a.pipeline, a.repeat > 1 ? filter::FftPlanning::measure : filter::FftPlanning::estimate);
+  filter::Pipeline p =
+      filter::Pipeline::parse(a.pipeline, a.repeat > 1 ? filter::FftPlanning::measure : filter::FftPlanning::estimate);
   const cv::Mat img = quietly([&] { return image::read_grey8(a.in); });
   std::vector<std::vector<filter::StepReport>> runs(a.repeat);
   cv::Mat out;
@@ -60,8 +60,9 @@ void run_filter(const FilterArgs& a) {
       if (last[i].step.rfind("notch", 0) == 0) s["peaks"] = peaks_json(last[i].peaks);
       steps.push_back(s);
     }
-    std::cout << nlohmann::json{{"pipeline", p.text()}, {"input", a.in},          {"output", a.out},
-                                {"steps", steps},       {"total_ms", total},     {"before", stats_json(before)},
+    std::cout << nlohmann::json{{"pipeline", p.text()},      {"input", a.in},
+                                {"output", a.out},           {"steps", steps},
+                                {"total_ms", total},         {"before", stats_json(before)},
                                 {"after", stats_json(after)}}
                      .dump()
               << "\n";

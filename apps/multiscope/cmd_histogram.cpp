@@ -9,10 +9,10 @@
 #include "commands.h"
 #include "filter_json.h"
 #include "gnuplot.h"
-#include "quiet_stderr.h"
 #include "multiscope/common/error.h"
 #include "multiscope/filter/histogram.h"
 #include "multiscope/image/grey.h"
+#include "quiet_stderr.h"
 
 namespace multiscope::cli {
 
@@ -49,8 +49,7 @@ void run_histogram(const HistogramArgs& a) {
       throw InputError("--plot " + a.plot + ": no such directory");
     const filter::HistogramStats& s = h.stats;
     char title[160];
-    std::snprintf(title, sizeof title, "mean %.1f, std %.1f, p1 %d, p50 %d, p99 %d", s.mean, s.std, s.p1, s.p50,
-                  s.p99);
+    std::snprintf(title, sizeof title, "mean %.1f, std %.1f, p1 %d, p50 %d, p99 %d", s.mean, s.std, s.p1, s.p50, s.p99);
     plot_histogram(h, std::filesystem::path(a.image).filename().string() + ": " + title, a.plot);
   }
   if (a.json) {

@@ -40,7 +40,8 @@ void run_keys(const KeysArgs& a) {
 
 void add_keys_command(CLI::App& app) {
   auto a = std::make_shared<KeysArgs>();
-  CLI::App* c = app.add_subcommand("keys", "Make a CURVE key pair for a node or a client (list the public key in the rig)");
+  CLI::App* c =
+      app.add_subcommand("keys", "Make a CURVE key pair for a node or a client (list the public key in the rig)");
   c->add_option("--out", a->out, "Folder for NAME.key (the pair, mode 0600) and NAME.pub; without it, print the pair");
   c->add_option("--name", a->name, "File name stem (default multiscope)");
   c->add_flag("--json", a->json, "JSON output");

@@ -6,18 +6,16 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "quiet_stderr.h"
 #include "multiscope/common/error.h"
 #include "multiscope/image/grey.h"
 #include "multiscope/match/ncc_search.h"
+#include "quiet_stderr.h"
 
 namespace multiscope::cli {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 cv::Rect parse_region(const std::string& s) {
   int x, y, w, h;
@@ -83,8 +81,8 @@ void run_match(const MatchArgs& a) {
     std::cout << j.dump() << "\n";
     return;
   }
-  std::printf("model %dx%d from %s, built in %.2f ms; search %.3f ms (median of %d)\n", model.width(),
-              model.height(), a.model.c_str(), model_ms, search_ms, a.repeat);
+  std::printf("model %dx%d from %s, built in %.2f ms; search %.3f ms (median of %d)\n", model.width(), model.height(),
+              a.model.c_str(), model_ms, search_ms, a.repeat);
   if (found.empty()) std::printf("no match with score >= %.1f\n", so.min_score);
   for (size_t i = 0; i < found.size(); ++i)
     std::printf("#%zu  x %9.3f  y %9.3f  angle %8.3f deg  score %7.3f  r %.5f\n", i + 1, found[i].x, found[i].y,

@@ -1,17 +1,17 @@
 // multiscope node stage: the stage node as its own process. The node itself
 // is multiscope::nodes::StageNode; this shell reads the rig, the keys and the
 // signals, prints the endpoints and runs it until SIGINT or SIGTERM.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
-#include <cmath>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "commands.h"
-#include "multiscope/net/curve_keys.h"
 #include "multiscope/common/error.h"
+#include "multiscope/net/curve_keys.h"
 #include "multiscope/nodes/endpoints.h"
 #include "multiscope/nodes/node_security.h"
 #include "multiscope/nodes/operator_node.h"
@@ -76,13 +76,14 @@ void run_stage_node(const NodeArgs& a) {
                      .dump()
               << std::endl;
   } else {
-    std::printf("stage node (rig %s)\n  commands  %s  (CURVE, %zu authorised client key%s; keys %s)\n"
-                "  telemetry %s  (%s, %.0f Hz)\n  server public key %s\n  watchdog %.0f ms, state %s, "
-                "position (%.2f, %.2f, %.2f) um\n",
-                r.name.c_str(), node.command_endpoint().c_str(), o.authorised_client_keys.size(),
-                o.authorised_client_keys.size() == 1 ? "" : "s", sec.source.c_str(), node.telemetry_endpoint().c_str(),
-                o.authenticate_telemetry ? "CURVE" : "open", o.publish_hz, o.server_keys.public_z85.c_str(),
-                o.watchdog_ms, o.state_dir.c_str(), p.x_um, p.y_um, p.z_um);
+    std::printf(
+        "stage node (rig %s)\n  commands  %s  (CURVE, %zu authorised client key%s; keys %s)\n"
+        "  telemetry %s  (%s, %.0f Hz)\n  server public key %s\n  watchdog %.0f ms, state %s, "
+        "position (%.2f, %.2f, %.2f) um\n",
+        r.name.c_str(), node.command_endpoint().c_str(), o.authorised_client_keys.size(),
+        o.authorised_client_keys.size() == 1 ? "" : "s", sec.source.c_str(), node.telemetry_endpoint().c_str(),
+        o.authenticate_telemetry ? "CURVE" : "open", o.publish_hz, o.server_keys.public_z85.c_str(), o.watchdog_ms,
+        o.state_dir.c_str(), p.x_um, p.y_um, p.z_um);
     std::fflush(stdout);
   }
   node.run(g_stop);
@@ -174,11 +175,12 @@ void run_vision_node(const VisionArgs& a) {
                      .dump()
               << std::endl;
   } else {
-    std::printf("vision node (rig %s, %zu cameras at %.0f Hz)\n  commands  %s  (CURVE)\n  telemetry %s  (%s)\n"
-                "  stage     %s, telemetry %s\n  parts     %s\n",
-                r.name.c_str(), node.cameras(), o.frame_rate_hz, node.command_endpoint().c_str(),
-                node.telemetry_endpoint().c_str(), o.authenticate_telemetry ? "CURVE" : "open", o.stage.endpoint.c_str(),
-                o.stage_telemetry.endpoint.c_str(), o.parts_db.c_str());
+    std::printf(
+        "vision node (rig %s, %zu cameras at %.0f Hz)\n  commands  %s  (CURVE)\n  telemetry %s  (%s)\n"
+        "  stage     %s, telemetry %s\n  parts     %s\n",
+        r.name.c_str(), node.cameras(), o.frame_rate_hz, node.command_endpoint().c_str(),
+        node.telemetry_endpoint().c_str(), o.authenticate_telemetry ? "CURVE" : "open", o.stage.endpoint.c_str(),
+        o.stage_telemetry.endpoint.c_str(), o.parts_db.c_str());
     std::fflush(stdout);
   }
   node.run(g_stop);
@@ -252,10 +254,11 @@ void run_operator_node(const OperatorArgs& a) {
                      .dump()
               << std::endl;
   } else {
-    std::printf("operator node (%s)\n  commands  %s  (CURVE, status)\n  stage     %s\n  vision    %s\n"
-                "  scale %.0f um/mm, dead-man after %.0f ms without input\n",
-                master_name.c_str(), node.command_endpoint().c_str(), o.stage.endpoint.c_str(),
-                o.vision ? o.vision->endpoint.c_str() : "none", o.scale_um_per_mm, o.input_timeout_ms);
+    std::printf(
+        "operator node (%s)\n  commands  %s  (CURVE, status)\n  stage     %s\n  vision    %s\n"
+        "  scale %.0f um/mm, dead-man after %.0f ms without input\n",
+        master_name.c_str(), node.command_endpoint().c_str(), o.stage.endpoint.c_str(),
+        o.vision ? o.vision->endpoint.c_str() : "none", o.scale_um_per_mm, o.input_timeout_ms);
     if (a.master == "keyboard")
       std::printf("  keys: t take over, arrows/wasd move (r/f z), space stop, h hand back, q quit\n");
     std::fflush(stdout);
@@ -271,7 +274,8 @@ void add_node_command(CLI::App& app) {
   c->require_subcommand(1);
   CLI::App* s = c->add_subcommand("stage", "The stage node: moves, limits, position telemetry, watchdog");
   s->add_option("--rig", a->rig, "paper, realistic or a rig JSON file (default paper)");
-  s->add_option("--state", a->state_dir, "Folder for the node's keys, recent replies and stage position (default .multiscope/stage)");
+  s->add_option("--state", a->state_dir,
+                "Folder for the node's keys, recent replies and stage position (default .multiscope/stage)");
   s->add_option("--publish-hz", a->publish_hz, "Position telemetry rate (default 50)")->check(CLI::Range(1.0, 1000.0));
   s->add_flag("--json", a->json, "Print the endpoints as one JSON object");
   s->callback([a] { run_stage_node(*a); });
@@ -297,11 +301,13 @@ void add_node_command(CLI::App& app) {
   oc->add_option("--stage-state", op->stage_state,
                  "The stage node's state folder, where a rig without keys finds them (default .multiscope/stage)");
   oc->add_option("--stage", op->stage, "The stage node's command endpoint (default: the rig's)");
-  oc->add_option("--vision", op->vision, "The vision node's command endpoint (default: the rig's; none: no vision node)");
+  oc->add_option("--vision", op->vision,
+                 "The vision node's command endpoint (default: the rig's; none: no vision node)");
   oc->add_option("--master", op->master, "idle, keyboard or script:FILE (a JSON script, docs/net.md; default idle)");
   oc->add_option("--scale", op->scale_um_per_mm, "Motion scaling: stage um per stylus mm (default 100)")
       ->check(CLI::PositiveNumber);
-  oc->add_option("--input-timeout-ms", op->input_timeout_ms, "Dead-man: stop after this long without input (default 100)")
+  oc->add_option("--input-timeout-ms", op->input_timeout_ms,
+                 "Dead-man: stop after this long without input (default 100)")
       ->check(CLI::PositiveNumber);
   oc->add_flag("--json", op->json, "Print the endpoints and then each event as one JSON object per line");
   oc->callback([op] { run_operator_node(*op); });

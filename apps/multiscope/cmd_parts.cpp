@@ -83,8 +83,7 @@ void run_add(const PartsArgs& a) {
   if (a.json)
     std::cout << json{{"added", p.name}, {"db", a.db}}.dump() << "\n";
   else
-    std::printf("added part %s (%g x %g um) to %s\n", p.name.c_str(), p.size_um.width, p.size_um.height,
-                a.db.c_str());
+    std::printf("added part %s (%g x %g um) to %s\n", p.name.c_str(), p.size_um.width, p.size_um.height, a.db.c_str());
 }
 
 void run_list(const PartsArgs& a) {
@@ -205,8 +204,11 @@ void run_teach(const PartsArgs& a) {
   const db::TaughtModels taught = db::teach_from_view(a.name, frames, views, view, roi, part.size_um);
   parts.set_models(a.name, taught);
   if (a.json) {
-    std::cout << json{{"taught", a.name}, {"db", a.db}, {"from_view", r.cameras[size_t(view)].name},
-                      {"angle_deg", taught.angle_deg}, {"views", views_json(taught)}}
+    std::cout << json{{"taught", a.name},
+                      {"db", a.db},
+                      {"from_view", r.cameras[size_t(view)].name},
+                      {"angle_deg", taught.angle_deg},
+                      {"views", views_json(taught)}}
                      .dump()
               << "\n";
     return;
@@ -220,8 +222,8 @@ void run_init(const PartsArgs& a) {
   const rig::RigConfig r = rig::load_rig(a.rig);
   if (r.simulator.empty()) throw InputError(a.rig + ": the rig names no simulator preset for the demo part");
   db::PartsDb parts = db::PartsDb::open(a.db);
-  const bool added =
-      db::ensure_demo_part(parts, r, sim::MicroscopeSimulator(sim::optics_preset(r.simulator), sim::default_scene(a.seed)));
+  const bool added = db::ensure_demo_part(
+      parts, r, sim::MicroscopeSimulator(sim::optics_preset(r.simulator), sim::default_scene(a.seed)));
   if (a.json)
     std::cout << json{{"db", a.db}, {"part", db::kDemoPartName}, {"added", added}}.dump() << "\n";
   else
@@ -245,7 +247,8 @@ void add_parts_command(CLI::App& app) {
   add->add_option("name", a->name, "Part name (unique)")->required();
   add->add_option("--size-um", a->size_um, "Physical size, length,width in um")->required();
   add->add_option("--description", a->description, "One line about the part");
-  add->add_option("--grasp-um", a->grasp_um, "Grasp point x,y in um in the part frame (centre 0,0; x along the length)");
+  add->add_option("--grasp-um", a->grasp_um,
+                  "Grasp point x,y in um in the part frame (centre 0,0; x along the length)");
   add->add_option("--notes", a->notes, "Free text");
   add->callback([a] { run_add(*a); });
 

@@ -80,7 +80,8 @@ std::optional<std::string> read_line(Child& c, std::chrono::milliseconds timeout
       c.buffer.erase(0, nl + 1);
       return line;
     }
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0 || g_serve_stop) return std::nullopt;
     pollfd p{c.out_fd, POLLIN, 0};
     if (poll(&p, 1, int(std::min<long>(left.count(), 100))) <= 0) continue;
@@ -150,10 +151,23 @@ void run_serve(const ServeArgs& a) {
   const std::string vision_state = (std::filesystem::path(a.state_dir) / "vision").string();
   std::vector<Child> children;
   // The stage node first: with a rig without keys it makes the keys the others use.
-  const nlohmann::json stage = start_node(children, "stage", {"node", "stage", "--rig", a.rig, "--state", stage_state, "--json"});
-  std::vector<std::string> vargs = {"node", "vision", "--rig", a.rig, "--state", vision_state, "--stage-state", stage_state,
-                                    "--stage", stage.at("commands").get<std::string>(), "--stage-telemetry",
-                                    stage.at("telemetry").get<std::string>(), "--fps", std::to_string(a.fps), "--json"};
+  const nlohmann::json stage =
+      start_node(children, "stage", {"node", "stage", "--rig", a.rig, "--state", stage_state, "--json"});
+  std::vector<std::string> vargs = {"node",
+                                    "vision",
+                                    "--rig",
+                                    a.rig,
+                                    "--state",
+                                    vision_state,
+                                    "--stage-state",
+                                    stage_state,
+                                    "--stage",
+                                    stage.at("commands").get<std::string>(),
+                                    "--stage-telemetry",
+                                    stage.at("telemetry").get<std::string>(),
+                                    "--fps",
+                                    std::to_string(a.fps),
+                                    "--json"};
   if (!a.db.empty()) vargs.insert(vargs.end(), {"--db", a.db});
   for (const auto& p : a.place) vargs.insert(vargs.end(), {"--place", p});
   const nlohmann::json vision = start_node(children, "vision", vargs);
@@ -162,8 +176,9 @@ void run_serve(const ServeArgs& a) {
                                         stage.at("commands").get<std::string>(), "--vision",
                                         vision.at("commands").get<std::string>(), "--master", a.master, "--json"});
   if (a.json) {
-    std::cout << nlohmann::json{{"stage", stage}, {"vision", vision}, {"operator", op}, {"state_dir", a.state_dir}}.dump()
-              << std::endl;
+    std::cout
+        << nlohmann::json{{"stage", stage}, {"vision", vision}, {"operator", op}, {"state_dir", a.state_dir}}.dump()
+        << std::endl;
   } else {
     std::printf("multiscope serve (rig %s, state %s)\n", a.rig.c_str(), a.state_dir.c_str());
     std::printf("  stage     commands %s  telemetry %s  (pid %d)\n", stage.at("commands").get<std::string>().c_str(),

@@ -7,11 +7,11 @@
 
 #include "commands.h"
 #include "filter_json.h"
-#include "quiet_stderr.h"
 #include "multiscope/common/error.h"
 #include "multiscope/filter/notch.h"
 #include "multiscope/filter/steps.h"
 #include "multiscope/image/grey.h"
+#include "quiet_stderr.h"
 
 namespace multiscope::cli {
 
@@ -37,8 +37,11 @@ void run_spectrum(const SpectrumArgs& a) {
   }
   if (!written) throw InputError(a.out + ": cannot write image (unknown extension or unwritable path)");
   if (a.json) {
-    std::cout << nlohmann::json{{"image", a.image}, {"width", img.cols}, {"height", img.rows},
-                                {"out", a.out},     {"peaks", peaks_json(peaks)}}
+    std::cout << nlohmann::json{{"image", a.image},
+                                {"width", img.cols},
+                                {"height", img.rows},
+                                {"out", a.out},
+                                {"peaks", peaks_json(peaks)}}
                      .dump()
               << "\n";
     return;

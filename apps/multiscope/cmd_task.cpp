@@ -64,9 +64,14 @@ void run_center(const TaskArgs& a) {
   }
   const bool ok = s.state() == pb::TASK_SUCCEEDED;
   if (a.json) {
-    nlohmann::json j{{"part", s.part()},         {"task_id", task_id},          {"succeeded", ok},
-                     {"time_s", s.time_s()},     {"residual_px", s.residual_px()}, {"residual_um", s.residual_um()},
-                     {"frames", s.frames()},     {"state", pb::TaskState_Name(s.state())}};
+    nlohmann::json j{{"part", s.part()},
+                     {"task_id", task_id},
+                     {"succeeded", ok},
+                     {"time_s", s.time_s()},
+                     {"residual_px", s.residual_px()},
+                     {"residual_um", s.residual_um()},
+                     {"frames", s.frames()},
+                     {"state", pb::TaskState_Name(s.state())}};
     if (!ok) j["reason"] = s.reason();
     std::cout << j.dump() << std::endl;
   } else {
@@ -86,13 +91,15 @@ void add_task_command(CLI::App& app) {
   auto a = std::make_shared<TaskArgs>();
   CLI::App* t = app.add_subcommand("task", "Run a task through the nodes (docs/net.md)");
   t->require_subcommand(1);
-  CLI::App* c = t->add_subcommand("center", "Selective field of view: centre a part in the high zoom through the vision node");
+  CLI::App* c =
+      t->add_subcommand("center", "Selective field of view: centre a part in the high zoom through the vision node");
   c->add_option("--part", a->part, "The part's name in the parts database")->required();
   c->add_option("--rig", a->rig, "paper, realistic or a rig JSON file: endpoints and keys (default paper)");
   c->add_option("--vision", a->vision, "The vision node's command endpoint (default: the rig's)");
   c->add_option("--stage-state", a->stage_state,
                 "The stage node's state folder, where a rig without keys finds them (default .multiscope/stage)");
-  c->add_option("--tolerance-px", a->tolerance_px, "Residual in the high zoom (default 0.5)")->check(CLI::PositiveNumber);
+  c->add_option("--tolerance-px", a->tolerance_px, "Residual in the high zoom (default 0.5)")
+      ->check(CLI::PositiveNumber);
   c->add_option("--timeout-s", a->timeout_s, "Give up after (default 60)")->check(CLI::PositiveNumber);
   c->add_flag("--json", a->json, "Print one JSON object");
   c->callback([a] { run_center(*a); });

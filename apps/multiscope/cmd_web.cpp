@@ -100,8 +100,8 @@ void run_web_node(const WebArgs& a) {
     v.commands.server_public_z85 = sec.server_public_z85;
     v.commands.timeout = std::chrono::milliseconds(1000);
     v.commands.attempts = 2;
-    v.telemetry.endpoint =
-        client_endpoint(a.vision_telemetry.empty() ? r.network.vision_telemetry : a.vision_telemetry, "--vision-telemetry");
+    v.telemetry.endpoint = client_endpoint(a.vision_telemetry.empty() ? r.network.vision_telemetry : a.vision_telemetry,
+                                           "--vision-telemetry");
     v.telemetry.topics = {"vision.frame", "vision.images", "vision.task"};
     if (r.network.security.authenticate_telemetry) {
       v.telemetry.curve = true;
@@ -154,7 +154,8 @@ void add_web_command(CLI::App& app) {
   c->add_option("--assets", a->assets, "Folder of the built page (default: beside the executable, ../web/dist)");
   c->add_option("--stage", a->stage, "The stage node's command endpoint (default: the rig's)");
   c->add_option("--stage-telemetry", a->stage_telemetry, "The stage node's telemetry endpoint (default: the rig's)");
-  c->add_option("--keys-state", a->keys_state, "State folder holding the nodes' keys when the rig lists none (default .multiscope/stage)");
+  c->add_option("--keys-state", a->keys_state,
+                "State folder holding the nodes' keys when the rig lists none (default .multiscope/stage)");
   c->add_flag("--no-stage", a->no_stage, "Run without a stage node");
   c->add_option("--vision", a->vision, "The vision node's command endpoint (default: the rig's)");
   c->add_option("--vision-telemetry", a->vision_telemetry, "The vision node's telemetry endpoint (default: the rig's)");

@@ -44,7 +44,11 @@ inline CliResult run_cli(const std::vector<std::string>& args, const std::filesy
   std::string cmd = shell_quote(MULTISCOPE_BIN);
   for (const auto& a : args) cmd.append(" ").append(shell_quote(a));
   const std::filesystem::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
-  cmd.append(" >").append(shell_quote(out.string())).append(" 2>").append(shell_quote(err.string())).append(" </dev/null");
+  cmd.append(" >")
+      .append(shell_quote(out.string()))
+      .append(" 2>")
+      .append(shell_quote(err.string()))
+      .append(" </dev/null");
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

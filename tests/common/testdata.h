@@ -25,8 +25,8 @@ inline cv::Mat read_testdata_or_empty(const char* dir, const char* name) {
 
 }  // namespace multiscope::testing
 
-#define LOAD_OR_SKIP(var, dir, name)                                                                  \
-  const cv::Mat var = ::multiscope::testing::read_testdata_or_empty(dir, name);                       \
-  if (var.empty())                                                                                    \
-  GTEST_SKIP() << (::multiscope::testing::testdata_root() / dir / name).string()                      \
+#define LOAD_OR_SKIP(var, dir, name)                                             \
+  const cv::Mat var = ::multiscope::testing::read_testdata_or_empty(dir, name);  \
+  if (var.empty())                                                               \
+  GTEST_SKIP() << (::multiscope::testing::testdata_root() / dir / name).string() \
                << " is absent: run `make testdata` (scripts/fetch-test-data.sh) or set MULTISCOPE_TESTDATA"

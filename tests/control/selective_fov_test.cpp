@@ -19,10 +19,11 @@ struct ServoScene {
   track::TargetModel model;
   ServoScene() : sim(sim::optics_preset("paper"), sim::default_scene(5)) {
     const sim::PlacedPart& p = sim.scene().parts[0];
-    model = track::teach_target("IC", sim.render({0, 0}, 0), sim.true_views(),
-                                cv::RotatedRect(cv::Point2f(0, 0), cv::Size2f(float(p.spec.length_um), float(p.spec.width_um)),
-                                                float(-p.angle_deg)),
-                                {p.spec.length_um, p.spec.width_um});
+    model = track::teach_target(
+        "IC", sim.render({0, 0}, 0), sim.true_views(),
+        cv::RotatedRect(cv::Point2f(0, 0), cv::Size2f(float(p.spec.length_um), float(p.spec.width_um)),
+                        float(-p.angle_deg)),
+        {p.spec.length_um, p.spec.width_um});
   }
   ServoResult run(cv::Point2d part_um, double angle_deg) {
     sim::PlacedPart p = sim.scene().parts[0];
@@ -45,8 +46,8 @@ struct ServoScene {
 
 TEST(SelectiveFov, CentresThePartFromFarStarts) {
   ServoScene s;
-  for (const auto& [pos, angle] : {std::pair{cv::Point2d(-2400, 1500), 40.0}, std::pair{cv::Point2d(2100, -1800), -70.0},
-                                   std::pair{cv::Point2d(900, 600), 5.0}}) {
+  for (const auto& [pos, angle] : {std::pair{cv::Point2d(-2400, 1500), 40.0},
+                                   std::pair{cv::Point2d(2100, -1800), -70.0}, std::pair{cv::Point2d(900, 600), 5.0}}) {
     const ServoResult r = s.run(pos, angle);
     std::cout << "[ figures  ] start " << pos << ": " << (r.succeeded ? "centred" : r.reason) << " in " << r.time_s
               << " s, " << r.frames << " frames, residual " << r.residual_px << " px / " << r.residual_um << " um\n";

@@ -13,8 +13,8 @@
 namespace multiscope::db {
 namespace {
 
-using nlohmann::json;
 using multiscope::testing::CliResult;
+using nlohmann::json;
 
 class PartsCli : public testing::ScratchDir {
  protected:
@@ -110,7 +110,8 @@ TEST_F(PartsCli, ACorruptOrForeignFileIsOneLineExit2) {
 TEST_F(PartsCli, TeachFromTheSimulatorAndFromImages) {
   ASSERT_EQ(run({"add", "IC", "--size-um", "1200,600"}).code, 0);
   // The IC at the origin: 250 x 158 px of body and leads in the high zoom.
-  const json taught = run_json({"teach", "IC", "--rig", "paper", "--view", "high", "--roi", "190,160,260,160", "--sim"});
+  const json taught =
+      run_json({"teach", "IC", "--rig", "paper", "--view", "high", "--roi", "190,160,260,160", "--sim"});
   EXPECT_EQ(taught["from_view"], "high");
   ASSERT_EQ(taught["views"].size(), 3u);
   EXPECT_EQ(taught["views"][0]["zoom"], 1.0);

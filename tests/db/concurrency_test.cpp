@@ -29,7 +29,7 @@ TEST_F(Concurrency, AWriterCommitsWhileAReaderHoldsItsSnapshot) {
   PartsDb reader = PartsDb::open(path, PartsDb::Access::read_only);
 
   writer.connection().exec("BEGIN IMMEDIATE");
-  writer.add({.name = "B", .size_um = {20, 20}});  // inside the open write transaction
+  writer.add({.name = "B", .size_um = {20, 20}});           // inside the open write transaction
   EXPECT_EQ(names(reader), std::vector<std::string>{"A"});  // not blocked, and nothing uncommitted
   {
     const sqlite::ReadSnapshot snapshot(reader.connection());

@@ -18,7 +18,10 @@ namespace {
 using Parts = testing::ScratchDir;
 
 NewPart chip(const std::string& name) {
-  return {.name = name, .description = "a test chip", .size_um = {800, 400}, .grasp_um = cv::Point2d(-120.5, 30),
+  return {.name = name,
+          .description = "a test chip",
+          .size_um = {800, 400},
+          .grasp_um = cv::Point2d(-120.5, 30),
           .notes = "handle with care"};
 }
 
@@ -78,8 +81,8 @@ TEST_F(Parts, BadPartsAreRefused) {
 struct TaughtIc {
   sim::MicroscopeSimulator sim{sim::optics_preset("paper"), sim::default_scene(4)};
   std::vector<cv::Mat> frames = sim.render({0, 0}, 0);
-  TaughtModels models = teach_from_region_um("IC", frames, sim.true_views(),
-                                             testing::ic_region_um(sim.scene().parts[0]), {1200, 600});
+  TaughtModels models =
+      teach_from_region_um("IC", frames, sim.true_views(), testing::ic_region_um(sim.scene().parts[0]), {1200, 600});
 };
 
 TEST_F(Parts, StoredModelsReadBackByteForByteAndMatchAsTheOriginals) {
@@ -116,7 +119,8 @@ TEST_F(Parts, StoredModelsReadBackByteForByteAndMatchAsTheOriginals) {
     EXPECT_NEAR(b.region_px.size.width, a.region_px.size.width, 1e-4);
     EXPECT_NEAR(b.region_px.angle, a.region_px.angle, 1e-4);
     // The stored frame is the frame the model was cut from, losslessly.
-    const cv::Mat src = cv::imdecode(std::vector<uchar>(b.source_png.begin(), b.source_png.end()), cv::IMREAD_UNCHANGED);
+    const cv::Mat src =
+        cv::imdecode(std::vector<uchar>(b.source_png.begin(), b.source_png.end()), cv::IMREAD_UNCHANGED);
     EXPECT_EQ(cv::norm(src, ic.frames[v], cv::NORM_INF), 0);
     // The stored model finds exactly what the original finds.
     const match::NccModel original = match::NccModel::deserialize(a.model_file);

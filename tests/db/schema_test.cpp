@@ -57,8 +57,9 @@ TEST_F(Schema, AVersion1FileIsMigratedKeepingItsParts) {
   {
     Connection c(path, Connection::Mode::read_write_create);
     EXPECT_EQ(prepare_schema(c, 1), 1);
-    c.exec("INSERT INTO parts (name, description, length_um, width_um, created_utc) "
-           "VALUES ('chip', 'an old one', 1000, 500, '2020-01-02T03:04:05Z')");
+    c.exec(
+        "INSERT INTO parts (name, description, length_um, width_um, created_utc) "
+        "VALUES ('chip', 'an old one', 1000, 500, '2020-01-02T03:04:05Z')");
     EXPECT_EQ(c.query_int("PRAGMA user_version"), 1);
     // Version 1 has no grasp point.
     EXPECT_NE(input_error([&] { c.exec("SELECT grasp_x_um FROM parts"); }), "");

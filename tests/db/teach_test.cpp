@@ -1,13 +1,12 @@
 // Teaching from one ROI in one view: models for every view, which find the
 // part where the simulator says it is.
-#include "multiscope/db/teach_part.h"
-
 #include <gtest/gtest.h>
 
 #include <iostream>
 
 #include "db_test_util.h"
 #include "multiscope/common/error.h"
+#include "multiscope/db/teach_part.h"
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/microscope.h"
@@ -127,8 +126,8 @@ TEST(ParseRoi, RectanglesAndTurnedRectangles) {
   const cv::RotatedRect t = parse_roi("10.5, 20,30,40,15");
   EXPECT_FLOAT_EQ(t.center.x, 25.0f);
   EXPECT_FLOAT_EQ(t.angle, -15.0f);  // counter-clockwise on screen = RotatedRect's -15
-  for (const std::string bad : {"", "1,2,3", "1,2,3,4,5,6", "a,b,c,d", "1,2,0,4", "1,2,3,-4", "1,2,3,4,", "1,2,3,4x",
-                                "1,2,nan,4"})
+  for (const std::string bad :
+       {"", "1,2,3", "1,2,3,4,5,6", "a,b,c,d", "1,2,0,4", "1,2,3,-4", "1,2,3,4,", "1,2,3,4x", "1,2,nan,4"})
     EXPECT_THROW(parse_roi(bad), InputError) << "'" << bad << "'";
 }
 

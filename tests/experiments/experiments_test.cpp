@@ -75,9 +75,9 @@ TEST(Recognition, AtLeast99PercentInEveryViewOnTheRealisticRig) {
   const RecognitionResult r = run_recognition(rig_named("realistic"));
   EXPECT_EQ(r.angles, 380);
   for (const auto& v : r.views) {
-    std::cout << "[ figures  ] recognition " << v.name << ": " << v.rate_pct << " % of " << v.trials
-              << ", worst at " << v.worst_angle_deg << " deg, max error " << v.max_position_error_px << " px / "
-              << v.max_angle_error_deg << " deg, min score " << v.min_score << "\n";
+    std::cout << "[ figures  ] recognition " << v.name << ": " << v.rate_pct << " % of " << v.trials << ", worst at "
+              << v.worst_angle_deg << " deg, max error " << v.max_position_error_px << " px / " << v.max_angle_error_deg
+              << " deg, min score " << v.min_score << "\n";
     EXPECT_EQ(v.trials, 380) << v.name;
     EXPECT_GE(v.rate_pct, 99.0) << v.name;
   }

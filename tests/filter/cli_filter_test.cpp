@@ -23,12 +23,12 @@ using Result = ::multiscope::testing::CliResult;
 using ::multiscope::testing::count_lines;
 using ::multiscope::testing::slurp;
 
-
 class FilterCli : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("multiscope_filter_cli_" + std::string(info->name()) + "_" + std::to_string(getpid()));
+    dir_ = fs::temp_directory_path() /
+           ("multiscope_filter_cli_" + std::string(info->name()) + "_" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     const cv::Mat clean = image::random_texture({320, 240}, 3, 2.0, 50, 205);
@@ -65,7 +65,8 @@ class FilterCli : public ::testing::Test {
 
 TEST_F(FilterCli, FilterJsonHasStepTimesAndStatistics) {
   const std::string out = file("out.png");
-  const json j = one_object(run({"filter", "--pipeline", "levels:black=40,white=240|notch:auto|open:3", noisy_, out, "--json"}));
+  const json j =
+      one_object(run({"filter", "--pipeline", "levels:black=40,white=240|notch:auto|open:3", noisy_, out, "--json"}));
   ASSERT_TRUE(j.is_object());
   EXPECT_TRUE(fs::exists(out));
   ASSERT_TRUE(j["steps"].is_array());
@@ -74,7 +75,8 @@ TEST_F(FilterCli, FilterJsonHasStepTimesAndStatistics) {
   for (const auto& s : j["steps"]) EXPECT_GE(s["ms"].get<double>(), 0.0);
   EXPECT_EQ(j["steps"][1]["peaks"].size(), 2u);
   for (const char* when : {"before", "after"})
-    for (const char* k : {"mean", "std", "min", "max", "p1", "p50", "p99"}) EXPECT_TRUE(j[when][k].is_number()) << when << k;
+    for (const char* k : {"mean", "std", "min", "max", "p1", "p50", "p99"})
+      EXPECT_TRUE(j[when][k].is_number()) << when << k;
   // The gratings' dark troughs went below black 40, the texture under them did not.
   EXPECT_LT(j["before"]["min"].get<int>(), 40);
   EXPECT_GT(j["after"]["min"].get<int>(), 0);
@@ -107,7 +109,8 @@ TEST_F(FilterCli, SpectrumListsThePeaks) {
   ASSERT_TRUE(j["peaks"].is_array());
   ASSERT_EQ(j["peaks"].size(), 2u);
   for (const auto& p : j["peaks"])
-    for (const char* k : {"u", "v", "period_px", "angle_deg", "freq_cyc_per_px", "strength_db"}) EXPECT_TRUE(p[k].is_number()) << k;
+    for (const char* k : {"u", "v", "period_px", "angle_deg", "freq_cyc_per_px", "strength_db"})
+      EXPECT_TRUE(p[k].is_number()) << k;
   const cv::Mat s = cv::imread(out, cv::IMREAD_UNCHANGED);
   ASSERT_FALSE(s.empty());
   EXPECT_EQ(s.size(), cv::Size(320, 240));

@@ -1,8 +1,9 @@
+#include "multiscope/filter/fft.h"
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
 
-#include "multiscope/filter/fft.h"
 #include "multiscope/filter/spectrum.h"
 #include "multiscope/image/synthetic.h"
 

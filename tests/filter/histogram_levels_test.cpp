@@ -42,7 +42,7 @@ TEST(Histogram, PercentilesOfTheRamp) {
   EXPECT_EQ(percentile_level(h.bins, 0), 0);
   EXPECT_EQ(percentile_level(h.bins, 50), 127);  // 128 of 256 values <= 127
   EXPECT_EQ(percentile_level(h.bins, 100), 255);
-  EXPECT_EQ(h.stats.p1, 2);   // ceil(2.56) = 3 values: 0, 1, 2
+  EXPECT_EQ(h.stats.p1, 2);  // ceil(2.56) = 3 values: 0, 1, 2
   EXPECT_EQ(h.stats.p99, 253);
   EXPECT_THROW(compute_histogram(cv::Mat()), InputError);
   EXPECT_THROW(compute_histogram(cv::Mat(3, 3, CV_16U)), InputError);
@@ -55,7 +55,8 @@ TEST(Levels, PaperSettingsReproduceExactly) {
   const struct {
     const char* text;
     double black, white;
-  } cams[] = {{"levels:black=30,white=0", 30, 255}, {"levels:black=30,white=150", 30, 150},
+  } cams[] = {{"levels:black=30,white=0", 30, 255},
+              {"levels:black=30,white=150", 30, 150},
               {"levels:black=30,white=110", 30, 110}};
   for (const auto& c : cams) {
     SCOPED_TRACE(c.text);
@@ -72,7 +73,7 @@ TEST(Levels, PaperSettingsReproduceExactly) {
     EXPECT_EQ(out.at<uchar>(int(c.white)), 255);
   }
   const cv::Mat t = levels_table({30, 150});
-  EXPECT_EQ(t.at<uchar>(90), 128);   // 127.5 rounds up
+  EXPECT_EQ(t.at<uchar>(90), 128);  // 127.5 rounds up
   EXPECT_EQ(t.at<uchar>(150), 255);
   EXPECT_EQ(t.at<uchar>(149), 253);  // 252.875
   EXPECT_EQ(levels_table({30, 110}).at<uchar>(70), 128);
@@ -94,9 +95,7 @@ TEST(Levels, GainIsTheSameMapping) {
 // and contrast: levels:auto brings their 1st and 99th percentiles together.
 TEST(Levels, AutoAlignsThreeViewsOfDifferentBrightness) {
   const cv::Mat scene = image::random_texture({1280, 960}, 11, 3.0, 0, 255);
-  const struct {
-    double zoom, gain, offset;
-  } views[] = {{1.0, 0.9, 40}, {1.5, 0.55, 20}, {3.0, 0.3, 8}};
+  const struct { double zoom, gain, offset; } views[] = {{1.0, 0.9, 40}, {1.5, 0.55, 20}, {3.0, 0.3, 8}};
   std::vector<HistogramStats> before, after;
   for (const auto& v : views) {
     const int w = int(std::lround(640 / v.zoom)), h = int(std::lround(480 / v.zoom));

@@ -1,10 +1,11 @@
+#include "multiscope/filter/morphology.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
 #include "multiscope/common/error.h"
-#include "multiscope/filter/morphology.h"
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/filter/rank.h"
 #include "multiscope/image/synthetic.h"

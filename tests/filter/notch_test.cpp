@@ -1,13 +1,14 @@
 // notch:auto on synthetic periodic noise with a known answer: a clean
 // texture plus sinusoidal gratings of amplitude 20 at arbitrary orientations
 // and periods that divide neither image side.
+#include "multiscope/filter/notch.h"
+
 #include <gtest/gtest.h>
 
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 
 #include "multiscope/common/error.h"
-#include "multiscope/filter/notch.h"
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/image/synthetic.h"
 #include "test_util.h"
@@ -77,8 +78,8 @@ TEST(Notch, AutoLeavesCleanImagesAlone) {
       NotchFilter f;
       std::vector<SpectralPeak> peaks;
       const cv::Mat out = f.apply(clean, &peaks);
-      EXPECT_GE(cv::PSNR(out, clean), 40.0) << "seed " << seed << " sigma " << sigma << ", " << peaks.size()
-                                            << " peaks";
+      EXPECT_GE(cv::PSNR(out, clean), 40.0)
+          << "seed " << seed << " sigma " << sigma << ", " << peaks.size() << " peaks";
     }
   }
   // Sensor noise alone is not periodic either.
@@ -139,7 +140,8 @@ TEST(Notch, ListedAndMaskModes) {
             << cv::PSNR(out_l, clean) - cv::PSNR(noisy, clean) << " dB\n";
   EXPECT_GE(gain, 8.0);  // circular: worse near the borders, as docs/filter.md explains
   for (const Grating& g : gs) {
-    const double a = std::abs(testing::amplitude_at(testing::to_float(out_m) - testing::to_float(clean), g.fx(), g.fy()));
+    const double a =
+        std::abs(testing::amplitude_at(testing::to_float(out_m) - testing::to_float(clean), g.fx(), g.fy()));
     EXPECT_LE(a * a, 0.05 * 400.0);
   }
   mo.mask = cv::Mat(100, 100, CV_8U, cv::Scalar(255));

@@ -1,9 +1,10 @@
+#include "multiscope/filter/pipeline.h"
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
 
 #include "multiscope/common/error.h"
-#include "multiscope/filter/pipeline.h"
 #include "multiscope/image/synthetic.h"
 
 namespace multiscope::filter {

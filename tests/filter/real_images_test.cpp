@@ -6,9 +6,9 @@
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 
+#include "common/testdata.h"
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/image/grey.h"
-#include "common/testdata.h"
 #include "test_util.h"
 
 namespace multiscope::filter {
@@ -52,8 +52,8 @@ Outcome run_notch(const cv::Mat& img, const std::string& step, double lowpass_si
 void print(const char* name, const Outcome& o) {
   std::cout << "[ figures  ] " << name << ": " << o.peaks.size() << " peaks";
   for (size_t i = 0; i < std::min<size_t>(3, o.peaks.size()); ++i)
-    std::cout << (i ? ", " : " (strongest: ") << o.peaks[i].period_px << " px at " << o.peaks[i].angle_deg
-              << " deg, " << o.peaks[i].strength_db << " dB";
+    std::cout << (i ? ", " : " (strongest: ") << o.peaks[i].period_px << " px at " << o.peaks[i].angle_deg << " deg, "
+              << o.peaks[i].strength_db << " dB";
   std::cout << (o.peaks.empty() ? "" : ")");
   // No peaks, no energy at them: say so rather than print 0/0.
   if (o.energy_before > 0)
@@ -118,7 +118,8 @@ TEST(RealPeriodicNoise, PhotosWithoutPeriodicNoiseAreLeftAlone) {
                                     << r[0].peaks[0].period_px << " px, " << r[0].peaks[0].strength_db << " dB";
     EXPECT_GE(cv::PSNR(out, img), 40.0) << name;
   }
-  if (ran == 0) GTEST_SKIP() << (::multiscope::testing::testdata_root() / kSkimage).string() << " is absent: run `make testdata`";
+  if (ran == 0)
+    GTEST_SKIP() << (::multiscope::testing::testdata_root() / kSkimage).string() << " is absent: run `make testdata`";
 }
 
 }  // namespace

@@ -65,8 +65,8 @@ inline double hann_amplitude_at(const cv::Mat& img8, double fx, double fy) {
   double wsum = 0;
   for (int y = 0; y < f.rows; ++y)
     for (int x = 0; x < f.cols; ++x) {
-      const double w = (0.5 - 0.5 * std::cos(2 * kPi * (x + 0.5) / f.cols)) *
-                       (0.5 - 0.5 * std::cos(2 * kPi * (y + 0.5) / f.rows));
+      const double w =
+          (0.5 - 0.5 * std::cos(2 * kPi * (x + 0.5) / f.cols)) * (0.5 - 0.5 * std::cos(2 * kPi * (y + 0.5) / f.rows));
       f.at<float>(y, x) *= float(w);
       wsum += w;
     }
@@ -78,6 +78,5 @@ inline cv::Mat to_float(const cv::Mat& m) {
   m.convertTo(f, CV_32F);
   return f;
 }
-
 
 }  // namespace multiscope::filter::testing

@@ -22,7 +22,7 @@ TEST(Grey, SixteenBitScalesFullRangeToFullRange) {
 
 TEST(Grey, ColourUsesLumaWeights) {
   cv::Mat bgr(1, 1, CV_8UC3, cv::Scalar(0, 0, 255));  // pure red
-  EXPECT_EQ(to_grey8(bgr).at<uchar>(0), 76);            // 0.299 * 255
+  EXPECT_EQ(to_grey8(bgr).at<uchar>(0), 76);          // 0.299 * 255
 }
 
 TEST(Grey, RejectsEmptyAndOddTypes) {

@@ -26,7 +26,6 @@ using Result = testing::CliResult;
 using testing::count_lines;
 using testing::slurp;
 
-
 // A temporary directory per test, with the images the tests share.
 class Cli : public ::testing::Test {
  protected:
@@ -108,7 +107,8 @@ TEST_F(Cli, MatchJsonHasTheDocumentedKeys) {
 // --angles=-180:180 and --angles -180:180 are the same request.
 TEST_F(Cli, AnglesWithEqualsOrSpaceAreTheSame) {
   const json a = parse_one_object(run({"match", "--model", model_, "--image", scene_, "--angles=-180:180", "--json"}));
-  const json b = parse_one_object(run({"match", "--model", model_, "--image", scene_, "--angles", "-180:180", "--json"}));
+  const json b =
+      parse_one_object(run({"match", "--model", model_, "--image", scene_, "--angles", "-180:180", "--json"}));
   ASSERT_TRUE(a.is_object() && b.is_object());
   EXPECT_EQ(a["matches"], b["matches"]);
   ASSERT_EQ(a["matches"].size(), 1u);
@@ -120,8 +120,7 @@ TEST_F(Cli, AnglesWithEqualsOrSpaceAreTheSame) {
 
 // No instance above the minimum: exit 0 and an empty list.
 TEST_F(Cli, NoMatchIsNotAnError) {
-  const json j =
-      parse_one_object(run({"match", "--model", model_, "--image", other_, "--min-score", "90", "--json"}));
+  const json j = parse_one_object(run({"match", "--model", model_, "--image", other_, "--min-score", "90", "--json"}));
   ASSERT_TRUE(j.is_object());
   ASSERT_TRUE(j.contains("matches") && j["matches"].is_array());
   EXPECT_TRUE(j["matches"].empty()) << j.dump();
@@ -160,8 +159,8 @@ TEST_F(Cli, ExampleThenMatchFindsTheKnownPose) {
 // A model saved with --save-model is accepted as --model and finds the same.
 TEST_F(Cli, SavedModelFindsTheSameMatches) {
   const std::string saved = file("model.msm");
-  const json a = parse_one_object(run({"match", "--model", model_, "--image", scene_, "--angles=-180:180",
-                                       "--save-model", saved, "--json"}));
+  const json a = parse_one_object(
+      run({"match", "--model", model_, "--image", scene_, "--angles=-180:180", "--save-model", saved, "--json"}));
   ASSERT_TRUE(fs::exists(saved));
   const json b = parse_one_object(run({"match", "--model", saved, "--image", scene_, "--angles=-180:180", "--json"}));
   ASSERT_TRUE(a.is_object() && b.is_object());

@@ -1,7 +1,11 @@
 #include "multiscope/match/ncc_model.h"
 
 #include <gtest/gtest.h>
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -11,10 +15,6 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
-#include <csignal>
-#include <poll.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "multiscope/common/error.h"
 #include "multiscope/image/synthetic.h"

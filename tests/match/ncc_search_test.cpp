@@ -117,7 +117,9 @@ RandomCase make_case(uint64_t seed) {
   if (mask_kind >= 2) c.mask = ellipse_mask({w, h}, mask_kind == 3);
   std::ostringstream d;
   d << "seed " << seed << ": model " << w << "x" << h << " image " << W << "x" << H << " sigma " << sigma
-    << (c.mask.empty() ? "" : mask_kind == 3 ? " mask ellipse+hole" : " mask ellipse");
+    << (c.mask.empty()   ? ""
+        : mask_kind == 3 ? " mask ellipse+hole"
+                         : " mask ellipse");
   int paste_left = 0, paste_top = 0;
   if (pasted) {
     paste_left = uni(0, W - w), paste_top = uni(0, H - h);
@@ -219,21 +221,17 @@ void run_brute_force_cases(uint64_t first, uint64_t last, bool subpixel) {
 
 // The pyramid search must return the exhaustive argmax (position and r) at
 // angle 0, with and without masks and regions, for copies and near-matches.
-TEST(NccSearchBruteForce, PixelGridResultIsTheExhaustiveArgmax) {
-  run_brute_force_cases(1, 120, false);
-}
+TEST(NccSearchBruteForce, PixelGridResultIsTheExhaustiveArgmax) { run_brute_force_cases(1, 120, false); }
 
 // With sub-pixel refinement the result stays within half a pixel of the
 // exhaustive argmax, and r is still that of the nearest pixel placement.
-TEST(NccSearchBruteForce, SubpixelResultStaysAtTheExhaustiveArgmax) {
-  run_brute_force_cases(1001, 1060, true);
-}
+TEST(NccSearchBruteForce, SubpixelResultStaysAtTheExhaustiveArgmax) { run_brute_force_cases(1001, 1060, true); }
 
 // An exact copy scores 100 and is found at its integer position.
 TEST(NccSearch, ExactCopyScoresHundred) {
   const cv::Mat img = image::random_texture({240, 200}, 3, 2.0);
-  for (const cv::Rect box : {cv::Rect(50, 40, 64, 64), cv::Rect(101, 77, 47, 33), cv::Rect(0, 0, 48, 40),
-                             cv::Rect(192, 160, 48, 40)}) {
+  for (const cv::Rect box :
+       {cv::Rect(50, 40, 64, 64), cv::Rect(101, 77, 47, 33), cv::Rect(0, 0, 48, 40), cv::Rect(192, 160, 48, 40)}) {
     SCOPED_TRACE(::testing::Message() << box);
     const NccModel model = NccModel::create(img(box).clone());
     for (bool sub : {false, true}) {
@@ -266,8 +264,7 @@ struct RmsFigures {
 RmsFigures subpixel_rms(double texture_sigma, double noise_sigma, cv::Size model_size, uint64_t seed) {
   // Texture sigma in small-image pixels; k = 8 gives shifts in 1/8 px steps.
   ShiftedScenes s{8, {160, 160}, {}};
-  s.big = image::random_texture({s.small.width * s.k + s.k, s.small.height * s.k + s.k}, seed,
-                                texture_sigma * s.k);
+  s.big = image::random_texture({s.small.width * s.k + s.k, s.small.height * s.k + s.k}, seed, texture_sigma * s.k);
   const cv::Mat base = s.at(0, 0);
   const cv::Rect box((s.small.width - model_size.width) / 2 - 3, (s.small.height - model_size.height) / 2 + 2,
                      model_size.width, model_size.height);
@@ -304,8 +301,8 @@ void report(const std::string& name, const RmsFigures& f) {
 TEST(NccSearchSubpixel, NoiselessRmsWithinFiveHundredths) {
   for (double sigma : {2.0, 3.0})
     for (cv::Size ms : {cv::Size(64, 64), cv::Size(47, 39)}) {
-      const std::string name = "noiseless_sigma" + std::to_string(int(sigma)) + "_" + std::to_string(ms.width) +
-                               "x" + std::to_string(ms.height);
+      const std::string name = "noiseless_sigma" + std::to_string(int(sigma)) + "_" + std::to_string(ms.width) + "x" +
+                               std::to_string(ms.height);
       const RmsFigures f = subpixel_rms(sigma, 0.0, ms, 11 + uint64_t(sigma));
       report(name, f);
       EXPECT_EQ(f.n, 64);
@@ -350,10 +347,10 @@ TEST(NccSearchRotation, FindsAnyAngleOverTheFullCircle) {
     double x, y, angle;
   };
   double worst_pos = 0, worst_ang = 0;
-  for (const Truth t : {Truth{100.0, 100.0, 7.3}, Truth{97.3, 102.6, -33.8}, Truth{101.55, 98.2, 121.4},
-                        Truth{99.8, 99.1, 179.6}, Truth{100.4, 101.9, -179.2}, Truth{98.6, 100.75, 90.0},
-                        Truth{102.1, 97.4, -64.55}, Truth{100.25, 99.5, 0.0}, Truth{99.0, 100.0, 45.0},
-                        Truth{101.0, 98.9, -118.35}}) {
+  for (const Truth t :
+       {Truth{100.0, 100.0, 7.3}, Truth{97.3, 102.6, -33.8}, Truth{101.55, 98.2, 121.4}, Truth{99.8, 99.1, 179.6},
+        Truth{100.4, 101.9, -179.2}, Truth{98.6, 100.75, 90.0}, Truth{102.1, 97.4, -64.55}, Truth{100.25, 99.5, 0.0},
+        Truth{99.0, 100.0, 45.0}, Truth{101.0, 98.9, -118.35}}) {
     SCOPED_TRACE(::testing::Message() << "truth " << t.x << "," << t.y << " angle " << t.angle);
     const cv::Mat scene_big = image::place(big, big.size(), to_big(cx), to_big(cy), to_big(t.x), to_big(t.y), t.angle);
     const cv::Mat scene = box_down(scene_big, k);
@@ -368,8 +365,8 @@ TEST(NccSearchRotation, FindsAnyAngleOverTheFullCircle) {
     EXPECT_LE(m.angle_deg, 180.0);
     EXPECT_GT(m.angle_deg, -180.0);
   }
-  std::cout << "[ figures  ] rotation: worst position error " << worst_pos << " px, worst angle error "
-            << worst_ang << " deg\n";
+  std::cout << "[ figures  ] rotation: worst position error " << worst_pos << " px, worst angle error " << worst_ang
+            << " deg\n";
   RecordProperty("rotation_worst_px", std::to_string(worst_pos));
   RecordProperty("rotation_worst_deg", std::to_string(worst_ang));
 }
@@ -421,9 +418,8 @@ TEST(NccSearchRotation, NarrowRangeFindsTheAngleInside) {
   so.angles = {-20, 20};
   const double c = box.x + 29.5;
   for (double a : {-17.6, -3.2, 0.0, 11.9, 19.5}) {
-    const cv::Mat scene = box_down(image::place(big, big.size(), 4 * c + 1.5, 4 * c + 1.5, 4 * 101.3 + 1.5,
-                                                4 * 98.7 + 1.5, a),
-                                   k);
+    const cv::Mat scene =
+        box_down(image::place(big, big.size(), 4 * c + 1.5, 4 * c + 1.5, 4 * 101.3 + 1.5, 4 * 98.7 + 1.5, a), k);
     const auto found = find_matches(model, scene, so);
     ASSERT_EQ(found.size(), 1u) << a;
     EXPECT_LE(angle_error(found[0].angle_deg, a), 0.05) << a << " found " << found[0].angle_deg;
@@ -591,9 +587,9 @@ TEST(NccSearchRegion, ReportedCentrePixelLiesInTheRegion) {
                                   << score_of(bf.r);
       if (found.empty()) continue;
       const cv::Point p(int(std::floor(found[0].x + 0.5)), int(std::floor(found[0].y + 0.5)));
-      EXPECT_TRUE(region.contains(p)) << "reported " << found[0].x << "," << found[0].y << " score "
-                                      << found[0].score << "; brute-force best in region " << bf.x << "," << bf.y
-                                      << " score " << score_of(bf.r);
+      EXPECT_TRUE(region.contains(p)) << "reported " << found[0].x << "," << found[0].y << " score " << found[0].score
+                                      << "; brute-force best in region " << bf.x << "," << bf.y << " score "
+                                      << score_of(bf.r);
     }
   }
 }
@@ -607,8 +603,8 @@ TEST(NccSearchInstances, FindsEveryInstanceOnceWithItsPose) {
   struct Truth {
     double x, y, angle;
   };
-  const std::vector<Truth> truth{{70, 70, 0},           {250.5, 72.25, 35},    {68.75, 251, -110},
-                                 {249.4, 248.6, 170.5}, {160.2, 159.7, -20.3}};
+  const std::vector<Truth> truth{
+      {70, 70, 0}, {250.5, 72.25, 35}, {68.75, 251, -110}, {249.4, 248.6, 170.5}, {160.2, 159.7, -20.3}};
   for (const Truth& t : truth) paste_rotated(scene, model_img, t.x, t.y, t.angle);
   ModelOptions mo;
   mo.angles = kFullCircle;
@@ -715,8 +711,8 @@ TEST(NccSearchPeriodic, ExactCopyBeatsManyNearMatches) {
       so.subpixel = sub;
       const auto found = find_matches(model, s.scene, so);
       ASSERT_EQ(found.size(), 1u);
-      EXPECT_NEAR(found[0].score, 100.0, 1e-6) << "near-match score " << score_of(*near) << "; found "
-                                               << found[0].x << "," << found[0].y;
+      EXPECT_NEAR(found[0].score, 100.0, 1e-6)
+          << "near-match score " << score_of(*near) << "; found " << found[0].x << "," << found[0].y;
       EXPECT_NEAR(found[0].x, s.x, 0.01);
       EXPECT_NEAR(found[0].y, s.y, 0.01);
     }
@@ -735,8 +731,8 @@ TEST(NccSearchPeriodic, ExactCopyBeatsNearMatchesWithRotation) {
     const NccModel model = NccModel::create(s.model, {}, mo);
     const auto found = find_matches(model, s.scene, so);
     ASSERT_EQ(found.size(), 1u);
-    EXPECT_NEAR(found[0].score, 100.0, 1e-4) << "found " << found[0].x << "," << found[0].y << " angle "
-                                             << found[0].angle_deg;
+    EXPECT_NEAR(found[0].score, 100.0, 1e-4)
+        << "found " << found[0].x << "," << found[0].y << " angle " << found[0].angle_deg;
     EXPECT_NEAR(found[0].x, s.x, 0.01);
     EXPECT_NEAR(found[0].y, s.y, 0.01);
     EXPECT_LE(angle_error(found[0].angle_deg, 0.0), 0.01);

@@ -107,8 +107,8 @@ TEST(RealImages, BrainRotated10AboutTheCentre) {
   so.angles = kFullCircle;
   const Match m = best_match(NccModel::create(b.patch, {}, mo), moving, so);
   const ItkTruth t = itk_map(b.x, b.y, 10.0, 0, 0);
-  std::cout << "[ figures  ] Brain rotated 10: found " << m.x << "," << m.y << " angle " << m.angle_deg
-            << " score " << m.score << " (expected " << t.x << "," << t.y << " angle -10)\n";
+  std::cout << "[ figures  ] Brain rotated 10: found " << m.x << "," << m.y << " angle " << m.angle_deg << " score "
+            << m.score << " (expected " << t.x << "," << t.y << " angle -10)\n";
   EXPECT_LE(angle_error(m.angle_deg, -10.0), 0.05);
   EXPECT_LE(std::hypot(m.x - t.x, m.y - t.y), 0.1);
   EXPECT_GE(m.score, 90.0);
@@ -128,9 +128,9 @@ TEST(RealImages, BrainRotated10Shifted13x17) {
   so.angles = kFullCircle;
   const Match m = best_match(NccModel::create(b.patch, {}, mo), moving, so);
   const ItkTruth itk = itk_map(b.x, b.y, 0.174582 * 180.0 / kPi, 13.0002, 16.0007);
-  std::cout << "[ figures  ] Brain R10X13Y17: found " << m.x << "," << m.y << " angle " << m.angle_deg
-            << " score " << m.score << " (ITK's registration " << itk.x << "," << itk.y << " angle "
-            << -0.174582 * 180.0 / kPi << ")\n";
+  std::cout << "[ figures  ] Brain R10X13Y17: found " << m.x << "," << m.y << " angle " << m.angle_deg << " score "
+            << m.score << " (ITK's registration " << itk.x << "," << itk.y << " angle " << -0.174582 * 180.0 / kPi
+            << ")\n";
   EXPECT_NEAR(std::abs(m.angle_deg), 10.0, 0.1);
   EXPECT_LE(angle_error(m.angle_deg, -10.0), 0.05);  // clockwise on screen
   EXPECT_LE(std::hypot(m.x - itk.x, m.y - itk.y), 0.25);
@@ -142,9 +142,9 @@ TEST(RealImages, BrainRotated10Shifted13x17) {
 
 struct Photo {
   const char* name;
-  cv::Rect box;       // the template
-  int dx, dy;         // integer shift
-  double angle;       // rotation about the image centre, degrees counter-clockwise
+  cv::Rect box;  // the template
+  int dx, dy;    // integer shift
+  double angle;  // rotation about the image centre, degrees counter-clockwise
 };
 const Photo kPhotos[] = {
     {"camera.png", cv::Rect(180, 70, 112, 100), 23, -17, 23.5},
@@ -204,8 +204,8 @@ TEST(RealImages, PhotosRotated) {
     const Match m = best_match(NccModel::create(img(p.box).clone(), {}, mo), turned, so);
     const double pe = std::hypot(m.x - ex, m.y - ey), ae = angle_error(m.angle_deg, p.angle);
     worst_pos = std::max(worst_pos, pe), worst_ang = std::max(worst_ang, ae);
-    std::cout << "[ figures  ] " << p.name << " rotated " << p.angle << ": position error " << pe
-              << " px, angle error " << ae << " deg, score " << m.score << "\n";
+    std::cout << "[ figures  ] " << p.name << " rotated " << p.angle << ": position error " << pe << " px, angle error "
+              << ae << " deg, score " << m.score << "\n";
     EXPECT_LE(pe, 0.2) << "found " << m.x << "," << m.y << " expected " << ex << "," << ey;
     EXPECT_LE(ae, 0.1) << "found " << m.angle_deg << " expected " << p.angle;
     EXPECT_GE(m.score, 80.0);
@@ -219,8 +219,8 @@ TEST(RealImages, PhotosRotated) {
 // of its own search, in the unmodified image.
 TEST(RealImages, CoinsEachFoundAtItsPlace) {
   LOAD_OR_SKIP(coins, kSkimage, "coins.png");
-  for (const cv::Rect box : {cv::Rect(20, 20, 64, 64), cv::Rect(300, 10, 70, 70), cv::Rect(25, 215, 70, 70),
-                             cv::Rect(300, 135, 70, 70)}) {
+  for (const cv::Rect box :
+       {cv::Rect(20, 20, 64, 64), cv::Rect(300, 10, 70, 70), cv::Rect(25, 215, 70, 70), cv::Rect(300, 135, 70, 70)}) {
     SCOPED_TRACE(::testing::Message() << box);
     const Match m = best_match(NccModel::create(coins(box).clone()), coins, {});
     EXPECT_NEAR(m.x, box.x + (box.width - 1) / 2.0, 0.01);

@@ -88,7 +88,8 @@ double reference_ncc(const cv::Mat& values, const cv::Mat& mask, double cx, doub
           wm += w * at(u0 + du, v0 + dv, true), wv += w * at(u0 + du, v0 + dv, false);
         }
       const double tie = 1e-4;  // samples exactly on an edge count
-      const bool inside = u >= -0.5 - tie && u <= values.cols - 0.5 + tie && v >= -0.5 - tie && v <= values.rows - 0.5 + tie;
+      const bool inside =
+          u >= -0.5 - tie && u <= values.cols - 0.5 + tie && v >= -0.5 - tie && v <= values.rows - 0.5 + tie;
       if (!(full ? inside : inside && wm >= 0.5 - tie)) continue;
       const double tv = wv / wm, p = img8.at<uchar>(int(oy) + by, int(ox) + bx);
       t += tv, tt += tv * tv, i += p, ii += p * p, ti += tv * p, n += 1;
@@ -124,7 +125,8 @@ TEST(RotatedScorer, ATurnedCopyScoresOne) {
     const int left = 60, top = 40;
     for (int y = 0; y < rm.values.rows; ++y)
       for (int x = 0; x < rm.values.cols; ++x)
-        if (rm.valid.at<uchar>(y, x)) img8.at<uchar>(top + y, left + x) = cv::saturate_cast<uchar>(rm.values.at<float>(y, x));
+        if (rm.valid.at<uchar>(y, x))
+          img8.at<uchar>(top + y, left + x) = cv::saturate_cast<uchar>(rm.values.at<float>(y, x));
     const auto r = scorer.ncc(angle, img8, left + rm.center_x, top + rm.center_y);
     ASSERT_TRUE(r);
     EXPECT_GT(*r, 0.999) << mc.name;

@@ -96,9 +96,11 @@ TEST_F(OperatorNodeTest, TakingOverStopsTheAutomaticTaskAndHandingBackResumesIt)
   // The resumed task (the newest on the node) centres the part.
   const pb::TaskStatus resumed = wait_task(*v, "", 300s);
   std::cout << "[ figures  ] resumed after the hand-back: " << pb::TaskState_Name(resumed.state()) << " after "
-            << resumed.frames() << " frames, " << resumed.time_s() << " s, residual " << resumed.residual_px() << " px\n";
+            << resumed.frames() << " frames, " << resumed.time_s() << " s, residual " << resumed.residual_px()
+            << " px\n";
   EXPECT_NE(resumed.task_id(), task);
-  EXPECT_EQ(resumed.state(), pb::TASK_SUCCEEDED) << resumed.reason() << "\nvision log: " << vision_log() << "\nstage log: " << node_log().substr(0, 20000);
+  EXPECT_EQ(resumed.state(), pb::TASK_SUCCEEDED)
+      << resumed.reason() << "\nvision log: " << vision_log() << "\nstage log: " << node_log().substr(0, 20000);
   EXPECT_LE(resumed.residual_px(), 0.5);
   // Moves between the operator's first and the hand-back are all the operator's.
   const auto after = executed_moves();

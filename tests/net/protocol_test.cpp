@@ -1,13 +1,14 @@
 // Wire rules, the reply journal and key files, without processes.
+#include "multiscope/net/protocol.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "multiscope/common/error.h"
 #include "multiscope/net/curve_keys.h"
-#include "multiscope/net/protocol.h"
 #include "multiscope/net/reply_store.h"
 
 namespace multiscope::net {

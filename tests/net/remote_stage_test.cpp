@@ -58,7 +58,8 @@ TEST_F(RemoteStageTest, TheSelectiveFieldOfViewCentresThePartThroughTheStageNode
   const sim::PlacedPart& p0 = sim.scene().parts[0];
   const track::TargetModel model = track::teach_target(
       "IC", sim.render({0, 0}, 0), sim.true_views(),
-      cv::RotatedRect(cv::Point2f(0, 0), cv::Size2f(float(p0.spec.length_um), float(p0.spec.width_um)), float(-p0.angle_deg)),
+      cv::RotatedRect(cv::Point2f(0, 0), cv::Size2f(float(p0.spec.length_um), float(p0.spec.width_um)),
+                      float(-p0.angle_deg)),
       {p0.spec.length_um, p0.spec.width_um});
   sim::PlacedPart p = p0;
   p.x_um = 900, p.y_um = 600, p.angle_deg = 5;

@@ -58,10 +58,10 @@ class StageNodeTest : public ::testing::Test {
 
   // Starts the node and reads its endpoints from its --json start-up line.
   void start_node() {
-    node_ = std::make_unique<NodeProcess>(
-        std::vector<std::string>{"node", "stage", "--rig", (dir_ / "rig.json").string(), "--state",
-                                 (dir_ / "state").string(), "--json"},
-        dir_ / "node-stderr.txt");
+    node_ =
+        std::make_unique<NodeProcess>(std::vector<std::string>{"node", "stage", "--rig", (dir_ / "rig.json").string(),
+                                                               "--state", (dir_ / "state").string(), "--json"},
+                                      dir_ / "node-stderr.txt");
     ASSERT_TRUE(node_->started());
     const auto line = node_->read_line(30s);
     ASSERT_TRUE(line) << "the stage node printed no endpoints; stderr: " << slurp(dir_ / "node-stderr.txt");
@@ -119,8 +119,7 @@ class StageNodeTest : public ::testing::Test {
   }
 
   // Polls the move's status (which also keeps the watchdog quiet) until it ends.
-  pb::MoveCompletion wait_move(net::RequestClient& c, const std::string& id,
-                               std::chrono::seconds deadline = 30s) {
+  pb::MoveCompletion wait_move(net::RequestClient& c, const std::string& id, std::chrono::seconds deadline = 30s) {
     const auto until = std::chrono::steady_clock::now() + deadline;
     while (std::chrono::steady_clock::now() < until) {
       const auto r = c.request(move_status(id));

@@ -16,9 +16,9 @@ using VisionNodeTest = NodesTest;
 TEST_F(VisionNodeTest, TaskCenterCentresThePartOverTheNetwork) {
   start_node();
   start_vision();
-  const CliResult r = run_cli({"task", "center", "--part", "IC", "--rig", (dir_ / "rig.json").string(), "--vision",
-                               vision_commands_, "--json"},
-                              dir_);
+  const CliResult r = run_cli(
+      {"task", "center", "--part", "IC", "--rig", (dir_ / "rig.json").string(), "--vision", vision_commands_, "--json"},
+      dir_);
   ASSERT_EQ(r.code, 0) << r.out << r.err << "\nvision log: " << vision_log();
   const auto j = nlohmann::json::parse(r.out);
   std::cout << "[ figures  ] task center over the network: " << j.dump() << "\n";

@@ -33,7 +33,8 @@ TEST_F(RigCli, WriteThenLoadTheFile) {
 
 TEST_F(RigCli, SimulateWritesFramesAndTruth) {
   const std::string out = (dir_ / "sim").string();
-  const CliResult r = run({"simulate", "--rig", "realistic", "--frames", "2", "--out", out, "--motion", "sine", "--json"});
+  const CliResult r =
+      run({"simulate", "--rig", "realistic", "--frames", "2", "--out", out, "--motion", "sine", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["frames"], 2);

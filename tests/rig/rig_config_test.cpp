@@ -80,7 +80,8 @@ TEST(RigConfig, UnknownPresetOrMissingFileIsAnError) {
 }
 
 TEST(RigConfig, NetworkSecurityRoundTripsAndIsValidated) {
-  const std::string key_a = "rq:rM>}U?@Lns47E1%kR.o@n%FcmmsL/@{H8]yf7", key_b = "Yne@$w-vo<fVvi]a<NY6T1ed:M$fCG*[IaLV{hID";
+  const std::string key_a = "rq:rM>}U?@Lns47E1%kR.o@n%FcmmsL/@{H8]yf7",
+                    key_b = "Yne@$w-vo<fVvi]a<NY6T1ed:M$fCG*[IaLV{hID";
   RigConfig rig = rig_preset("paper");
   EXPECT_DOUBLE_EQ(rig.network.stage_watchdog_ms, 200);
   EXPECT_FALSE(rig.network.security.configured());
@@ -106,19 +107,20 @@ TEST(RigConfig, NetworkSecurityRoundTripsAndIsValidated) {
     return error_of(k.dump());
   };
   EXPECT_EQ(with([](auto&) {}), "");
-  EXPECT_NE(with([](auto& k) { k["network"]["security"]["authorized_client_keys"] = {"short"}; })
-                .find("network.security.authorized_client_keys[0]"),
+  EXPECT_NE(with([](auto& k) {
+              k["network"]["security"]["authorized_client_keys"] = {"short"};
+            }).find("network.security.authorized_client_keys[0]"),
             std::string::npos);
-  EXPECT_NE(with([](auto& k) { k["network"]["security"]["authorized_client_keys"] = nlohmann::json::array(); })
-                .find("at least one authorised client"),
+  EXPECT_NE(with([](auto& k) {
+              k["network"]["security"]["authorized_client_keys"] = nlohmann::json::array();
+            }).find("at least one authorised client"),
             std::string::npos);
   EXPECT_NE(with([](auto& k) { k["network"]["security"]["server_public_key"] = "x"; }).find("server_public_key"),
             std::string::npos);
   EXPECT_NE(with([](auto& k) { k["network"]["security"]["secret"] = "x"; }).find("unknown key 'secret'"),
             std::string::npos);
   EXPECT_NE(with([](auto& k) { k["network"]["stage"] = "localhost:5561"; }).find("network.stage"), std::string::npos);
-  EXPECT_NE(with([](auto& k) { k["network"]["stage_watchdog_ms"] = 0; }).find("stage_watchdog_ms"),
-            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["network"]["stage_watchdog_ms"] = 0; }).find("stage_watchdog_ms"), std::string::npos);
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ TEST(SimCoverage, RectangleCoverageIsItsAreaPerPixel) {
   EXPECT_NEAR(c.at<float>(1, 1), 0.0, 1e-6);
   EXPECT_NEAR(c.at<float>(1, 2), 0.75, 1e-6);  // x in [1.75, 2.5)
   EXPECT_NEAR(c.at<float>(1, 3), 1.0, 1e-6);
-  EXPECT_NEAR(c.at<float>(2, 3), 0.5, 1e-6);   // y in [1.5, 2.0)
+  EXPECT_NEAR(c.at<float>(2, 3), 0.5, 1e-6);  // y in [1.5, 2.0)
   EXPECT_NEAR(c.at<float>(0, 4), 0.0, 1e-6);
   EXPECT_NEAR(cv::sum(c)[0], 1.75 * 1.5, 1e-5);
 }

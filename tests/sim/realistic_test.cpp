@@ -90,7 +90,8 @@ TEST_F(SimRealistic, BrightnessDiffersPerCameraAsThePapersHistograms) {
   // Photometry off: the radiance itself, the same for the plate in every view.
   RenderOptions ideal;
   ideal.photometry = false, ideal.sensor = false;
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(cv::mean(sim_->render_view(c, {0, 0}, 5, ideal)(cv::Rect(560, 400, 80, 80)))[0], 150, 12);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(cv::mean(sim_->render_view(c, {0, 0}, 5, ideal)(cv::Rect(560, 400, 80, 80)))[0], 150, 12);
 }
 
 TEST_F(SimRealistic, VignettingDarkensTheCorners) {

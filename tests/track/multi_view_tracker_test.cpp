@@ -50,8 +50,7 @@ struct TrackScene {
     for (const auto& c : rig::rig_preset(optics).cameras) pipelines.push_back(filter::Pipeline::parse(c.pipeline));
     const auto frames = this->frames({0, 0}, 0);
     for (const auto& p : sim.scene().parts)
-      models.push_back(teach_target("IC", frames, views, part_region(p, {0, 0}),
-                                    {p.spec.length_um, p.spec.width_um}));
+      models.push_back(teach_target("IC", frames, views, part_region(p, {0, 0}), {p.spec.length_um, p.spec.width_um}));
   }
 };
 
@@ -93,7 +92,8 @@ void track_sine(const std::string& optics, double tol_px, double tol_um) {
     }
   }
   std::cout << "[ figures  ] " << optics << ": worst view error " << worst_px << " px, worst fused error " << worst_um
-            << " um (worst view at " << worst_at << ") over " << measured << " view measurements, " << handoffs << " hand-offs into the high zoom\n";
+            << " um (worst view at " << worst_at << ") over " << measured << " view measurements, " << handoffs
+            << " hand-offs into the high zoom\n";
   EXPECT_LE(worst_px, tol_px);
   EXPECT_LE(worst_um, tol_um);
   EXPECT_GE(handoffs, 1);
@@ -202,7 +202,8 @@ TEST(Teach, ExcludedRegionsAreLeftOutOfTheMask) {
   const TargetModel holed = teach_target("IC", frames, s.views, whole, {p.spec.length_um, p.spec.width_um}, 12, {hole});
   for (size_t v = 0; v < s.views.size(); ++v) {
     ASSERT_TRUE(full.per_view[v] && holed.per_view[v]);
-    const double n_full = cv::countNonZero(full.per_view[v]->mask()), n_holed = cv::countNonZero(holed.per_view[v]->mask());
+    const double n_full = cv::countNonZero(full.per_view[v]->mask()),
+                 n_holed = cv::countNonZero(holed.per_view[v]->mask());
     // A quarter of the area is cut out.
     EXPECT_NEAR(n_holed / n_full, 0.75, 0.03) << v;
   }
@@ -216,7 +217,8 @@ TEST(Tracker, BadInputIsAnError) {
   wrong.per_view.pop_back();
   EXPECT_THROW(tracker.add_target(wrong), InputError);
   TargetModel narrow = s.models[0];
-  narrow.per_view[0] = match::NccModel::create(cv::Mat(40, 40, CV_8UC1, cv::Scalar(0)) + cv::Mat::eye(40, 40, CV_8UC1) * 200);
+  narrow.per_view[0] =
+      match::NccModel::create(cv::Mat(40, 40, CV_8UC1, cv::Scalar(0)) + cv::Mat::eye(40, 40, CV_8UC1) * 200);
   EXPECT_THROW(tracker.add_target(narrow), InputError);
   EXPECT_THROW(MultiViewTracker({}), InputError);
 }

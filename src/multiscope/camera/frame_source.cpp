@@ -59,7 +59,8 @@ class ImageSequence : public FrameSource {
 // A video file or a live device through cv::VideoCapture.
 class Capture : public FrameSource {
  public:
-  Capture(std::string what, cv::VideoCapture cap, bool live) : what_(std::move(what)), cap_(std::move(cap)), live_(live) {
+  Capture(std::string what, cv::VideoCapture cap, bool live)
+      : what_(std::move(what)), cap_(std::move(cap)), live_(live) {
     t0_ = std::chrono::steady_clock::now();
   }
   std::optional<Frame> read() override {

@@ -12,8 +12,8 @@
 namespace multiscope::camera {
 
 struct Frame {
-  cv::Mat image;         // 8-bit grey
-  uint64_t sequence = 0; // 0, 1, 2, ... per source
+  cv::Mat image;          // 8-bit grey
+  uint64_t sequence = 0;  // 0, 1, 2, ... per source
   double timestamp_s = 0;
 };
 

@@ -15,22 +15,22 @@
 namespace multiscope::control {
 
 struct ServoOptions {
-  double tolerance_px = 0.5;     // in the high-zoom view
-  int stable_frames = 3;         // consecutive frames within tolerance, stage at rest
-  double gain = 1.0;             // share of the error commanded per frame
-  double speed_um_s = 1000;      // never above the stage's limit
+  double tolerance_px = 0.5;  // in the high-zoom view
+  int stable_frames = 3;      // consecutive frames within tolerance, stage at rest
+  double gain = 1.0;          // share of the error commanded per frame
+  double speed_um_s = 1000;   // never above the stage's limit
   double frame_interval_s = 1.0 / 30;
-  double timeout_s = 60;         // stage clock
-  int acquire_frames = 10;       // frames to find the part before giving up
+  double timeout_s = 60;    // stage clock
+  int acquire_frames = 10;  // frames to find the part before giving up
 };
 
 struct ServoResult {
   bool succeeded = false;
-  std::string reason;                  // why not, when it failed
-  double time_s = 0;                   // stage clock, from start to centred
+  std::string reason;  // why not, when it failed
+  double time_s = 0;   // stage clock, from start to centred
   int frames = 0;
-  std::vector<cv::Point2d> path_um;    // stage positions, one per frame
-  double residual_px = 0;              // final, in the high-zoom view
+  std::vector<cv::Point2d> path_um;  // stage positions, one per frame
+  double residual_px = 0;            // final, in the high-zoom view
   double residual_um = 0;
 };
 

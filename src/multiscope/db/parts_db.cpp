@@ -35,8 +35,7 @@ void validate(const std::string& name, const TaughtModels& m) {
     if (!(v.zoom > 0) || !std::isfinite(v.zoom)) throw InputError(quoted(name) + ": model zoom must be positive");
     if (v.model_file.empty()) throw InputError(quoted(name) + ": empty model for view " + v.view_name);
     for (size_t j = 0; j < i; ++j)
-      if (m.views[j].zoom == v.zoom)
-        throw InputError(quoted(name) + ": two models for zoom " + std::to_string(v.zoom));
+      if (m.views[j].zoom == v.zoom) throw InputError(quoted(name) + ": two models for zoom " + std::to_string(v.zoom));
   }
 }
 

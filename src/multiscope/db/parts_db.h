@@ -23,28 +23,28 @@ namespace multiscope::db {
 
 // One view's model of a part.
 struct ViewModel {
-  int view_index = 0;          // camera index in the rig it was taught on
+  int view_index = 0;  // camera index in the rig it was taught on
   std::string view_name{};
-  double zoom = 1.0;           // the view's magnification: the key of a part's models
-  std::string model_file{};      // the matcher's model file (docs/match.md)
-  std::string source_png{};      // the view's whole frame the model was cut from
-  std::string mask_png{};        // the model's mask, 255 = model pixel
+  double zoom = 1.0;         // the view's magnification: the key of a part's models
+  std::string model_file{};  // the matcher's model file (docs/match.md)
+  std::string source_png{};  // the view's whole frame the model was cut from
+  std::string mask_png{};    // the model's mask, 255 = model pixel
   cv::Size model_size_px{};
-  cv::RotatedRect region_px{};   // the taught region in this view (cv::RotatedRect: clockwise angle)
+  cv::RotatedRect region_px{};     // the taught region in this view (cv::RotatedRect: clockwise angle)
   cv::Point2d center_offset_px{};  // the part's centre relative to the model's centre
 };
 
 // A part's models, as teaching makes them.
 struct TaughtModels {
-  double angle_deg = 0;          // the part's world angle (ccw) in the taught frames
+  double angle_deg = 0;            // the part's world angle (ccw) in the taught frames
   std::vector<ViewModel> views{};  // ascending zoom, one per view that could be taught
 };
 
 struct NewPart {
   std::string name{};
   std::string description{};
-  cv::Size2d size_um{};                    // length x width
-  std::optional<cv::Point2d> grasp_um{};   // in the part frame: body centre = (0, 0), x along the length
+  cv::Size2d size_um{};                   // length x width
+  std::optional<cv::Point2d> grasp_um{};  // in the part frame: body centre = (0, 0), x along the length
   std::string notes{};
 };
 
@@ -52,10 +52,10 @@ struct Part {
   std::string name{};
   std::string description{};
   cv::Size2d size_um{};
-  std::string created_utc{};               // ISO 8601
+  std::string created_utc{};  // ISO 8601
   std::optional<cv::Point2d> grasp_um{};
   std::string notes{};
-  std::optional<TaughtModels> models{};    // empty until taught
+  std::optional<TaughtModels> models{};  // empty until taught
 };
 
 // What `list` shows: a part without its models' bytes.
@@ -64,7 +64,7 @@ struct PartSummary {
   std::string description{};
   cv::Size2d size_um{};
   std::string created_utc{};
-  std::vector<double> zooms{};             // of its models, ascending
+  std::vector<double> zooms{};  // of its models, ascending
 };
 
 class PartsDb {

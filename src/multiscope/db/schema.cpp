@@ -76,8 +76,8 @@ bool check_ours(const sqlite::Connection& c, const FileState& s) {
   if (s.application_id == 0 && s.objects == 0 && s.version == 0) return true;
   char id[16];
   std::snprintf(id, sizeof id, "0x%08x", unsigned(uint32_t(s.application_id)));
-  throw InputError(c.path() + ": not a parts database (an SQLite file of another application, application id " +
-                   id + ")");
+  throw InputError(c.path() + ": not a parts database (an SQLite file of another application, application id " + id +
+                   ")");
 }
 
 }  // namespace
@@ -96,8 +96,8 @@ int prepare_schema(sqlite::Connection& c, int target_version) {
   }
   if (c.read_only()) {
     if (s.version < target_version)
-      throw InputError(c.path() + ": parts database schema version " + std::to_string(s.version) +
-                       " is older than " + std::to_string(target_version) + "; open it for writing once to migrate");
+      throw InputError(c.path() + ": parts database schema version " + std::to_string(s.version) + " is older than " +
+                       std::to_string(target_version) + "; open it for writing once to migrate");
     c.exec("PRAGMA foreign_keys = ON");
     return int(s.version);
   }

@@ -82,9 +82,9 @@ Statement::Statement(const Connection& c, const std::string& sql) : c_(c), sql_(
 
 Statement::~Statement() { sqlite3_finalize(stmt_); }
 
-#define MULTISCOPE_SQLITE_BIND(call)                        \
-  do {                                                      \
-    const int rc = (call);                                  \
+#define MULTISCOPE_SQLITE_BIND(call)                       \
+  do {                                                     \
+    const int rc = (call);                                 \
     if (rc != SQLITE_OK) c_.fail(rc, "binding parameter"); \
   } while (0)
 

@@ -140,8 +140,8 @@ track::TargetModel to_target_model(const Part& part, const std::vector<rig::View
   for (size_t v = 0; v < views.size(); ++v)
     for (const ViewModel& m : part.models->views) {
       if (!same_zoom(m.zoom, views[v].zoom)) continue;
-      t.per_view[v] = match::NccModel::deserialize(m.model_file, "part '" + part.name + "' model at zoom " +
-                                                                     std::to_string(m.zoom));
+      t.per_view[v] = match::NccModel::deserialize(m.model_file,
+                                                   "part '" + part.name + "' model at zoom " + std::to_string(m.zoom));
       t.center_offset_px[v] = m.center_offset_px;
       any = true;
       break;
@@ -150,7 +150,8 @@ track::TargetModel to_target_model(const Part& part, const std::vector<rig::View
     std::string have, want;
     for (const ViewModel& m : part.models->views) have += (have.empty() ? "" : ", ") + cv::format("%g", m.zoom);
     for (const auto& g : views) want += (want.empty() ? "" : ", ") + cv::format("%g", g.zoom);
-    throw InputError("part '" + part.name + "': models at zoom " + have + " fit no view of the rig (zoom " + want + ")");
+    throw InputError("part '" + part.name + "': models at zoom " + have + " fit no view of the rig (zoom " + want +
+                     ")");
   }
   return t;
 }

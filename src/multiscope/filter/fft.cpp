@@ -85,7 +85,7 @@ void RealFft2d::inverse() {
 // Rows and columns kept 32-byte aligned (FFTW's new-array execution needs
 // the alignment its plans were made for).
 struct ColumnSubsetFft::Plans {
-  float* real = nullptr;        // H rows of row_floats
+  float* real = nullptr;         // H rows of row_floats
   fftwf_complex* row = nullptr;  // one row of the half spectrum
   fftwf_complex* columns = nullptr;
   int row_floats = 0, column_len = 0, capacity = 0;
@@ -165,8 +165,8 @@ void ColumnSubsetFft::inverse(int rows) {
   Plans& p = *plans_;
   rows = std::clamp(rows, 0, size_.height);
   const int n = int(u_.size()), hw = size_.width / 2 + 1;
-  for (int j = 0; j < n; ++j) fftwf_execute_dft(p.column_inverse, p.columns + size_t(j) * p.column_len,
-                                                p.columns + size_t(j) * p.column_len);
+  for (int j = 0; j < n; ++j)
+    fftwf_execute_dft(p.column_inverse, p.columns + size_t(j) * p.column_len, p.columns + size_t(j) * p.column_len);
   for (int y = 0; y < rows; ++y) {
     std::fill(&p.row[0][0], &p.row[hw][0], 0.f);  // c2r destroys its input
     for (int j = 0; j < n; ++j) {

@@ -45,9 +45,9 @@ cv::Mat close(const cv::Mat& m, const StructuringElement& e) { return morph(m, c
 cv::Mat thin(const cv::Mat& grey8, ThinningMethod method) {
   check(grey8, "thin");
   cv::Mat out;
-  cv::ximgproc::thinning(binary(grey8), out,
-                         method == ThinningMethod::zhang_suen ? cv::ximgproc::THINNING_ZHANGSUEN
-                                                              : cv::ximgproc::THINNING_GUOHALL);
+  cv::ximgproc::thinning(
+      binary(grey8), out,
+      method == ThinningMethod::zhang_suen ? cv::ximgproc::THINNING_ZHANGSUEN : cv::ximgproc::THINNING_GUOHALL);
   return out;
 }
 

@@ -189,8 +189,10 @@ struct NotchFilter::Padded {
         if (!z) return {};
         const float pw = (*z)[0] * (*z)[0] + (*z)[1] * (*z)[1];
         s += pw;
-        if (dk || dl) most = std::max(most, pw);
-        else centre = pw;
+        if (dk || dl)
+          most = std::max(most, pw);
+        else
+          centre = pw;
       }
     return {s / 9.f, most > 2 * centre};
   }

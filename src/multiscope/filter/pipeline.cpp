@@ -14,8 +14,7 @@ Pipeline Pipeline::parse(const std::string& text, FftPlanning planning) {
   if (trim(text).empty()) return p;
   const std::vector<std::string> parts = split(text, '|');
   for (size_t i = 0; i < parts.size(); ++i) {
-    if (parts[i].empty())
-      throw InputError("pipeline: step " + std::to_string(i + 1) + " is empty in '" + text + "'");
+    if (parts[i].empty()) throw InputError("pipeline: step " + std::to_string(i + 1) + " is empty in '" + text + "'");
     p.steps_.push_back(parse_step(parts[i], int(i + 1), planning));
   }
   return p;

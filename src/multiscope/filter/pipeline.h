@@ -19,8 +19,8 @@ inline constexpr const char* kDefaultPipeline = "levels:auto|notch:auto|open:3";
 
 // What one step did to one image.
 struct StepReport {
-  std::string step;  // the step's text
-  double ms = 0;     // wall time
+  std::string step;                 // the step's text
+  double ms = 0;                    // wall time
   std::vector<SpectralPeak> peaks;  // notch: the peaks it removed
 };
 

@@ -100,9 +100,9 @@ StructuringElement element_args(const StepArgs& a) {
 Run morphology_step(const std::string& name, const StepArgs& a) {
   const StructuringElement e = element_args(a);
   cv::Mat (*op)(const cv::Mat&, const StructuringElement&) = name == "erode"    ? erode
-                                                              : name == "dilate" ? dilate
-                                                              : name == "open"   ? open
-                                                                                 : close;
+                                                             : name == "dilate" ? dilate
+                                                             : name == "open"   ? open
+                                                                                : close;
   return [e, op](const cv::Mat& in, StepReport&) { return op(in, e); };
 }
 
@@ -130,7 +130,8 @@ Run binarize_step(const StepArgs& a) {
       a.fail("'" + w + "'", "unknown word (expected fixed, otsu, adaptive or invert)");
     }
   }
-  if (mode.empty()) mode = a.has("t") ? "fixed" : (a.has("size") || a.has("c") || a.has("weights")) ? "adaptive" : "otsu";
+  if (mode.empty())
+    mode = a.has("t") ? "fixed" : (a.has("size") || a.has("c") || a.has("weights")) ? "adaptive" : "otsu";
   if (mode != "fixed" && a.has("t")) a.fail("t", "only for fixed");
   if (mode != "adaptive")
     for (const char* k : {"size", "c", "weights"})
@@ -155,8 +156,8 @@ cv::Mat parse_kernel(const StepArgs& a, const std::string& text) {
   }
   const int h = int(rows.size()), w = int(rows.front().size());
   if (h % 2 == 0 || w % 2 == 0 || h > 31 || w > 31)
-    a.fail("kernel", "needs an odd number (up to 31) of rows and of columns, got " + std::to_string(w) + "x" +
-                         std::to_string(h));
+    a.fail("kernel",
+           "needs an odd number (up to 31) of rows and of columns, got " + std::to_string(w) + "x" + std::to_string(h));
   cv::Mat k(h, w, CV_64F);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) k.at<double>(y, x) = rows[y][x];
@@ -179,10 +180,10 @@ Run convolve_step(const StepArgs& a) {
   only("amount", {"sharpen"});
   only("divisor", {"kernel"});
   only("offset", {"kernel"});
-  o.kind = kind == "gaussian" ? ConvolveKind::gaussian
-           : kind == "box"    ? ConvolveKind::box
+  o.kind = kind == "gaussian"  ? ConvolveKind::gaussian
+           : kind == "box"     ? ConvolveKind::box
            : kind == "sharpen" ? ConvolveKind::sharpen
-                              : ConvolveKind::kernel;
+                               : ConvolveKind::kernel;
   o.sigma_px = a.number("sigma", o.sigma_px, 0.05, 100);
   if (auto s = a.text("size")) o.size_px = parse_size(a, "size", *s).width;
   o.amount = a.number("amount", o.amount, 0, 100);
@@ -212,7 +213,8 @@ Run edges_step(const StepArgs& a) {
 
 Run thin_step(const StepArgs& a) {
   a.check_known({});
-  const ThinningMethod m = one_word(a, {"zhang", "guo"}) == "guo" ? ThinningMethod::guo_hall : ThinningMethod::zhang_suen;
+  const ThinningMethod m =
+      one_word(a, {"zhang", "guo"}) == "guo" ? ThinningMethod::guo_hall : ThinningMethod::zhang_suen;
   return [m](const cv::Mat& in, StepReport&) { return thin(in, m); };
 }
 
@@ -230,8 +232,8 @@ Run thicken_step(const StepArgs& a) {
 }  // namespace
 
 const std::vector<std::string>& step_names() {
-  static const std::vector<std::string> names{"levels", "equalize", "notch",  "erode", "dilate", "open",  "close",
-                                              "rank",   "binarize", "convolve", "edges", "thin",  "thicken"};
+  static const std::vector<std::string> names{"levels", "equalize", "notch",    "erode", "dilate", "open",   "close",
+                                              "rank",   "binarize", "convolve", "edges", "thin",   "thicken"};
   return names;
 }
 
@@ -274,8 +276,7 @@ Step parse_step(const std::string& text, int position, FftPlanning planning) {
   const auto colon = t.find(':');
   const std::string name = trim(t.substr(0, colon)), args = colon == std::string::npos ? "" : t.substr(colon + 1);
   const std::string where = (name.empty() ? std::string("step") : name) + " (step " + std::to_string(position) + ")";
-  if (colon != std::string::npos && trim(args).empty())
-    throw InputError(where + ": nothing after ':' in '" + t + "'");
+  if (colon != std::string::npos && trim(args).empty()) throw InputError(where + ": nothing after ':' in '" + t + "'");
   bool known = false;
   for (const auto& n : step_names()) known = known || n == name;
   if (!known) {
@@ -286,16 +287,26 @@ Step parse_step(const std::string& text, int position, FftPlanning planning) {
   }
   const StepArgs a(where, args, {"at", "kernel"});
   Run run;
-  if (name == "levels") run = levels_step(a);
-  else if (name == "equalize") run = equalize_step(a);
-  else if (name == "notch") run = notch_step(a, args, planning);
-  else if (name == "erode" || name == "dilate" || name == "open" || name == "close") run = morphology_step(name, a);
-  else if (name == "rank") run = rank_step(a);
-  else if (name == "binarize") run = binarize_step(a);
-  else if (name == "convolve") run = convolve_step(a);
-  else if (name == "edges") run = edges_step(a);
-  else if (name == "thin") run = thin_step(a);
-  else run = thicken_step(a);
+  if (name == "levels")
+    run = levels_step(a);
+  else if (name == "equalize")
+    run = equalize_step(a);
+  else if (name == "notch")
+    run = notch_step(a, args, planning);
+  else if (name == "erode" || name == "dilate" || name == "open" || name == "close")
+    run = morphology_step(name, a);
+  else if (name == "rank")
+    run = rank_step(a);
+  else if (name == "binarize")
+    run = binarize_step(a);
+  else if (name == "convolve")
+    run = convolve_step(a);
+  else if (name == "edges")
+    run = edges_step(a);
+  else if (name == "thin")
+    run = thin_step(a);
+  else
+    run = thicken_step(a);
   return {name, t, std::move(run)};
 }
 

@@ -11,8 +11,7 @@ namespace multiscope::image {
 cv::Mat to_grey8(const cv::Mat& src, const std::string& what) {
   if (src.empty()) throw InputError(what + ": empty image");
   const int ch = src.channels();
-  if (ch != 1 && ch != 3 && ch != 4)
-    throw InputError(what + ": unsupported channel count " + std::to_string(ch));
+  if (ch != 1 && ch != 3 && ch != 4) throw InputError(what + ": unsupported channel count " + std::to_string(ch));
   cv::Mat grey;
   if (ch == 1) {
     grey = src;

@@ -34,8 +34,7 @@ AngleRange parse_angle_range(const std::string& text, const std::string& what) {
   AngleRange r;
   const auto colon = text.find(':');
   if (colon == std::string::npos) {
-    if (!parse_number(text, r.min_deg))
-      throw InputError(what + ": expected MIN:MAX in degrees, got '" + text + "'");
+    if (!parse_number(text, r.min_deg)) throw InputError(what + ": expected MIN:MAX in degrees, got '" + text + "'");
     r.max_deg = r.min_deg;
   } else if (!parse_number(text.substr(0, colon), r.min_deg) || !parse_number(text.substr(colon + 1), r.max_deg)) {
     throw InputError(what + ": expected MIN:MAX in degrees, got '" + text + "'");

@@ -10,8 +10,8 @@
 
 namespace multiscope::match {
 
-CorrSums corr_sums_scalar(const int16_t* coef, const int16_t* mask, int stride, int rows,
-                          const uint8_t* img, std::ptrdiff_t img_stride) {
+CorrSums corr_sums_scalar(const int16_t* coef, const int16_t* mask, int stride, int rows, const uint8_t* img,
+                          std::ptrdiff_t img_stride) {
   CorrSums s;
   for (int y = 0; y < rows; ++y) {
     const int16_t* c = coef + std::ptrdiff_t(y) * stride;
@@ -47,8 +47,8 @@ __attribute__((target("avx2"))) inline int64_t hsum(__m256i v) {
 }
 }  // namespace
 
-CorrSums corr_sums_sse2(const int16_t* coef, const int16_t* mask, int stride, int rows,
-                        const uint8_t* img, std::ptrdiff_t img_stride) {
+CorrSums corr_sums_sse2(const int16_t* coef, const int16_t* mask, int stride, int rows, const uint8_t* img,
+                        std::ptrdiff_t img_stride) {
   CorrSums s;
   const __m128i zero = _mm_setzero_si128();
   const __m128i ones = _mm_set1_epi16(1);
@@ -75,9 +75,8 @@ CorrSums corr_sums_sse2(const int16_t* coef, const int16_t* mask, int stride, in
   return s;
 }
 
-__attribute__((target("avx2"))) CorrSums corr_sums_avx2(const int16_t* coef, const int16_t* mask,
-                                                        int stride, int rows, const uint8_t* img,
-                                                        std::ptrdiff_t img_stride) {
+__attribute__((target("avx2"))) CorrSums corr_sums_avx2(const int16_t* coef, const int16_t* mask, int stride, int rows,
+                                                        const uint8_t* img, std::ptrdiff_t img_stride) {
   CorrSums s;
   const __m256i zero = _mm256_setzero_si256();
   const __m256i ones = _mm256_set1_epi16(1);
@@ -114,12 +113,12 @@ bool use_avx2_fma() {
   return ok;
 }
 #else
-CorrSums corr_sums_sse2(const int16_t* coef, const int16_t* mask, int stride, int rows,
-                        const uint8_t* img, std::ptrdiff_t img_stride) {
+CorrSums corr_sums_sse2(const int16_t* coef, const int16_t* mask, int stride, int rows, const uint8_t* img,
+                        std::ptrdiff_t img_stride) {
   return corr_sums_scalar(coef, mask, stride, rows, img, img_stride);
 }
-CorrSums corr_sums_avx2(const int16_t* coef, const int16_t* mask, int stride, int rows,
-                        const uint8_t* img, std::ptrdiff_t img_stride) {
+CorrSums corr_sums_avx2(const int16_t* coef, const int16_t* mask, int stride, int rows, const uint8_t* img,
+                        std::ptrdiff_t img_stride) {
   return corr_sums_scalar(coef, mask, stride, rows, img, img_stride);
 }
 bool cpu_has_avx2() { return false; }

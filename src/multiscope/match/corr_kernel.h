@@ -20,15 +20,15 @@ struct CorrSums {
 // coef and mask: `rows` rows of `stride` int16 (stride % 16 == 0); mask lanes
 // are 0 or -1 (all bits). img: `rows` rows `img_stride` bytes apart, each
 // readable for `stride` bytes.
-using CorrSumsFn = CorrSums (*)(const int16_t* coef, const int16_t* mask, int stride, int rows,
-                                const uint8_t* img, std::ptrdiff_t img_stride);
+using CorrSumsFn = CorrSums (*)(const int16_t* coef, const int16_t* mask, int stride, int rows, const uint8_t* img,
+                                std::ptrdiff_t img_stride);
 
-CorrSums corr_sums_scalar(const int16_t* coef, const int16_t* mask, int stride, int rows,
-                          const uint8_t* img, std::ptrdiff_t img_stride);
-CorrSums corr_sums_sse2(const int16_t* coef, const int16_t* mask, int stride, int rows,
-                        const uint8_t* img, std::ptrdiff_t img_stride);
-CorrSums corr_sums_avx2(const int16_t* coef, const int16_t* mask, int stride, int rows,
-                        const uint8_t* img, std::ptrdiff_t img_stride);
+CorrSums corr_sums_scalar(const int16_t* coef, const int16_t* mask, int stride, int rows, const uint8_t* img,
+                          std::ptrdiff_t img_stride);
+CorrSums corr_sums_sse2(const int16_t* coef, const int16_t* mask, int stride, int rows, const uint8_t* img,
+                        std::ptrdiff_t img_stride);
+CorrSums corr_sums_avx2(const int16_t* coef, const int16_t* mask, int stride, int rows, const uint8_t* img,
+                        std::ptrdiff_t img_stride);
 
 bool cpu_has_avx2();
 // True when the AVX2+FMA kernels may run: the CPU has them and MULTISCOPE_SIMD

@@ -116,8 +116,8 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
   if (options.max_level < -1) throw InputError("model max level: must be -1 (automatic) or >= 0");
   if (options.max_level >= int(vals.size()))
     throw InputError("model max level: " + std::to_string(options.max_level) + " is too coarse for a " +
-                     std::to_string(d->image.cols) + "x" + std::to_string(d->image.rows) +
-                     " model (at most " + std::to_string(int(vals.size()) - 1) + ")");
+                     std::to_string(d->image.cols) + "x" + std::to_string(d->image.rows) + " model (at most " +
+                     std::to_string(int(vals.size()) - 1) + ")");
   d->top = options.max_level >= 0 ? options.max_level : auto_top;
 
   const double cx0 = (d->image.cols - 1) / 2.0, cy0 = (d->image.rows - 1) / 2.0;
@@ -185,7 +185,8 @@ NccModel NccModel::deserialize(const std::string& bytes, const std::string& what
     throw InputError(what + ": model file version " + std::to_string(version) + " is not supported (this build reads " +
                      std::to_string(kVersion) + ")");
   auto number = [&](const char* key) {
-    if (!j.contains(key) || !j[key].is_number()) throw InputError(what + ": corrupt model file (missing '" + std::string(key) + "')");
+    if (!j.contains(key) || !j[key].is_number())
+      throw InputError(what + ": corrupt model file (missing '" + std::string(key) + "')");
     return j[key].get<double>();
   };
   const double wd = number("width"), hd = number("height");

@@ -55,7 +55,7 @@ class NccModel {
   const cv::Mat& image() const;  // 8-bit grey source
   const cv::Mat& mask() const;   // 8-bit, 255 = model pixel
   const ModelOptions& options() const;
-  int top_level() const;         // the automatic (or requested) top level
+  int top_level() const;  // the automatic (or requested) top level
   const ModelLevel& level(int l) const;
   const PoseRefiner& refiner() const;
   // Eq. 3.4 of the full-resolution model at any angle (the final score).

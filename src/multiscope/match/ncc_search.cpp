@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cmath>
+#include <cstring>
 
 #include "multiscope/common/error.h"
 #include "multiscope/image/grey.h"
@@ -49,9 +49,7 @@ struct LevelImage {
   const uint8_t* limit = nullptr;
   int w = 0, h = 0;
 };
-LevelImage level_image(const cv::Mat& m, const uint8_t* limit) {
-  return {m, limit, m.cols, m.rows};
-}
+LevelImage level_image(const cv::Mat& m, const uint8_t* limit) { return {m, limit, m.cols, m.rows}; }
 
 struct Candidate {
   int kx = 0, ky = 0;  // integer centre key: centre = key + the level's fractional centre
@@ -93,7 +91,8 @@ class LevelSearch {
     frac_x_ = ml.center_x - std::floor(ml.center_x);
     frac_y_ = ml.center_y - std::floor(ml.center_y);
     ok_.resize(ml.angles_deg.size());
-    for (size_t k = 0; k < ok_.size(); ++k) ok_[k] = win.in(ml.angles_deg[k], ml.level == 0 ? 1e-9 : ml.angle_step_deg / 2);
+    for (size_t k = 0; k < ok_.size(); ++k)
+      ok_[k] = win.in(ml.angles_deg[k], ml.level == 0 ? 1e-9 : ml.angle_step_deg / 2);
   }
 
   double frac_x() const { return frac_x_; }
@@ -121,7 +120,8 @@ class LevelSearch {
   CorrSums sums(const TemplateVariant& v, int x, int y) const {
     const std::ptrdiff_t step = std::ptrdiff_t(img_.mat.step[0]);
     const uint8_t* p = img_.mat.ptr<uint8_t>(y) + x;
-    if (p + (v.height - 1) * step + v.stride <= img_.limit) return fn_(v.coef.data(), v.mask.data(), v.stride, v.height, p, step);
+    if (p + (v.height - 1) * step + v.stride <= img_.limit)
+      return fn_(v.coef.data(), v.mask.data(), v.stride, v.height, p, step);
     scratch_.assign(size_t(v.height) * v.stride, 0);
     const int cols = std::min(v.stride, img_.w - x);
     for (int r = 0; r < v.height; ++r) std::memcpy(&scratch_[size_t(r) * v.stride], p + r * step, size_t(cols));
@@ -310,8 +310,9 @@ void prune(std::vector<Candidate>& cs, double thresh, int max_results, double ma
   const size_t nth = std::min(cs.size(), size_t(max_results));
   // Strong: the max_results-th best stands well above the threshold, or
   // passes it well clear of the next candidate (a clear winner).
-  const bool strong = nth > 0 && (cs[nth - 1].r >= thresh + kStrongMargin ||
-                                  (cs[nth - 1].r >= thresh && (cs.size() == nth || cs[nth - 1].r - cs[nth].r >= kClearLead)));
+  const bool strong =
+      nth > 0 && (cs[nth - 1].r >= thresh + kStrongMargin ||
+                  (cs[nth - 1].r >= thresh && (cs.size() == nth || cs[nth - 1].r - cs[nth].r >= kClearLead)));
   const size_t weak_quota = strong ? 0 : std::max<size_t>(kWeakCandidates, size_t(max_results));
   std::vector<Candidate> kept;
   size_t passing = 0, weak = 0;
@@ -366,9 +367,9 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
   // Crop to what the region can reach: a tracking window costs what it covers.
   const int top_req = opt.top_level >= 0 ? opt.top_level : model.top_level();
   const int reach = int(std::ceil(std::hypot(model.width(), model.height()) / 2.0)) + (2 << top_req);
-  const cv::Rect crop = cv::Rect(region.x - reach, region.y - reach, region.width + 2 * reach,
-                                 region.height + 2 * reach) &
-                        cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Rect crop =
+      cv::Rect(region.x - reach, region.y - reach, region.width + 2 * reach, region.height + 2 * reach) &
+      cv::Rect(0, 0, image.cols, image.rows);
   const cv::Mat work = image(crop);
 
   // Image pyramid (box means), padded for the kernel.
@@ -390,7 +391,8 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
   };
   while (top > 0 && (model.level(top).variants.empty() || !fits(top))) --top;
   std::vector<LevelImage> levels;
-  for (int l = 0; l <= top; ++l) levels.push_back(level_image(pyr[size_t(l)], l == 0 ? image.dataend : pyr[size_t(l)].dataend));
+  for (int l = 0; l <= top; ++l)
+    levels.push_back(level_image(pyr[size_t(l)], l == 0 ? image.dataend : pyr[size_t(l)].dataend));
 
   const AngleWindow win{opt.angles};
   const double r_min = std::sqrt(opt.min_score / 100.0);
@@ -424,7 +426,8 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
     const ModelLevel& coarse = model.level(l + 1);
     const ModelLevel& fine = model.level(l);
     LevelSearch ls(fine, levels[size_t(l)], centre_box(l), l == 0, win, fn);
-    const double cfx = coarse.center_x - std::floor(coarse.center_x), cfy = coarse.center_y - std::floor(coarse.center_y);
+    const double cfx = coarse.center_x - std::floor(coarse.center_x),
+                 cfy = coarse.center_y - std::floor(coarse.center_y);
     std::vector<Candidate> next;
     for (const Candidate& c : cands) {
       const double cx = 2.0 * (c.kx + cfx + c.sx) + 0.5, cy = 2.0 * (c.ky + cfy + c.sy) + 0.5;
@@ -467,8 +470,7 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
   const bool single_angle = opt.angles.min_deg == opt.angles.max_deg;
   const double frac_x = l0.center_x - std::floor(l0.center_x), frac_y = l0.center_y - std::floor(l0.center_y);
   const double step1 = top >= 1 ? model.level(1).angle_step_deg : l0.angle_step_deg;
-  const TemplateVariant* exact0 =
-      l0.variants.size() == 1 && l0.variants[0].exact ? &l0.variants[0] : nullptr;
+  const TemplateVariant* exact0 = l0.variants.size() == 1 && l0.variants[0].exact ? &l0.variants[0] : nullptr;
   LevelSearch ls0(l0, levels[0], centre_box(0), true, win, fn);
   std::vector<Match> found;
   for (const Candidate& c : cands) {

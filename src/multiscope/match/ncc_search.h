@@ -11,12 +11,12 @@
 namespace multiscope::match {
 
 struct SearchOptions {
-  AngleRange angles;                // must lie within the model's range
-  double min_score = 50.0;          // percent of eq. 3.5
+  AngleRange angles;        // must lie within the model's range
+  double min_score = 50.0;  // percent of eq. 3.5
   int max_results = 1;
-  double max_overlap = 0.5;         // of the smaller rotated box, 0..1
-  std::optional<cv::Rect> region;   // where the model centre may lie (image px)
-  int top_level = -1;               // -1 = the model's
+  double max_overlap = 0.5;        // of the smaller rotated box, 0..1
+  std::optional<cv::Rect> region;  // where the model centre may lie (image px)
+  int top_level = -1;              // -1 = the model's
   bool subpixel = true;
 };
 

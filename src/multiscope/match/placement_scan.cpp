@@ -65,8 +65,8 @@ void scan_row_portable(const ScanImage& img, const TemplateVariant& v, int x0, i
 #if defined(__x86_64__)
 // 32 positions per pass: four 8-lane accumulators share each broadcast
 // coefficient. Sums of I and I^2 over one row's run fit int32 exactly.
-__attribute__((target("avx2,fma"))) void scan_row_avx2(const ScanImage& img, const TemplateVariant& v, int x0,
-                                                      int n, int y, float* out) {
+__attribute__((target("avx2,fma"))) void scan_row_avx2(const ScanImage& img, const TemplateVariant& v, int x0, int n,
+                                                       int y, float* out) {
   const size_t stride = img.values.step1(), ps = size_t(img.w + 1 + kPad);
   const double cvar_sqrt = std::sqrt(v.coef_var);
   alignas(32) float dot[32];

@@ -15,8 +15,8 @@ namespace multiscope::match {
 
 struct ScanImage {
   int w = 0, h = 0;
-  cv::Mat values;                 // CV_32F copy of the image
-  std::vector<int32_t> sum, sq;   // per row: prefix sums of I and I^2, (w + 1) per row
+  cv::Mat values;                // CV_32F copy of the image
+  std::vector<int32_t> sum, sq;  // per row: prefix sums of I and I^2, (w + 1) per row
 };
 
 ScanImage make_scan_image(const cv::Mat& img8);

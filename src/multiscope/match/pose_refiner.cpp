@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "multiscope/match/avx2_sum.h"
 #include "multiscope/match/corr_kernel.h"
-#include <numeric>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -46,8 +46,8 @@ __attribute__((target("avx2,fma"))) inline __m256 load8_u8(const uchar* p) {
 }
 
 __attribute__((target("avx2,fma"))) RowSums dense_row_avx2(const uchar* r0, const uchar* r1, const float* m,
-                                                          const float* t, const float* jx, const float* jy, int w,
-                                                          float w00, float w01, float w10, float w11) {
+                                                           const float* t, const float* jx, const float* jy, int w,
+                                                           float w00, float w01, float w10, float w11) {
   const __m256 W00 = _mm256_set1_ps(w00), W01 = _mm256_set1_ps(w01), W10 = _mm256_set1_ps(w10),
                W11 = _mm256_set1_ps(w11);
   __m256 A = _mm256_setzero_ps(), B = A, C = A, E = A, F = A;
@@ -66,8 +66,7 @@ __attribute__((target("avx2,fma"))) RowSums dense_row_avx2(const uchar* r0, cons
   }
   if (x == w) return {hsum8(A), hsum8(B), hsum8(C), hsum8(E), hsum8(F)};
   const RowSums tail = dense_row_portable(r0 + x, r1 + x, m + x, t + x, jx + x, jy + x, w - x, w00, w01, w10, w11);
-  return {hsum8(A) + tail.m_v, hsum8(B) + tail.m_vv, hsum8(C) + tail.t_v, hsum8(E) + tail.jx_v,
-          hsum8(F) + tail.jy_v};
+  return {hsum8(A) + tail.m_v, hsum8(B) + tail.m_vv, hsum8(C) + tail.t_v, hsum8(E) + tail.jx_v, hsum8(F) + tail.jy_v};
 }
 #endif
 
@@ -111,8 +110,8 @@ void point_sums_portable(const uchar* base, std::ptrdiff_t step, float tx, float
 // past a row the portable loop reads; the caller guarantees x0 >= 2.
 // Lanes sum in float over blocks of 256 points, then into doubles.
 __attribute__((target("avx2,fma"))) void point_sums_avx2(const uchar* base, std::ptrdiff_t step, float tx, float ty,
-                                                        float c, float s, const PointSet& q, std::size_t n,
-                                                        PointSums& out) {
+                                                         float c, float s, const PointSet& q, std::size_t n,
+                                                         PointSums& out) {
   const __m256 C = _mm256_set1_ps(c), S = _mm256_set1_ps(s), TX = _mm256_set1_ps(tx), TY = _mm256_set1_ps(ty);
   const __m256i STEP = _mm256_set1_epi32(int(step)), TWO = _mm256_set1_epi32(2), FF = _mm256_set1_epi32(0xff);
   const int* b = reinterpret_cast<const int*>(base);
@@ -151,8 +150,8 @@ __attribute__((target("avx2,fma"))) void point_sums_avx2(const uchar* base, std:
 }
 #endif
 
-using DenseRowFn = RowSums (*)(const uchar*, const uchar*, const float*, const float*, const float*, const float*,
-                               int, float, float, float, float);
+using DenseRowFn = RowSums (*)(const uchar*, const uchar*, const float*, const float*, const float*, const float*, int,
+                               float, float, float, float);
 DenseRowFn dense_row() {
 #if defined(__x86_64__)
   static const DenseRowFn fn =  // a fact about the CPU, fixed at first use
@@ -162,7 +161,7 @@ DenseRowFn dense_row() {
   return dense_row_portable;
 #endif
 }
-}
+}  // namespace
 
 PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy, int max_points) {
   CV_Assert(values32f.type() == CV_32FC1 && mask8.type() == CV_8UC1);
@@ -241,8 +240,8 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
   h3_inv_ = std::abs(cv::determinant(h3)) > 1e-12 ? h3.inv() : cv::Matx33d::zeros();
 }
 
-std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, bool with_angle,
-                                        double max_shift_px, double max_turn_deg) const {
+std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, bool with_angle, double max_shift_px,
+                                        double max_turn_deg) const {
   if (!with_angle && start.angle_deg == 0.0) return refine_translation(img8, start, max_shift_px);
   const std::size_t n = dx_.size();
   if (n < 8) return std::nullopt;
@@ -311,8 +310,7 @@ std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, 
   return Pose{tx, ty, th * 180.0 / kPi};
 }
 
-std::optional<Pose> PoseRefiner::refine_translation(const cv::Mat& img8, const Pose& start,
-                                                    double max_shift_px) const {
+std::optional<Pose> PoseRefiner::refine_translation(const cv::Mat& img8, const Pose& start, double max_shift_px) const {
   const Dense& d = dense_;
   if (d.n < 8 || d.h_inv(0, 0) == 0) return std::nullopt;
   double tx = start.x, ty = start.y, last_step = 1e9;

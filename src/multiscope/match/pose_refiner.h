@@ -12,8 +12,8 @@
 namespace multiscope::match {
 
 struct Pose {
-  double x = 0, y = 0;      // model centre in the image, px
-  double angle_deg = 0;     // counter-clockwise on screen
+  double x = 0, y = 0;   // model centre in the image, px
+  double angle_deg = 0;  // counter-clockwise on screen
 };
 
 class PoseRefiner {
@@ -48,10 +48,10 @@ class PoseRefiner {
   // Per selected model pixel: offset from the centre, value, steepest-descent row.
   std::vector<float> dx_, dy_, t_, jx_, jy_, jt_;
   double t_mean_ = 0;
-  double reach_ = 0;                      // farthest selected pixel from the centre, + 1 px
+  double reach_ = 0;                                          // farthest selected pixel from the centre, + 1 px
   double dx_min_ = 0, dx_max_ = 0, dy_min_ = 0, dy_max_ = 0;  // box of the selected offsets
-  double sum_j_[3] = {0, 0, 0};           // sum of each steepest-descent column
-  double sum_jt_[3] = {0, 0, 0};          // ... times the model value
+  double sum_j_[3] = {0, 0, 0};                               // sum of each steepest-descent column
+  double sum_jt_[3] = {0, 0, 0};                              // ... times the model value
   cv::Matx22d h2_inv_;
   cv::Matx33d h3_inv_;
 };

@@ -114,7 +114,8 @@ __attribute__((target("avx2,fma"))) void score_row_avx2(const Row& r, RowSums& o
     const __m256 wv = _mm256_fmadd_ps(b, _mm256_sub_ps(tb, tt), tt);
     // Lanes off the support may divide by zero: the mask clears them.
     const __m256 t = _mm256_and_ps(ok, _mm256_sub_ps(_mm256_div_ps(wv, wm), TS));
-    const __m256 px = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(r.img + x))));
+    const __m256 px =
+        _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(r.img + x))));
     const __m256 p = _mm256_and_ps(ok, _mm256_sub_ps(px, PS));
     st = _mm256_add_ps(st, t);
     stt = _mm256_fmadd_ps(t, t, stt);
@@ -178,8 +179,21 @@ std::optional<double> RotatedScorer::ncc(double angle_deg, const cv::Mat& img8, 
     span(A(1, 0), vb, -0.5, h_ - 0.5, first, last);
     const int x0 = std::max(0, int(std::ceil(first))), x1 = std::min(rb.width - 1, int(std::floor(last)));
     if (x0 > x1) continue;
-    const Row row{vm_.data(), m_.data(), pw_, w_, h_, full_, float(ub), float(A(0, 0)), float(vb), float(A(1, 0)),
-                  x0, x1, img8.ptr<uchar>(int(oy) + by) + ox, t_mean_, p_shift};
+    const Row row{vm_.data(),
+                  m_.data(),
+                  pw_,
+                  w_,
+                  h_,
+                  full_,
+                  float(ub),
+                  float(A(0, 0)),
+                  float(vb),
+                  float(A(1, 0)),
+                  x0,
+                  x1,
+                  img8.ptr<uchar>(int(oy) + by) + ox,
+                  t_mean_,
+                  p_shift};
 #if defined(__x86_64__)
     if (avx2) {
       score_row_avx2(row, sums);

@@ -28,9 +28,9 @@ class RotatedScorer {
  private:
   int w_ = 0, h_ = 0, pw_ = 0;  // model size; padded row length
   double cx_ = 0, cy_ = 0;
-  float t_mean_ = 0;            // the model's mean (sums are taken about it)
-  bool full_ = false;           // no mask: the support is the turned rectangle
-  std::vector<float> vm_, m_;   // value x mask and mask (0/1), one pixel of zeros round
+  float t_mean_ = 0;           // the model's mean (sums are taken about it)
+  bool full_ = false;          // no mask: the support is the turned rectangle
+  std::vector<float> vm_, m_;  // value x mask and mask (0/1), one pixel of zeros round
 };
 
 }  // namespace multiscope::match

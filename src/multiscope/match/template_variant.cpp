@@ -42,8 +42,7 @@ RotationBox rotation_box(int model_w, int model_h, double cx, double cy, double 
   return rb;
 }
 
-RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy,
-                          double angle_deg) {
+RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy, double angle_deg) {
   CV_Assert(values32f.type() == CV_32FC1 && mask8.type() == CV_8UC1 && values32f.size() == mask8.size());
   if (angle_deg == 0.0) return trimmed(values32f, mask8, cx, cy, true);
 
@@ -166,7 +165,7 @@ struct NccSums {
 // One row of exact_ncc's sums; row sums in float are exact enough for
 // interpolated models (unresampled ones are scored by the integer kernel).
 __attribute__((target_clones("avx2", "default"))) void ncc_row(const float* t, const uchar* m, const uchar* p, int w,
-                                                              NccSums& s) {
+                                                               NccSums& s) {
   float st = 0, si = 0, stt = 0, sii = 0, sti = 0, n = 0;
 #pragma omp simd reduction(+ : st, si, stt, sii, sti, n)
   for (int x = 0; x < w; ++x) {

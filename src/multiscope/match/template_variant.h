@@ -16,8 +16,8 @@ namespace multiscope::match {
 // (normalised bilinear: masked-out pixels and the corners a rotation brings in
 // never count); `valid` marks the support.
 struct RotatedModel {
-  cv::Mat values;    // CV_32F, box-sized
-  cv::Mat valid;     // CV_8U, 255 = support
+  cv::Mat values;                     // CV_32F, box-sized
+  cv::Mat valid;                      // CV_8U, 255 = support
   double center_x = 0, center_y = 0;  // the model centre in box coordinates
 };
 
@@ -36,8 +36,7 @@ RotationBox rotation_box(int model_w, int model_h, double cx, double cy, double 
 // Angle 0 is an exact copy. The box is trimmed to the support, and the
 // fractional part of the centre is kept, so positions map between variants by
 // integer offsets.
-RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy,
-                          double angle_deg);
+RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy, double angle_deg);
 
 // One support pixel of a variant, for kernels that sweep positions.
 struct TemplateTap {
@@ -55,12 +54,12 @@ struct TemplateVariant {
   int width = 0, height = 0;  // box size in pixels
   int stride = 0;             // int16 per row, a multiple of 16
   double center_x = 0, center_y = 0;
-  std::vector<int16_t> coef;  // (value - mean) * scale on the support, 0 elsewhere
-  std::vector<int16_t> mask;  // -1 on the support, 0 elsewhere
-  int64_t count = 0;          // support pixels
-  int64_t coef_sum = 0;       // sum of coef (not exactly 0 after rounding)
-  double coef_var = 0;        // count * sum coef^2 - coef_sum^2
-  bool exact = false;         // coef are the model's grey levels: ncc() is eq. 3.4 exactly
+  std::vector<int16_t> coef;      // (value - mean) * scale on the support, 0 elsewhere
+  std::vector<int16_t> mask;      // -1 on the support, 0 elsewhere
+  int64_t count = 0;              // support pixels
+  int64_t coef_sum = 0;           // sum of coef (not exactly 0 after rounding)
+  double coef_var = 0;            // count * sum coef^2 - coef_sum^2
+  bool exact = false;             // coef are the model's grey levels: ncc() is eq. 3.4 exactly
   std::vector<TemplateTap> taps;  // the non-zero coefficients
   std::vector<TemplateRun> runs;  // the support, row by row
 

@@ -18,7 +18,8 @@ bool curve_available() { return zmq_has("curve") == 1; }
 KeyPair make_key_pair() {
   if (!curve_available()) throw InputError("keys: this libzmq has no CURVE support");
   char pub[41], sec[41];
-  if (zmq_curve_keypair(pub, sec) != 0) throw InputError(std::string("keys: zmq_curve_keypair failed: ") + zmq_strerror(zmq_errno()));
+  if (zmq_curve_keypair(pub, sec) != 0)
+    throw InputError(std::string("keys: zmq_curve_keypair failed: ") + zmq_strerror(zmq_errno()));
   return {std::string(pub, 40), std::string(sec, 40)};
 }
 
@@ -60,7 +61,8 @@ KeyPair load_key_file(const std::string& path) {
   check_z85_key(k.public_z85, path + ": public");
   if (!k.secret_z85.empty()) {
     check_z85_key(k.secret_z85, path + ": secret");
-    if (public_key_of(k.secret_z85) != k.public_z85) throw InputError(path + ": the public key is not the secret key's");
+    if (public_key_of(k.secret_z85) != k.public_z85)
+      throw InputError(path + ": the public key is not the secret key's");
   }
   return k;
 }
@@ -68,7 +70,8 @@ KeyPair load_key_file(const std::string& path) {
 KeyFiles save_key_files(const KeyPair& keys, const std::string& dir, const std::string& name) {
   check_z85_key(keys.public_z85, "public key");
   check_z85_key(keys.secret_z85, "secret key");
-  if (name.empty() || name.find('/') != std::string::npos) throw InputError("keys --name: '" + name + "' is not a file name");
+  if (name.empty() || name.find('/') != std::string::npos)
+    throw InputError("keys --name: '" + name + "' is not a file name");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create the directory (" + ec.message() + ")");

@@ -47,8 +47,7 @@ ReplyStore::ReplyStore(std::string path, std::size_t capacity) : path_(std::move
     std::ostringstream ss;
     ss << f.rdbuf();
     const std::string all = ss.str();
-    if (all.compare(0, kHeader.size(), kHeader) != 0)
-      throw InputError(path_ + ": not a multiscope reply journal");
+    if (all.compare(0, kHeader.size(), kHeader) != 0) throw InputError(path_ + ": not a multiscope reply journal");
     size_t at = kHeader.size();
     while (at + 4 <= all.size()) {
       uint32_t n = 0;

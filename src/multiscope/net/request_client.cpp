@@ -26,7 +26,8 @@ std::optional<pb::Reply> RequestClient::request_once(const pb::Envelope& e, std:
   socket_->send(zmq::buffer(bytes), zmq::send_flags::none);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) return std::nullopt;
     zmq::pollitem_t item{socket_->handle(), 0, ZMQ_POLLIN, 0};
     try {

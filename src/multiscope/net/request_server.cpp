@@ -66,7 +66,7 @@ int RequestServer::serve_for(std::chrono::milliseconds timeout, const Handler& h
 
 void RequestServer::answer(std::vector<zmq::message_t>& frames, const Handler& handle, const Observer& observe) {
   // [identity, (empty delimiter from REQ), body]: the reply echoes all but the body.
-  if (frames.size() < 2) return;  // an identity alone: nothing to answer
+  if (frames.size() < 2) return;         // an identity alone: nothing to answer
   zmq::message_t& body = frames.back();  // gets() is not const in cppzmq
   std::string peer = "?";
   try {

@@ -17,8 +17,8 @@ namespace multiscope::net {
 
 struct PublisherOptions {
   std::string endpoint = "tcp://127.0.0.1:*";
-  std::string source;         // the node's name, in every message
-  bool curve = false;         // authenticated telemetry (subscribers checked by the ZapHandler)
+  std::string source;  // the node's name, in every message
+  bool curve = false;  // authenticated telemetry (subscribers checked by the ZapHandler)
   KeyPair server_keys;
   int send_high_water_mark = 1000;  // messages queued per subscriber before dropping
 };

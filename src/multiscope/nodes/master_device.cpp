@@ -99,7 +99,8 @@ struct KeyboardMaster::Saved {
 
 KeyboardMaster::KeyboardMaster(int fd, double hold_ms) : fd_(fd), hold_ms_(hold_ms), saved_(std::make_unique<Saved>()) {
   if (!isatty(fd_)) throw InputError("keyboard master: standard input is not a terminal");
-  if (tcgetattr(fd_, &saved_->attributes) != 0) throw InputError("keyboard master: cannot read the terminal's settings");
+  if (tcgetattr(fd_, &saved_->attributes) != 0)
+    throw InputError("keyboard master: cannot read the terminal's settings");
   termios raw = saved_->attributes;
   raw.c_lflag &= ~tcflag_t(ICANON | ECHO);
   raw.c_cc[VMIN] = 0;  // reads return at once, with what there is
@@ -139,17 +140,38 @@ std::optional<MasterSample> KeyboardMaster::poll() {
     }
     pending_.erase(0, 1);
     switch (c) {
-      case 'w': key({0, -1, 0}); break;
-      case 's': key({0, 1, 0}); break;
-      case 'd': key({1, 0, 0}); break;
-      case 'a': key({-1, 0, 0}); break;
-      case 'r': key({0, 0, 1}); break;
-      case 'f': key({0, 0, -1}); break;
-      case ' ': stop = true; break;
-      case 't': take = true; break;
-      case 'h': hand = true; break;
-      case 'q': quit = true; break;
-      default: break;
+      case 'w':
+        key({0, -1, 0});
+        break;
+      case 's':
+        key({0, 1, 0});
+        break;
+      case 'd':
+        key({1, 0, 0});
+        break;
+      case 'a':
+        key({-1, 0, 0});
+        break;
+      case 'r':
+        key({0, 0, 1});
+        break;
+      case 'f':
+        key({0, 0, -1});
+        break;
+      case ' ':
+        stop = true;
+        break;
+      case 't':
+        take = true;
+        break;
+      case 'h':
+        hand = true;
+        break;
+      case 'q':
+        quit = true;
+        break;
+      default:
+        break;
     }
   }
   if (stop) {

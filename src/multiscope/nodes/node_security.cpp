@@ -50,8 +50,7 @@ ClientSecurity client_security(const rig::NetworkSecurity& s, const std::string&
     if (out.client_keys.secret_z85.empty())
       throw InputError(s.client_secret_key_file + ": holds no secret key (a .pub file?)");
     out.server_public_z85 = s.server_public_key;
-    if (out.server_public_z85.empty())
-      out.server_public_z85 = net::load_key_file(s.server_secret_key_file).public_z85;
+    if (out.server_public_z85.empty()) out.server_public_z85 = net::load_key_file(s.server_secret_key_file).public_z85;
     return out;
   }
   const auto dir = keys_dir(state_dir);

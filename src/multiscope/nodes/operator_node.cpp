@@ -15,7 +15,8 @@ OperatorNode::OperatorNode(OperatorNodeOptions options, std::unique_ptr<MasterDe
   if (!master_) throw InputError("operator node: no master device");
   if (!(options_.scale_um_per_mm > 0)) throw InputError("operator node: scale_um_per_mm must be positive");
   if (!(options_.input_timeout_ms > 0)) throw InputError("operator node: input_timeout_ms must be positive");
-  if (!(options_.rate_hz > 0 && options_.rate_hz <= 1000)) throw InputError("operator node: rate_hz must be in (0, 1000]");
+  if (!(options_.rate_hz > 0 && options_.rate_hz <= 1000))
+    throw InputError("operator node: rate_hz must be in (0, 1000]");
   if (!(options_.lookahead_s > 0)) throw InputError("operator node: lookahead_s must be positive");
   if (options_.curve) zap_ = std::make_unique<net::ZapHandler>(context_, options_.authorised_client_keys, options_.log);
   net::RequestServerOptions so;
@@ -52,7 +53,8 @@ void OperatorNode::event(const std::string& name, const std::string& detail) {
 }
 
 void OperatorNode::run(const std::atomic<bool>& stop) {
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.rate_hz));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.rate_hz));
   auto next = Clock::now();
   bool said_finished = false;
   while (!stop && !quit_) {
@@ -64,7 +66,8 @@ void OperatorNode::run(const std::atomic<bool>& stop) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next - now);
     server_->serve_for(left, [this](const pb::Envelope& e) {
       if (!e.has_get_operator_status())
-        return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD, "the operator node serves get_operator_status only");
+        return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD,
+                                "the operator node serves get_operator_status only");
       pb::Reply r = net::ok_reply(e.command_id());
       *r.mutable_operator_status() = status();
       return r;

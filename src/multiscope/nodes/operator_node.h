@@ -40,7 +40,7 @@ struct OperatorNodeOptions {
   double input_timeout_ms = 100;  // dead-man: no input for this long stops the stage
   double rate_hz = 50;
   double lookahead_s = 0.1;
-  double wall_um = 200;           // the stylus feels the travel limit from this far
+  double wall_um = 200;  // the stylus feels the travel limit from this far
   double wall_n_per_um = 0.01;
   net::LogFn log;
   // Events for the operator's screen: ("take_over", ""), ("moving", ""), ("stop", reason), ...

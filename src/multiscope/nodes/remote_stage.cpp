@@ -11,10 +11,14 @@ namespace pb = net::pb;
 namespace {
 stage::MoveStatus to_status(pb::MoveState s) {
   switch (s) {
-    case pb::DONE: return stage::MoveStatus::done;
-    case pb::MOVE_REFUSED: return stage::MoveStatus::refused;
-    case pb::TIMED_OUT: return stage::MoveStatus::timed_out;
-    default: return stage::MoveStatus::stopped;
+    case pb::DONE:
+      return stage::MoveStatus::done;
+    case pb::MOVE_REFUSED:
+      return stage::MoveStatus::refused;
+    case pb::TIMED_OUT:
+      return stage::MoveStatus::timed_out;
+    default:
+      return stage::MoveStatus::stopped;
   }
 }
 
@@ -53,7 +57,8 @@ std::future<stage::MoveResult> RemoteStage::start(pb::Envelope e) {
   e.set_command_id(net::new_command_id());
   const std::string id = e.command_id();
   const std::optional<pb::Reply> r = client_->request(std::move(e));
-  if (!r) return ready({stage::MoveStatus::refused, "stage node " + client_->options().endpoint + " did not answer", {}, 0});
+  if (!r)
+    return ready({stage::MoveStatus::refused, "stage node " + client_->options().endpoint + " did not answer", {}, 0});
   if (!r->ok()) return ready(result_of(stage::MoveStatus::refused, r->reason(), r->move().position()));
   // The node ends the running move when a new one starts; so does its future here.
   if (pending_) pending_->done.set_value({stage::MoveStatus::stopped, "superseded by a new move", {}, 0});
@@ -121,7 +126,8 @@ void RemoteStage::poll_loop() {
     e.mutable_get_move_status()->set_move_command_id(pending_->command_id);
     const std::optional<pb::Reply> r = client_->request(std::move(e));
     if (!r) {
-      pending_->done.set_value({stage::MoveStatus::stopped, "stage node " + client_->options().endpoint + " stopped answering", {}, 0});
+      pending_->done.set_value(
+          {stage::MoveStatus::stopped, "stage node " + client_->options().endpoint + " stopped answering", {}, 0});
       pending_.reset();
       continue;
     }

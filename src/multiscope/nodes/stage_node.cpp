@@ -16,15 +16,21 @@ constexpr std::size_t kCompletionsKept = 256;
 
 pb::MoveState to_state(stage::MoveStatus s) {
   switch (s) {
-    case stage::MoveStatus::done: return pb::DONE;
-    case stage::MoveStatus::refused: return pb::MOVE_REFUSED;
-    case stage::MoveStatus::timed_out: return pb::TIMED_OUT;
-    case stage::MoveStatus::stopped: return pb::STOPPED;
+    case stage::MoveStatus::done:
+      return pb::DONE;
+    case stage::MoveStatus::refused:
+      return pb::MOVE_REFUSED;
+    case stage::MoveStatus::timed_out:
+      return pb::TIMED_OUT;
+    case stage::MoveStatus::stopped:
+      return pb::STOPPED;
   }
   return pb::MOVE_STATE_UNSPECIFIED;
 }
 
-std::string position_file(const std::string& dir) { return (std::filesystem::path(dir) / "stage-position.pb").string(); }
+std::string position_file(const std::string& dir) {
+  return (std::filesystem::path(dir) / "stage-position.pb").string();
+}
 
 stage::StagePosition load_position(const std::string& dir, const rig::StageTravel& t) {
   if (dir.empty()) return {0, 0, t.z_min_um};
@@ -86,10 +92,11 @@ void StageNode::run(const std::atomic<bool>& stop) {
 }
 
 void StageNode::turn(std::chrono::milliseconds max_wait) {
-  server_->serve_for(max_wait, [this](const pb::Envelope& e) { return handle(e); },
-                     [this](const pb::Envelope& e) {
-                       if (move_ && e.client() == controller_) last_heard_ = Clock::now();
-                     });
+  server_->serve_for(
+      max_wait, [this](const pb::Envelope& e) { return handle(e); },
+      [this](const pb::Envelope& e) {
+        if (move_ && e.client() == controller_) last_heard_ = Clock::now();
+      });
   const auto now = Clock::now();
   stage_->advance(std::chrono::duration<double>(now - last_advance_).count());
   last_advance_ = now;
@@ -99,7 +106,8 @@ void StageNode::turn(std::chrono::milliseconds max_wait) {
   if (now >= next_publish_) {
     publish_position();
     save_position();
-    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.publish_hz));
+    const auto period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.publish_hz));
     next_publish_ += period;
     if (next_publish_ < now) next_publish_ = now + period;  // fell behind: skip, do not burst
   }
@@ -249,7 +257,7 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
     }
     case pb::Envelope::kStop: {
       const std::string why = e.stop().reason().empty() ? "stop from client '" + e.client() + "'"
-                                                         : "stop from client '" + e.client() + "': " + e.stop().reason();
+                                                        : "stop from client '" + e.client() + "': " + e.stop().reason();
       stage_->stop(why);
       collect_finished_move();
       pb::Reply reply = net::ok_reply(e.command_id());
@@ -289,7 +297,8 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
       *reply.mutable_move() = it->second;
       return reply;
     }
-    default: break;  // another node's request
+    default:
+      break;  // another node's request
   }
   return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD, "the stage node does not serve " + net::payload_name(e));
 }

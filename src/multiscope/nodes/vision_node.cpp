@@ -135,7 +135,8 @@ void VisionNode::log(const std::string& line) const {
 }
 
 void VisionNode::run(const std::atomic<bool>& stop) {
-  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.frame_rate_hz));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / options_.frame_rate_hz));
   while (!stop) {
     const auto now = Clock::now();
     if (now >= next_frame_) {
@@ -213,7 +214,8 @@ void VisionNode::process_frame() {
       *it.mutable_frame_images() = images(stream_->views, stream_->quality, stream_->raw);
       publisher_->publish("vision.images", std::move(it));
       // On the schedule, not from now: a stream at the camera rate sends every frame.
-      const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / stream_->max_fps));
+      const auto period =
+          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / stream_->max_fps));
       stream_->next += period;
       if (stream_->next + period < now) stream_->next = now;
     }
@@ -282,7 +284,8 @@ void VisionNode::rebuild_tracker() {
   auto fresh = std::make_unique<track::MultiViewTracker>(views_);
   std::vector<pb::TargetState> states;
   for (const Target& t : targets_) {
-    const auto it = std::find_if(last_states_.begin(), last_states_.end(), [&](const pb::TargetState& s) { return s.id() == t.id; });
+    const auto it = std::find_if(last_states_.begin(), last_states_.end(),
+                                 [&](const pb::TargetState& s) { return s.id() == t.id; });
     if (it != last_states_.end() && it->tracked()) {
       fresh->add_target(t.model, cv::Point2d(it->x_um(), it->y_um()), it->angle_deg());
       states.push_back(*it);
@@ -312,8 +315,9 @@ pb::Reply VisionNode::add_target(const pb::Envelope& e) {
   } catch (const InputError& err) {
     return net::error_reply(e.command_id(), pb::UNKNOWN_PART, err.what());
   }
-  const int id = add_tracked(std::move(model), a.near() ? std::optional<cv::Point2d>(cv::Point2d(a.near_x_um(), a.near_y_um())) : std::nullopt,
-                             a.radius_um());
+  const int id = add_tracked(
+      std::move(model), a.near() ? std::optional<cv::Point2d>(cv::Point2d(a.near_x_um(), a.near_y_um())) : std::nullopt,
+      a.radius_um());
   log("target " + std::to_string(id) + ": part " + a.part() + " (from client '" + e.client() + "')");
   pb::Reply r = net::ok_reply(e.command_id());
   *r.mutable_targets() = target_list();
@@ -325,9 +329,11 @@ pb::Reply VisionNode::remove_target(const pb::Envelope& e) {
   const int id = e.remove_target().target_id();
   const auto it = std::find_if(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == id; });
   if (it == targets_.end())
-    return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET, "remove_target.target_id: no target " + std::to_string(id));
+    return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET,
+                            "remove_target.target_id: no target " + std::to_string(id));
   if (task_ && task_->target_id == id)
-    return net::error_reply(e.command_id(), pb::BUSY, "target " + std::to_string(id) + " is being centred (cancel the task first)");
+    return net::error_reply(e.command_id(), pb::BUSY,
+                            "target " + std::to_string(id) + " is being centred (cancel the task first)");
   targets_.erase(it);
   rebuild_tracker();
   pb::Reply r = net::ok_reply(e.command_id());
@@ -338,7 +344,8 @@ pb::Reply VisionNode::remove_target(const pb::Envelope& e) {
 pb::Reply VisionNode::get_frames(const pb::Envelope& e) {
   const pb::GetFrames& g = e.get_frames();
   const int q = g.jpeg_quality() == 0 ? 80 : g.jpeg_quality();
-  if (q < 1 || q > 100) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "get_frames.jpeg_quality: must be 1-100");
+  if (q < 1 || q > 100)
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "get_frames.jpeg_quality: must be 1-100");
   for (int v : g.views())
     if (v < 0 || size_t(v) >= cameras_->count())
       return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "get_frames.views: no view " + std::to_string(v));
@@ -370,12 +377,14 @@ pb::Reply VisionNode::center_target(const pb::Envelope& e) {
     return net::error_reply(e.command_id(), pb::BUSY, "the operator has the stage (until the operator hands back)");
   if (task_) return net::error_reply(e.command_id(), pb::BUSY, "task " + task_->id + " is running");
   if (c.tolerance_px() < 0 || c.timeout_s() < 0 || c.speed_um_s() < 0)
-    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "center_target: tolerance_px, timeout_s and speed_um_s must not be negative");
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT,
+                            "center_target: tolerance_px, timeout_s and speed_um_s must not be negative");
   int id = -1;
   if (c.by_id()) {
     id = c.target_id();
     if (std::none_of(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == id; }))
-      return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET, "center_target.target_id: no target " + std::to_string(id));
+      return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET,
+                              "center_target.target_id: no target " + std::to_string(id));
   } else {
     if (c.part().empty()) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "center_target.part: empty");
     for (const Target& t : targets_)
@@ -414,7 +423,8 @@ void VisionNode::start_task(const std::string& task_id, const pb::CenterTarget& 
   auto tracker = std::make_shared<track::MultiViewTracker>(views_);
   const size_t k = size_t(it - targets_.begin());
   if (k < last_states_.size() && last_states_[k].tracked())
-    tracker->add_target(it->model, cv::Point2d(last_states_[k].x_um(), last_states_[k].y_um()), last_states_[k].angle_deg());
+    tracker->add_target(it->model, cv::Point2d(last_states_[k].x_um(), last_states_[k].y_um()),
+                        last_states_[k].angle_deg());
   else if (it->near_um)
     tracker->add_target_near(it->model, *it->near_um, it->near_radius_um);
   else
@@ -557,8 +567,9 @@ pb::Reply VisionNode::task_status(const pb::Envelope& e) {
     return reply_with_task(e.command_id(), s);
   }
   if (last_task_ && (id.empty() || id == last_task_->task_id())) return reply_with_task(e.command_id(), *last_task_);
-  return net::error_reply(e.command_id(), pb::UNKNOWN_TASK,
-                          id.empty() ? "no task has run on this node" : "no task '" + id + "' here (or the node restarted)");
+  return net::error_reply(
+      e.command_id(), pb::UNKNOWN_TASK,
+      id.empty() ? "no task has run on this node" : "no task '" + id + "' here (or the node restarted)");
 }
 
 pb::Reply VisionNode::handle(const pb::Envelope& e) {
@@ -568,9 +579,12 @@ pb::Reply VisionNode::handle(const pb::Envelope& e) {
       *r.mutable_targets() = target_list();
       return r;
     }
-    case pb::Envelope::kAddTarget: return add_target(e);
-    case pb::Envelope::kRemoveTarget: return remove_target(e);
-    case pb::Envelope::kGetFrames: return get_frames(e);
+    case pb::Envelope::kAddTarget:
+      return add_target(e);
+    case pb::Envelope::kRemoveTarget:
+      return remove_target(e);
+    case pb::Envelope::kGetFrames:
+      return get_frames(e);
     case pb::Envelope::kStreamFrames: {
       const pb::StreamFrames& s = e.stream_frames();
       if (!s.enable()) {
@@ -581,24 +595,30 @@ pb::Reply VisionNode::handle(const pb::Envelope& e) {
       st.views.assign(s.views().begin(), s.views().end());
       for (int v : st.views)
         if (v < 0 || size_t(v) >= cameras_->count())
-          return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "stream_frames.views: no view " + std::to_string(v));
+          return net::error_reply(e.command_id(), pb::BAD_ARGUMENT,
+                                  "stream_frames.views: no view " + std::to_string(v));
       st.quality = s.jpeg_quality() == 0 ? 80 : s.jpeg_quality();
       if (st.quality < 1 || st.quality > 100)
         return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "stream_frames.jpeg_quality: must be 1-100");
       st.max_fps = s.max_fps() > 0 ? s.max_fps() : 10;
       if (s.lease_s() < 0) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "stream_frames.lease_s: negative");
       st.raw = s.raw();
-      st.until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s.lease_s() > 0 ? s.lease_s() : 10));
+      st.until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                    std::chrono::duration<double>(s.lease_s() > 0 ? s.lease_s() : 10));
       st.next = Clock::now();
       stream_ = std::move(st);
       return net::ok_reply(e.command_id());
     }
-    case pb::Envelope::kSetPipeline: return set_pipeline(e);
-    case pb::Envelope::kCenterTarget: return center_target(e);
-    case pb::Envelope::kGetTaskStatus: return task_status(e);
+    case pb::Envelope::kSetPipeline:
+      return set_pipeline(e);
+    case pb::Envelope::kCenterTarget:
+      return center_target(e);
+    case pb::Envelope::kGetTaskStatus:
+      return task_status(e);
     case pb::Envelope::kCancelTask: {
       if (!task_) return net::error_reply(e.command_id(), pb::UNKNOWN_TASK, "no task is running");
-      cancel_task("cancelled by client '" + e.client() + "'" + (e.cancel_task().reason().empty() ? "" : ": " + e.cancel_task().reason()));
+      cancel_task("cancelled by client '" + e.client() + "'" +
+                  (e.cancel_task().reason().empty() ? "" : ": " + e.cancel_task().reason()));
       return reply_with_task(e.command_id(), *last_task_);
     }
     case pb::Envelope::kTakeOver: {
@@ -621,7 +641,8 @@ pb::Reply VisionNode::handle(const pb::Envelope& e) {
       log("the operator ('" + e.client() + "') handed the stage back");
       pb::Reply r = net::ok_reply(e.command_id());
       if (e.hand_back().resume() && interrupted_ && !task_) {
-        const bool known = std::any_of(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == interrupted_->target_id(); });
+        const bool known = std::any_of(targets_.begin(), targets_.end(),
+                                       [&](const Target& t) { return t.id == interrupted_->target_id(); });
         if (known) {
           start_task(e.command_id(), *interrupted_, interrupted_->target_id());
           log("task " + e.command_id() + ": resumes centring " + interrupted_part_);
@@ -636,10 +657,13 @@ pb::Reply VisionNode::handle(const pb::Envelope& e) {
       interrupted_.reset();
       return r;
     }
-    case pb::Envelope::kHeartbeat: return net::ok_reply(e.command_id());
-    default: break;
+    case pb::Envelope::kHeartbeat:
+      return net::ok_reply(e.command_id());
+    default:
+      break;
   }
-  return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD, "the vision node does not serve " + net::payload_name(e));
+  return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD,
+                          "the vision node does not serve " + net::payload_name(e));
 }
 
 }  // namespace multiscope::nodes

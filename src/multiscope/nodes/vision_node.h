@@ -49,10 +49,10 @@ struct VisionNodeOptions {
   // The stage node: commands (a RemoteStage per task) and its telemetry.
   net::RequestClientOptions stage;
   net::SubscriberOptions stage_telemetry;
-  std::string parts_db;       // the parts database file (created with the demo part when missing)
+  std::string parts_db;  // the parts database file (created with the demo part when missing)
   bool ensure_demo_part = true;
   double frame_rate_hz = 30;
-  std::string state_dir;      // recent replies; "" = in memory
+  std::string state_dir;  // recent replies; "" = in memory
   net::LogFn log;
 };
 
@@ -109,7 +109,7 @@ class VisionNode {
 
   // Tracking (the loop's).
   std::unique_ptr<track::MultiViewTracker> tracker_;
-  std::vector<Target> targets_;  // in the tracker's order
+  std::vector<Target> targets_;                    // in the tracker's order
   std::vector<net::pb::TargetState> last_states_;  // of the last frame, in the tracker's order
   int next_target_id_ = 1;
 
@@ -137,7 +137,7 @@ class VisionNode {
   uint64_t task_frame_ = 0;
   stage::StagePosition task_frame_stage_;  // where the stage was for task_frames_
   std::unique_ptr<Task> task_;
-  std::optional<net::pb::TaskStatus> last_task_;  // the newest finished or running task
+  std::optional<net::pb::TaskStatus> last_task_;      // the newest finished or running task
   std::optional<net::pb::CenterTarget> interrupted_;  // the task the operator's take-over stopped
   std::string interrupted_part_;
   bool operator_in_control_ = false;

@@ -29,7 +29,10 @@ void divide_flat_field(std::vector<std::vector<cv::Mat>>& shots) {
     for (auto& s : shots) {
       cv::Mat f;
       s[v].convertTo(f, CV_32F);
-      if (sum.empty()) sum = f; else sum += f;
+      if (sum.empty())
+        sum = f;
+      else
+        sum += f;
     }
     sum /= double(shots.size());
     const double sigma = 0.08 * std::min(sum.cols, sum.rows);
@@ -152,7 +155,10 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
         if (f[v].type() != CV_8UC1) throw InputError("calibration: views must be 8-bit grey");
         cv::Mat fv;
         f[v].convertTo(fv, CV_32F);
-        if (sum[v].empty()) sum[v] = fv; else sum[v] += fv;
+        if (sum[v].empty())
+          sum[v] = fv;
+        else
+          sum[v] += fv;
       }
     }
     std::vector<cv::Mat> mean(nv);
@@ -210,17 +216,17 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
       so.angles = {-2, 2};
       so.min_score = kMinScore;
       const cv::Point2d pred = g.to_px(rg.to_um(rcentre));
-      so.region = cv::Rect(int(pred.x) - 3 * kSearchWindowPx, int(pred.y) - 3 * kSearchWindowPx,
-                           6 * kSearchWindowPx, 6 * kSearchWindowPx) &
+      so.region = cv::Rect(int(pred.x) - 3 * kSearchWindowPx, int(pred.y) - 3 * kSearchWindowPx, 6 * kSearchWindowPx,
+                           6 * kSearchWindowPx) &
                   cv::Rect(0, 0, img.cols, img.rows);
       const auto found = match::find_matches(pm, img, so);
       if (found.empty())
         throw InputError("calibration: view " + rig.cameras[v].name + " does not show the reference view's patch");
       q = {found[0].x + (scx - mcx), found[0].y + (scy - mcy)};
     }
-    const cv::Rect box = cv::Rect(int(std::lround(q.x)) - half, int(std::lround(q.y)) - half, plan.patch_px,
-                                  plan.patch_px) &
-                         cv::Rect(0, 0, img.cols, img.rows);
+    const cv::Rect box =
+        cv::Rect(int(std::lround(q.x)) - half, int(std::lround(q.y)) - half, plan.patch_px, plan.patch_px) &
+        cv::Rect(0, 0, img.cols, img.rows);
     if (box.width != plan.patch_px || box.height != plan.patch_px)
       throw InputError("calibration: the patch leaves view " + rig.cameras[v].name);
     cv::Scalar mean, sd;
@@ -243,9 +249,9 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
       const cv::Point2d p = origin_px[v] + d;
       match::SearchOptions so;
       so.min_score = kMinScore;
-      so.region = cv::Rect(int(p.x) - kSearchWindowPx, int(p.y) - kSearchWindowPx, 2 * kSearchWindowPx,
-                           2 * kSearchWindowPx) &
-                  cv::Rect(0, 0, imgs[v].cols, imgs[v].rows);
+      so.region =
+          cv::Rect(int(p.x) - kSearchWindowPx, int(p.y) - kSearchWindowPx, 2 * kSearchWindowPx, 2 * kSearchWindowPx) &
+          cv::Rect(0, 0, imgs[v].cols, imgs[v].rows);
       if (so.region->area() == 0) continue;
       const auto found = match::find_matches(models[v], imgs[v], so);
       if (found.empty()) continue;

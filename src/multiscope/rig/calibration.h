@@ -21,8 +21,8 @@ struct StagePoint {
 
 struct AffineFit {
   cv::Matx23d px_from_stage = cv::Matx23d::zeros();
-  double rms_px = 0;   // residual of the inliers
-  double rms_um = 0;   // the same, in stage micrometres
+  double rms_px = 0;  // residual of the inliers
+  double rms_um = 0;  // the same, in stage micrometres
   int inliers = 0;
   int samples = 0;
 };

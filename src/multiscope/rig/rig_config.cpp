@@ -80,7 +80,8 @@ CameraConfig camera_from_json(const json& j, const std::string& path) {
   c.source = r.text_or("source", "sim");
   const bool known = c.source == "sim" || c.source.rfind("file:", 0) == 0 || c.source.rfind("video:", 0) == 0 ||
                      c.source.rfind("device:", 0) == 0;
-  if (!known) throw InputError(r.key("source") + ": '" + c.source + "' is not sim, file:PATTERN, video:PATH or device:N");
+  if (!known)
+    throw InputError(r.key("source") + ": '" + c.source + "' is not sim, file:PATTERN, video:PATH or device:N");
   const double zoom = r.number("zoom");
   if (!(zoom > 0)) throw InputError(r.key("zoom") + ": must be positive");
   const auto size = r.numbers("size_px", 2);
@@ -131,9 +132,13 @@ json camera_to_json(const CameraConfig& c) {
     const auto& m = g.px_from_um;
     geometry["affine"] = {{m(0, 0), m(0, 1), m(0, 2)}, {m(1, 0), m(1, 1), m(1, 2)}};
   }
-  json j = {{"name", c.name},         {"source", c.source},   {"zoom", g.zoom},
-            {"size_px", {g.size_px.width, g.size_px.height}}, {"geometry", geometry},
-            {"pipeline", c.pipeline}, {"calibrated", c.calibrated}};
+  json j = {{"name", c.name},
+            {"source", c.source},
+            {"zoom", g.zoom},
+            {"size_px", {g.size_px.width, g.size_px.height}},
+            {"geometry", geometry},
+            {"pipeline", c.pipeline},
+            {"calibrated", c.calibrated}};
   return j;
 }
 // A ZeroMQ endpoint: tcp://HOST:PORT (PORT may be *), ipc://PATH or inproc://NAME.
@@ -232,14 +237,15 @@ RigConfig rig_preset(const std::string& name) {
     const char* name;
     double zoom;
     const char* pipeline;
-  } cams[] = {{"low", 1.0, "levels:black=30"}, {"mid", 1.5, "levels:black=30,white=150"},
+  } cams[] = {{"low", 1.0, "levels:black=30"},
+              {"mid", 1.5, "levels:black=30,white=150"},
               {"high", 3.0, "levels:black=30,white=110"}};
   for (const auto& c : cams) {
     CameraConfig cc;
     cc.name = c.name;
     cc.source = "sim";
-    cc.geometry = ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0,
-                                                {319.5, 239.5});
+    cc.geometry =
+        ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0, {319.5, 239.5});
     // The paper rig's cameras are ideal and alike: nothing to correct. The
     // realistic rig's differ in brightness as the paper's did (its optics
     // are set so that the paper's references fit) and add periodic and

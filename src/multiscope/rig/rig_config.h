@@ -16,8 +16,8 @@ struct CameraConfig {
   // sequence, printf-style or a single file), "video:PATH", "device:N" (V4L2).
   std::string source = "sim";
   ViewGeometry geometry;
-  bool calibrated = false;   // geometry measured by `multiscope calibrate`
-  std::string pipeline;      // noise-exclusion pipeline text (docs/filter.md)
+  bool calibrated = false;  // geometry measured by `multiscope calibrate`
+  std::string pipeline;     // noise-exclusion pipeline text (docs/filter.md)
 };
 
 // Stage travel and speed (the paper's Nanomotors: 5 mm travel, 1 mm/s).
@@ -38,10 +38,10 @@ struct NetworkSecurity {
   // The stage node's key pair. "" (the presets): the node makes one in its
   // state folder on first start, with one local client key it authorises.
   std::string server_secret_key_file;
-  std::string server_public_key;       // for clients: the node's public key
-  std::string client_secret_key_file;  // the pair this rig's clients use
+  std::string server_public_key;                    // for clients: the node's public key
+  std::string client_secret_key_file;               // the pair this rig's clients use
   std::vector<std::string> authorized_client_keys;  // public keys allowed to command
-  bool authenticate_telemetry = false;  // telemetry on CURVE too (same keys)
+  bool authenticate_telemetry = false;              // telemetry on CURVE too (same keys)
   bool configured() const { return !server_secret_key_file.empty() || !server_public_key.empty(); }
 };
 

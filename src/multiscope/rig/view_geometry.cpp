@@ -18,8 +18,8 @@ ViewGeometry ViewGeometry::from_parameters(std::string name, double zoom, cv::Si
   v.size_px = size_px;
   const double a = rotation_deg * kPi / 180.0, s = 1.0 / um_per_px;
   // getRotationMatrix2D's convention: [cos sin; -sin cos] turns ccw on screen.
-  v.px_from_um = cv::Matx23d(s * std::cos(a), s * std::sin(a), center_px.x, -s * std::sin(a), s * std::cos(a),
-                             center_px.y);
+  v.px_from_um =
+      cv::Matx23d(s * std::cos(a), s * std::sin(a), center_px.x, -s * std::sin(a), s * std::cos(a), center_px.y);
   return v;
 }
 
@@ -67,8 +67,9 @@ cv::RotatedRect map_rotated_rect(const ViewGeometry& from, const ViewGeometry& t
   cv::Point2f pts[4];
   r.points(pts);  // bottomLeft, topLeft, topRight, bottomRight
   const cv::Point2d c = map_point(from, to, r.center);
-  const cv::Point2d p0 = map_point(from, to, pts[0]), p1 = map_point(from, to, pts[1]), p2 = map_point(from, to, pts[2]);
-  const cv::Point2d hvec = p1 - p0, wvec = p2 - p1;  // height side, width side
+  const cv::Point2d p0 = map_point(from, to, pts[0]), p1 = map_point(from, to, pts[1]),
+                    p2 = map_point(from, to, pts[2]);
+  const cv::Point2d hvec = p1 - p0, wvec = p2 - p1;               // height side, width side
   const double angle = std::atan2(wvec.y, wvec.x) * 180.0 / kPi;  // clockwise on screen, as RotatedRect
   return cv::RotatedRect(cv::Point2f(float(c.x), float(c.y)), cv::Size2f(float(cv::norm(wvec)), float(cv::norm(hvec))),
                          float(angle));

@@ -15,7 +15,7 @@ namespace multiscope::rig {
 
 struct ViewGeometry {
   std::string name;
-  double zoom = 1.0;            // nominal magnification
+  double zoom = 1.0;  // nominal magnification
   cv::Size size_px{640, 480};
   cv::Matx23d px_from_um = cv::Matx23d(1, 0, 0, 0, 1, 0);
 
@@ -31,8 +31,8 @@ struct ViewGeometry {
   double angle_to_view_deg(double world_angle_deg) const { return world_angle_deg + rotation_deg(); }
   double angle_to_world_deg(double view_angle_deg) const { return view_angle_deg - rotation_deg(); }
 
-  double um_per_px() const;      // geometric mean of the two axes' scales
-  double rotation_deg() const;   // of the view against the world axes, ccw on screen
+  double um_per_px() const;     // geometric mean of the two axes' scales
+  double rotation_deg() const;  // of the view against the world axes, ccw on screen
   cv::Point2d center_px() const { return {px_from_um(0, 2), px_from_um(1, 2)}; }
   // The field of view in world micrometres: its four corners, clockwise from
   // the image's top-left, and its size.

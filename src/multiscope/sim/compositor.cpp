@@ -14,7 +14,8 @@ constexpr double kMinBlurSigmaPx = 0.05;
 cv::Rect pixel_bounds(const std::vector<Polygon>& polys) {
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
   for (const Polygon& p : polys)
-    for (const cv::Point2d& q : p) x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
+    for (const cv::Point2d& q : p)
+      x0 = std::min(x0, q.x), y0 = std::min(y0, q.y), x1 = std::max(x1, q.x), y1 = std::max(y1, q.y);
   if (x0 > x1) return {};
   // Pixel i covers [i - 0.5, i + 0.5); clamp far outside so ints cannot overflow.
   auto lo = [](double v) { return int(std::floor(std::clamp(v, -1e8, 1e8) + 0.5)); };

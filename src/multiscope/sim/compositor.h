@@ -14,7 +14,7 @@ namespace multiscope::sim {
 
 // px_from_local maps the shape's um to this view's pixels. scratch is reused
 // between calls to save allocations.
-void draw_object(const ObjectShape& shape, const cv::Matx23d& px_from_local, double blur_sigma_px,
-                 cv::Mat& radiance32f, CoverageRaster& scratch);
+void draw_object(const ObjectShape& shape, const cv::Matx23d& px_from_local, double blur_sigma_px, cv::Mat& radiance32f,
+                 CoverageRaster& scratch);
 
 }  // namespace multiscope::sim

@@ -16,8 +16,7 @@ void CoverageRaster::add_polygon(const std::vector<cv::Point2d>& px) {
   const double ox = area_.x - 0.5, oy = area_.y - 0.5;
   // One orientation for all polygons, so that neighbours add instead of cancel.
   double twice_area = 0;
-  for (size_t i = 0, n = px.size(); i < n; ++i)
-    twice_area += px[i].x * px[(i + 1) % n].y - px[(i + 1) % n].x * px[i].y;
+  for (size_t i = 0, n = px.size(); i < n; ++i) twice_area += px[i].x * px[(i + 1) % n].y - px[(i + 1) % n].x * px[i].y;
   const double sign = twice_area < 0 ? -1.0 : 1.0;
   for (size_t i = 0, n = px.size(); i < n; ++i) {
     const cv::Point2d& a = px[i];

@@ -63,7 +63,8 @@ MicroscopeSimulator MicroscopeSimulator::with_objects(std::vector<PlacedPart> pa
 cv::Mat MicroscopeSimulator::render_ideal(int camera, cv::Point2d stage_um, bool defocus) const {
   const Impl& s = *impl_;
   s.check_camera(camera);
-  if (!std::isfinite(stage_um.x) || !std::isfinite(stage_um.y)) throw InputError("simulator: stage position is not finite");
+  if (!std::isfinite(stage_um.x) || !std::isfinite(stage_um.y))
+    throw InputError("simulator: stage position is not finite");
   const CameraOptics& cam = s.optics.cameras[size_t(camera)];
   cv::Mat image;
   s.plate->render(camera, stage_um, image);
@@ -75,7 +76,8 @@ cv::Mat MicroscopeSimulator::render_ideal(int camera, cv::Point2d stage_um, bool
   const cv::Matx23d& px_from_um = cam.truth.px_from_um;
   for (size_t i = 0; i < s.parts.size(); ++i) {
     const PlacedPart& p = s.scene.parts[i];
-    const cv::Matx23d m = compose(px_from_um, world_from_local({p.x_um + stage_um.x, p.y_um + stage_um.y}, p.angle_deg));
+    const cv::Matx23d m =
+        compose(px_from_um, world_from_local({p.x_um + stage_um.x, p.y_um + stage_um.y}, p.angle_deg));
     draw_object(s.parts[i], m, defocus ? cam.defocus_sigma_px(s.parts[i].z_um) : 0.0, image, raster);
   }
   if (s.gripper) {  // on the manipulator, above the parts: drawn last, not moved by the stage

@@ -15,8 +15,8 @@
 // which keeps the plate and sensor and only rebuilds the object outlines.
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "multiscope/sim/optics.h"

@@ -14,10 +14,11 @@ constexpr double kUmPerPxAtZoom1 = 14.39;  // Table 3: 1000 um = 69.5 px at zoom
 const cv::Size kSensor{640, 480};
 const cv::Point2d kImageCentre{(640 - 1) / 2.0, (480 - 1) / 2.0};
 
-CameraOptics ideal_camera(const char* name, double nominal_zoom, double actual_zoom, double rotation_deg, cv::Point2d centre_px) {
+CameraOptics ideal_camera(const char* name, double nominal_zoom, double actual_zoom, double rotation_deg,
+                          cv::Point2d centre_px) {
   CameraOptics c;
-  c.truth = rig::ViewGeometry::from_parameters(name, nominal_zoom, kSensor,
-                                               kUmPerPxAtZoom1 / actual_zoom, rotation_deg, centre_px);
+  c.truth = rig::ViewGeometry::from_parameters(name, nominal_zoom, kSensor, kUmPerPxAtZoom1 / actual_zoom, rotation_deg,
+                                               centre_px);
   return c;
 }
 

@@ -16,7 +16,7 @@ namespace multiscope::sim {
 // One sinusoid of periodic (fixed-pattern) noise: amplitude * sin(2 pi (fu u + fv v) + phase)
 // at pixel (u, v). The paper removes such noise with a 0/1 mask in the frequency domain.
 struct Grating {
-  double amplitude = 0;                   // grey levels
+  double amplitude = 0;                    // grey levels
   cv::Point2d frequency_cyc_per_px{0, 0};  // (fu, fv), |f| < 0.5 to stay below Nyquist
   double phase_rad = 0;
 };
@@ -25,8 +25,8 @@ struct CameraOptics {
   rig::ViewGeometry truth;  // the view's true geometry (what calibration should find)
   // Frame grey = gain * vignetting(u, v) * radiance + offset + periodic + noise, saturated to 0..255.
   double gain = 1.0;
-  double offset = 0.0;       // grey levels
-  double vignetting = 0.0;   // fractional fall-off at the image corners (0.2 = corners at 80 %)
+  double offset = 0.0;      // grey levels
+  double vignetting = 0.0;  // fractional fall-off at the image corners (0.2 = corners at 80 %)
   std::vector<Grating> periodic;
   double read_noise_sigma = 0.0;  // grey levels, Gaussian
   double shot_noise = 0.0;        // noise variance per grey level of signal (Poisson-like)

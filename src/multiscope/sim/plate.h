@@ -36,11 +36,11 @@ class PlateRenderer {
  private:
   struct Octave {
     double texel_um = 0;
-    double weight = 0;         // grey levels (contrast folded in)
+    double weight = 0;          // grey levels (contrast folded in)
     std::vector<cv::Mat> mips;  // CV_32F, zero mean, periodic
   };
   struct Cache {
-    cv::Mat grey8;        // the plate seen at stage 0, view pixels (-margin .. size + margin)
+    cv::Mat grey8;  // the plate seen at stage 0, view pixels (-margin .. size + margin)
     cv::Point margin_px;
   };
   int mip_level(const Octave& o, int camera) const;

@@ -35,8 +35,7 @@ void validate(const Scene& scene) {
     check(finite(s.height_um) && s.height_um >= 0, who, "height_um must be >= 0");
     check(finite(s.lead_length_um) && s.lead_length_um >= 0, who, "lead_length_um must be >= 0");
     check(positive(s.lead_width_um), who, "lead_width_um must be positive");
-    check(finite(s.lead_pitch_um) && s.lead_pitch_um > s.lead_width_um, who,
-          "lead_pitch_um must exceed lead_width_um");
+    check(finite(s.lead_pitch_um) && s.lead_pitch_um > s.lead_width_um, who, "lead_pitch_um must exceed lead_width_um");
     check(finite(p.x_um) && finite(p.y_um) && finite(p.angle_deg), who, "pose must be finite");
   }
   if (scene.gripper) {

@@ -21,12 +21,12 @@ struct PartSpec {
   std::string name = "IC";
   double width_um = 600;
   double length_um = 1200;
-  double height_um = 300;        // top face above the plate: what defocuses it
-  double lead_length_um = 80;    // beyond the body, on each long side
+  double height_um = 300;      // top face above the plate: what defocuses it
+  double lead_length_um = 80;  // beyond the body, on each long side
   double lead_width_um = 60;
-  double lead_pitch_um = 150;    // leads per side = as many as fit the length
-  bool marking = true;           // glyphs and pin-1 dimple (false: a symmetric part)
-  uint64_t seed = 1;             // marking pattern and body shade
+  double lead_pitch_um = 150;  // leads per side = as many as fit the length
+  bool marking = true;         // glyphs and pin-1 dimple (false: a symmetric part)
+  uint64_t seed = 1;           // marking pattern and body shade
 };
 
 struct PlacedPart {
@@ -42,10 +42,10 @@ struct Gripper {
   double x_um = 0, y_um = 0;
   double angle_deg = 0;
   double opening_um = 700;
-  double jaw_length_um = 1800;   // visible length of each jaw, back from its tip
-  double jaw_width_um = 220;     // at the base; the outer edge tapers to tip_width_um
+  double jaw_length_um = 1800;  // visible length of each jaw, back from its tip
+  double jaw_width_um = 220;    // at the base; the outer edge tapers to tip_width_um
   double tip_width_um = 90;
-  double z_um = 150;             // height of the jaws above the plate (for defocus)
+  double z_um = 150;  // height of the jaws above the plate (for defocus)
 };
 
 // The stage plate: a band-limited random texture with detail at every zoom

@@ -23,8 +23,7 @@ Polygon rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1
 // Marking: two lines of glyphs, each a 3x5 grid of random cells (at least
 // five on, so every glyph reads as a character), cells of one glyph merged
 // into one polygon each by rows of adjacent cells.
-void add_marking(double top_x0, double top_y0, double top_x1, double top_y1, Rng& rng,
-                 Layer& marking) {
+void add_marking(double top_x0, double top_y0, double top_x1, double top_y1, Rng& rng, Layer& marking) {
   const double top_w = top_y1 - top_y0, top_l = top_x1 - top_x0;
   const double glyph_h = 0.26 * top_w, cell = glyph_h / 5, glyph_w = 3 * cell, gap = 1.2 * cell;
   const int per_line = std::max(1, int((0.62 * top_l + gap) / (glyph_w + gap)));
@@ -123,8 +122,8 @@ ObjectShape gripper_shape(const Gripper& g) {
     shape.silhouette.push_back(jaw);
     // A specular strip along the jaw, between 35 % and 60 % of its width.
     const double xe = -0.08 * L;
-    highlight.polygons.push_back(
-        {at(-L, 0.60 * width_at(-L)), at(xe, 0.60 * width_at(xe)), at(xe, 0.35 * width_at(xe)), at(-L, 0.35 * width_at(-L))});
+    highlight.polygons.push_back({at(-L, 0.60 * width_at(-L)), at(xe, 0.60 * width_at(xe)), at(xe, 0.35 * width_at(xe)),
+                                  at(-L, 0.35 * width_at(-L))});
   }
   shape.layers = {std::move(jaws), std::move(highlight)};
   return shape;
@@ -137,9 +136,9 @@ cv::Matx23d world_from_local(cv::Point2d p, double angle_deg) {
 }
 
 cv::Matx23d compose(const cv::Matx23d& b, const cv::Matx23d& a) {
-  return {b(0, 0) * a(0, 0) + b(0, 1) * a(1, 0), b(0, 0) * a(0, 1) + b(0, 1) * a(1, 1),
+  return {b(0, 0) * a(0, 0) + b(0, 1) * a(1, 0),           b(0, 0) * a(0, 1) + b(0, 1) * a(1, 1),
           b(0, 0) * a(0, 2) + b(0, 1) * a(1, 2) + b(0, 2), b(1, 0) * a(0, 0) + b(1, 1) * a(1, 0),
-          b(1, 0) * a(0, 1) + b(1, 1) * a(1, 1), b(1, 0) * a(0, 2) + b(1, 1) * a(1, 2) + b(1, 2)};
+          b(1, 0) * a(0, 1) + b(1, 1) * a(1, 1),           b(1, 0) * a(0, 2) + b(1, 1) * a(1, 2) + b(1, 2)};
 }
 
 cv::Point2d apply(const cv::Matx23d& m, cv::Point2d p) {

@@ -21,8 +21,8 @@ struct ObjectShape {
   // Convex pieces whose union is the object's silhouette (body and leads,
   // or the two jaws): what visibility is decided on.
   std::vector<Polygon> silhouette;
-  double z_um = 0;       // the height that sets its defocus
-  cv::Size2d size_um;    // length x width, as ground truth reports it
+  double z_um = 0;     // the height that sets its defocus
+  cv::Size2d size_um;  // length x width, as ground truth reports it
 };
 
 // The IC of spec: leads, bevelled body, top, marking glyphs, pin-1 dimple.

@@ -24,7 +24,8 @@ double wrap_deg(double a) {  // to (-180, 180]
 bool overlaps(const Polygon& p, double x0, double y0, double x1, double y1) {
   constexpr double eps = 1e-9;
   double px0 = 1e300, py0 = 1e300, px1 = -1e300, py1 = -1e300;
-  for (const auto& q : p) px0 = std::min(px0, q.x), py0 = std::min(py0, q.y), px1 = std::max(px1, q.x), py1 = std::max(py1, q.y);
+  for (const auto& q : p)
+    px0 = std::min(px0, q.x), py0 = std::min(py0, q.y), px1 = std::max(px1, q.x), py1 = std::max(py1, q.y);
   if (px1 <= x0 + eps || px0 >= x1 - eps || py1 <= y0 + eps || py0 >= y1 - eps) return false;
   const cv::Point2d box[4] = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
   for (size_t i = 0, n = p.size(); i < n; ++i) {
@@ -107,9 +108,12 @@ const json& array(const json& j, const char* key) {
 
 std::string to_string(Visibility v) {
   switch (v) {
-    case Visibility::full: return "full";
-    case Visibility::partial: return "partial";
-    case Visibility::none: break;
+    case Visibility::full:
+      return "full";
+    case Visibility::partial:
+      return "partial";
+    case Visibility::none:
+      break;
   }
   return "none";
 }
@@ -160,19 +164,29 @@ void to_json(json& j, const FrameTruth& t) {
   for (const ObjectTruth& o : t.objects) {
     json per_view = json::array();
     for (const ViewTruth& v : o.views) {
-      json jv = {{"view", v.view},         {"center_px", xy(v.center_px)}, {"angle_deg", v.angle_deg},
-                 {"size_px", wh(v.size_px)}, {"visibility", to_string(v.visibility)}};
+      json jv = {{"view", v.view},
+                 {"center_px", xy(v.center_px)},
+                 {"angle_deg", v.angle_deg},
+                 {"size_px", wh(v.size_px)},
+                 {"visibility", to_string(v.visibility)}};
       if (o.kind == "gripper") jv["opening_px"] = v.opening_px;
       per_view.push_back(std::move(jv));
     }
-    json jo = {{"kind", o.kind},           {"name", o.name},           {"index", o.index},
-               {"plate_um", xy(o.plate_um)}, {"world_um", xy(o.world_um)}, {"angle_deg", o.angle_deg},
-               {"size_um", wh(o.size_um)},   {"height_um", o.height_um}, {"views", std::move(per_view)}};
+    json jo = {{"kind", o.kind},
+               {"name", o.name},
+               {"index", o.index},
+               {"plate_um", xy(o.plate_um)},
+               {"world_um", xy(o.world_um)},
+               {"angle_deg", o.angle_deg},
+               {"size_um", wh(o.size_um)},
+               {"height_um", o.height_um},
+               {"views", std::move(per_view)}};
     if (o.kind == "gripper") jo["opening_um"] = o.opening_um;
     objects.push_back(std::move(jo));
   }
-  j = {{"format", "multiscope-sim-truth"}, {"version", 1},          {"frame", t.frame_index},
-       {"stage_um", xy(t.stage_um)},        {"views", std::move(views)}, {"objects", std::move(objects)}};
+  j = {{"format", "multiscope-sim-truth"}, {"version", 1},
+       {"frame", t.frame_index},           {"stage_um", xy(t.stage_um)},
+       {"views", std::move(views)},        {"objects", std::move(objects)}};
 }
 
 void from_json(const json& j, FrameTruth& t) {

@@ -16,28 +16,28 @@ namespace multiscope::sim {
 // none: no pixel of the object's outline is in the image; full: the whole
 // outline (body and leads; both jaws) is inside; partial: anything between.
 enum class Visibility { none, partial, full };
-std::string to_string(Visibility v);       // "none", "partial", "full"
+std::string to_string(Visibility v);                      // "none", "partial", "full"
 Visibility visibility_from_string(const std::string& s);  // InputError otherwise
 
 struct ViewTruth {
-  std::string view;           // the view's name
-  cv::Point2d center_px;      // pixel centres at integers
-  double angle_deg = 0;       // world angle + the view's rotation
-  cv::Size2d size_px;         // size_um in this view's pixels
-  double opening_px = 0;      // gripper only
+  std::string view;       // the view's name
+  cv::Point2d center_px;  // pixel centres at integers
+  double angle_deg = 0;   // world angle + the view's rotation
+  cv::Size2d size_px;     // size_um in this view's pixels
+  double opening_px = 0;  // gripper only
   Visibility visibility = Visibility::none;
 };
 
 struct ObjectTruth {
-  std::string kind;           // "part" or "gripper"
-  std::string name;           // the part's spec name, or "gripper"
-  int index = 0;              // position in Scene::parts (0 for the gripper)
-  cv::Point2d plate_um;       // parts: pose on the plate; gripper: = world_um
-  cv::Point2d world_um;       // plate_um + stage for parts
-  double angle_deg = 0;       // world
-  cv::Size2d size_um;         // body length x width (part), jaw length x outer span (gripper)
-  double height_um = 0;       // part top / gripper jaws above the plate
-  double opening_um = 0;      // gripper only
+  std::string kind;              // "part" or "gripper"
+  std::string name;              // the part's spec name, or "gripper"
+  int index = 0;                 // position in Scene::parts (0 for the gripper)
+  cv::Point2d plate_um;          // parts: pose on the plate; gripper: = world_um
+  cv::Point2d world_um;          // plate_um + stage for parts
+  double angle_deg = 0;          // world
+  cv::Size2d size_um;            // body length x width (part), jaw length x outer span (gripper)
+  double height_um = 0;          // part top / gripper jaws above the plate
+  double opening_um = 0;         // gripper only
   std::vector<ViewTruth> views;  // one per camera, in camera order
 };
 

@@ -14,12 +14,12 @@
 namespace multiscope::stage {
 
 struct StageDynamics {
-  double accel_um_s2 = 5000;       // coarse stepping acceleration
-  double coarse_resolution_um = 0.5; // coarse step size
-  double fine_range_um = 5;        // the piezo takes over within this distance
-  double fine_resolution_um = 0.01;  // 10 nm
+  double accel_um_s2 = 5000;          // coarse stepping acceleration
+  double coarse_resolution_um = 0.5;  // coarse step size
+  double fine_range_um = 5;           // the piezo takes over within this distance
+  double fine_resolution_um = 0.01;   // 10 nm
   double fine_time_constant_s = 0.01;
-  double settle_time_s = 0.02;     // within fine resolution for this long = settled
+  double settle_time_s = 0.02;  // within fine resolution for this long = settled
 };
 
 class SimulatedStage : public Stage {

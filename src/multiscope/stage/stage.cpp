@@ -7,10 +7,14 @@ namespace multiscope::stage {
 
 std::string to_string(MoveStatus s) {
   switch (s) {
-    case MoveStatus::done: return "done";
-    case MoveStatus::refused: return "refused";
-    case MoveStatus::timed_out: return "timed_out";
-    case MoveStatus::stopped: return "stopped";
+    case MoveStatus::done:
+      return "done";
+    case MoveStatus::refused:
+      return "refused";
+    case MoveStatus::timed_out:
+      return "timed_out";
+    case MoveStatus::stopped:
+      return "stopped";
   }
   return "unknown";
 }

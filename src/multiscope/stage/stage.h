@@ -19,15 +19,15 @@ std::string to_string(MoveStatus s);
 
 struct MoveResult {
   MoveStatus status = MoveStatus::done;
-  std::string reason;         // why it was refused, timed out or stopped
-  StagePosition position;     // where the stage was when the move ended
-  double duration_s = 0;      // from command to settled (stage clock)
+  std::string reason;      // why it was refused, timed out or stopped
+  StagePosition position;  // where the stage was when the move ended
+  double duration_s = 0;   // from command to settled (stage clock)
 };
 
 struct MoveRequest {
   StagePosition target;
-  double speed_um_s = 0;      // 0 = the stage's current velocity setting
-  double timeout_s = 30;      // stage clock; the stage stops when it passes
+  double speed_um_s = 0;  // 0 = the stage's current velocity setting
+  double timeout_s = 30;  // stage clock; the stage stops when it passes
 };
 
 class Stage {

@@ -29,7 +29,8 @@ cv::Point2d object_center(cv::Point2d model_px, double turn_deg, cv::Point2d off
 }  // namespace
 
 cv::Point2d object_center_px(const TargetModel& model, int view, cv::Point2d match_px, double match_angle_deg) {
-  const cv::Point2d off = size_t(view) < model.center_offset_px.size() ? model.center_offset_px[size_t(view)] : cv::Point2d();
+  const cv::Point2d off =
+      size_t(view) < model.center_offset_px.size() ? model.center_offset_px[size_t(view)] : cv::Point2d();
   return object_center(match_px, match_angle_deg, off);
 }
 
@@ -70,7 +71,8 @@ int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> i
 
 int MultiViewTracker::add_target_near(TargetModel model, cv::Point2d near_um, double radius_um) {
   if (!(radius_um > 0) || !std::isfinite(near_um.x) || !std::isfinite(near_um.y))
-    throw InputError("tracker: target " + model.name + ": the acquisition hint needs a finite point and a positive radius");
+    throw InputError("tracker: target " + model.name +
+                     ": the acquisition hint needs a finite point and a positive radius");
   const int id = add_target(std::move(model));
   tracks_.back().near_um = near_um;
   tracks_.back().near_radius_um = radius_um;
@@ -190,7 +192,8 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
   if (t.near_um) {  // search only around the hint
     const cv::Point2d c = g.to_px(*t.near_um);
     const double r = t.near_radius_um / g.um_per_px();
-    const cv::Rect want(int(std::floor(c.x - r)), int(std::floor(c.y - r)), int(std::ceil(2 * r)) + 1, int(std::ceil(2 * r)) + 1);
+    const cv::Rect want(int(std::floor(c.x - r)), int(std::floor(c.y - r)), int(std::ceil(2 * r)) + 1,
+                        int(std::ceil(2 * r)) + 1);
     const cv::Rect in = want & cv::Rect(0, 0, frames[size_t(v)].cols, frames[size_t(v)].rows);
     if (in.area() <= 0) return false;
     so.region = in;

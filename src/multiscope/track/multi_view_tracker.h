@@ -34,34 +34,34 @@ struct TargetModel {
 cv::Point2d object_center_px(const TargetModel& model, int view, cv::Point2d match_px, double match_angle_deg);
 
 struct TrackerOptions {
-  double min_score = 75;          // percent, per view (similar parts score 60-70)
-  double window_px = 12;          // search radius around the prediction (plus motion)
-  double angle_window_deg = 8;    // search +- this around the predicted angle
-  double precision_px = 0.05;     // one view's position precision, px (its weight)
-  double gate_um = 25;            // views further than this from the fused estimate are dropped
-  int lost_after_frames = 2;      // frames without any view before re-acquisition
-  double edge_margin_px = 2;      // a view searches a target only when its model fits this far inside
+  double min_score = 75;        // percent, per view (similar parts score 60-70)
+  double window_px = 12;        // search radius around the prediction (plus motion)
+  double angle_window_deg = 8;  // search +- this around the predicted angle
+  double precision_px = 0.05;   // one view's position precision, px (its weight)
+  double gate_um = 25;          // views further than this from the fused estimate are dropped
+  int lost_after_frames = 2;    // frames without any view before re-acquisition
+  double edge_margin_px = 2;    // a view searches a target only when its model fits this far inside
 };
 
 struct ViewObservation {
-  bool expected = false;   // the prediction lies in this view
-  bool found = false;      // a match above the minimum score
-  bool used = false;       // taken into the fused estimate
-  cv::Point2d px;          // matched position
-  double angle_deg = 0;    // in the view
+  bool expected = false;  // the prediction lies in this view
+  bool found = false;     // a match above the minimum score
+  bool used = false;      // taken into the fused estimate
+  cv::Point2d px;         // matched position
+  double angle_deg = 0;   // in the view
   double score = 0;
 };
 
 struct TargetState {
   std::string name;
-  bool tracked = false;          // measured this frame
+  bool tracked = false;  // measured this frame
   int lost_frames = 0;
-  cv::Point2d um;                // fused world position
+  cv::Point2d um;  // fused world position
   cv::Point2d velocity_um_s;
-  double angle_deg = 0;          // world angle
+  double angle_deg = 0;  // world angle
   cv::Size2d size_um;
   std::vector<ViewObservation> views;
-  std::vector<cv::Point2d> px;   // the fused position in each view's pixels
+  std::vector<cv::Point2d> px;  // the fused position in each view's pixels
 };
 
 struct TargetDistance {

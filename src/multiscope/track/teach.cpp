@@ -29,7 +29,8 @@ TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& fr
       const cv::Point2d p = views[v].to_px(c);
       x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
     }
-    const cv::Rect box(int(std::floor(x0 + 0.5)), int(std::floor(y0 + 0.5)), int(std::floor(x1 + 0.5)) - int(std::floor(x0 + 0.5)) + 1,
+    const cv::Rect box(int(std::floor(x0 + 0.5)), int(std::floor(y0 + 0.5)),
+                       int(std::floor(x1 + 0.5)) - int(std::floor(x0 + 0.5)) + 1,
                        int(std::floor(y1 + 0.5)) - int(std::floor(y0 + 0.5)) + 1);
     if (box.width < min_side_px || box.height < min_side_px) continue;
     if ((box & cv::Rect(0, 0, frames[v].cols, frames[v].rows)) != box) continue;

@@ -21,7 +21,6 @@ namespace multiscope::track {
 // where the plate moves), left out of the mask.
 TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& frames,
                          const std::vector<rig::ViewGeometry>& views, const cv::RotatedRect& region_um,
-                         cv::Size2d size_um, int min_side_px = 12,
-                         const std::vector<cv::RotatedRect>& exclude_um = {});
+                         cv::Size2d size_um, int min_side_px = 12, const std::vector<cv::RotatedRect>& exclude_um = {});
 
 }  // namespace multiscope::track

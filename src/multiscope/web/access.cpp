@@ -21,7 +21,8 @@ BindAddress parse_bind_address(const std::string& text, const std::string& what)
   if (b.host.empty()) throw InputError(what + " '" + text + "': no host");
   if (!port_text.empty()) {
     for (char c : port_text)
-      if (!std::isdigit(static_cast<unsigned char>(c))) throw InputError(what + " '" + text + "': the port is not a number");
+      if (!std::isdigit(static_cast<unsigned char>(c)))
+        throw InputError(what + " '" + text + "': the port is not a number");
     if (port_text.size() > 5 || std::stoi(port_text) > 65535)
       throw InputError(what + " '" + text + "': the port is above 65535");
     b.port = std::stoi(port_text);

@@ -16,8 +16,9 @@ nlohmann::json page_config(const rig::RigConfig& rig) {
                      {"width_px", g.size_px.width},
                      {"height_px", g.size_px.height},
                      {"um_per_px", g.um_per_px()},
-                     {"px_from_um", {{g.px_from_um(0, 0), g.px_from_um(0, 1), g.px_from_um(0, 2)},
-                                     {g.px_from_um(1, 0), g.px_from_um(1, 1), g.px_from_um(1, 2)}}}});
+                     {"px_from_um",
+                      {{g.px_from_um(0, 0), g.px_from_um(0, 1), g.px_from_um(0, 2)},
+                       {g.px_from_um(1, 0), g.px_from_um(1, 1), g.px_from_um(1, 2)}}}});
     if (g.zoom < rig.cameras[std::size_t(low)].geometry.zoom) low = int(i);
     if (g.zoom > rig.cameras[std::size_t(high)].geometry.zoom) high = int(i);
   }

@@ -9,12 +9,18 @@ namespace multiscope::web {
 namespace {
 const char* state_name(net::pb::MoveState s) {
   switch (s) {
-    case net::pb::MOVING: return "moving";
-    case net::pb::DONE: return "done";
-    case net::pb::MOVE_REFUSED: return "refused";
-    case net::pb::TIMED_OUT: return "timed out";
-    case net::pb::STOPPED: return "stopped";
-    default: return "unknown";
+    case net::pb::MOVING:
+      return "moving";
+    case net::pb::DONE:
+      return "done";
+    case net::pb::MOVE_REFUSED:
+      return "refused";
+    case net::pb::TIMED_OUT:
+      return "timed out";
+    case net::pb::STOPPED:
+      return "stopped";
+    default:
+      return "unknown";
   }
 }
 }  // namespace

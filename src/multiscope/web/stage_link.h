@@ -28,7 +28,7 @@ struct StageReadout {
   bool known = false;  // a position arrived (telemetry or a request)
   double x_um = 0, y_um = 0, z_um = 0;
   bool moving = false;
-  double age_s = 0;  // since the position was sent
+  double age_s = 0;                               // since the position was sent
   std::string last_move_state, last_move_reason;  // the newest move's end ("" before one)
 };
 

@@ -23,17 +23,24 @@ json box_corners(double cx, double cy, double angle_deg, double length_px, doubl
   const double a = angle_deg * M_PI / 180.0;
   const double ux = std::cos(a) * length_px / 2, uy = -std::sin(a) * length_px / 2;
   const double vx = std::sin(a) * width_px / 2, vy = std::cos(a) * width_px / 2;
-  return json::array({{cx - ux - vx, cy - uy - vy}, {cx + ux - vx, cy + uy - vy}, {cx + ux + vx, cy + uy + vy},
+  return json::array({{cx - ux - vx, cy - uy - vy},
+                      {cx + ux - vx, cy + uy - vy},
+                      {cx + ux + vx, cy + uy + vy},
                       {cx - ux + vx, cy - uy + vy}});
 }
 
 std::string task_state_name(pb::TaskState s) {
   switch (s) {
-    case pb::TASK_RUNNING: return "running";
-    case pb::TASK_SUCCEEDED: return "succeeded";
-    case pb::TASK_FAILED: return "failed";
-    case pb::TASK_CANCELLED: return "cancelled";
-    default: return "unknown";
+    case pb::TASK_RUNNING:
+      return "running";
+    case pb::TASK_SUCCEEDED:
+      return "succeeded";
+    case pb::TASK_FAILED:
+      return "failed";
+    case pb::TASK_CANCELLED:
+      return "cancelled";
+    default:
+      return "unknown";
   }
 }
 }  // namespace
@@ -120,32 +127,37 @@ void VisionLink::on_images(const pb::FrameImages& images) {
         if (!o.expected()) continue;
         const double x = o.found() ? o.x_px() : o.fused_x_px(), y = o.found() ? o.y_px() : o.fused_y_px();
         const double angle = o.found() ? o.angle_deg() : g.angle_to_view_deg(t.angle_deg());
-        targets.push_back({{"id", t.id()},
-                           {"part", t.name()},
-                           {"found", o.found()},
-                           {"score", o.score()},
-                           {"center_px", {x, y}},
-                           {"corners_px", box_corners(x, y, angle, t.length_um() / g.um_per_px(), t.width_um() / g.um_per_px())}});
+        targets.push_back(
+            {{"id", t.id()},
+             {"part", t.name()},
+             {"found", o.found()},
+             {"score", o.score()},
+             {"center_px", {x, y}},
+             {"corners_px", box_corners(x, y, angle, t.length_um() / g.um_per_px(), t.width_um() / g.um_per_px())}});
       }
     }
     meta["targets"] = targets;
-    if (const auto l = levels_in_pipeline(pipelines_[std::size_t(v)])) meta["levels"] = {{"black", l->black}, {"white", l->white}};
+    if (const auto l = levels_in_pipeline(pipelines_[std::size_t(v)]))
+      meta["levels"] = {{"black", l->black}, {"white", l->white}};
     latest_[std::size_t(v)] = {images.frame(), image.jpeg(), std::move(meta)};
   }
   frame_cv_.notify_all();
 }
 
 std::optional<ViewFrame> VisionLink::next_frame(int view, std::uint64_t after, std::chrono::milliseconds wait) {
-  if (view < 0 || std::size_t(view) >= latest_.size()) throw InputError("view " + std::to_string(view) + ": no such view");
+  if (view < 0 || std::size_t(view) >= latest_.size())
+    throw InputError("view " + std::to_string(view) + ": no such view");
   std::unique_lock<std::mutex> lock(mu_);
   last_watched_ = Clock::now();
-  if (!frame_cv_.wait_for(lock, wait, [&] { return quit_ || latest_[std::size_t(view)].seq > after; })) return std::nullopt;
+  if (!frame_cv_.wait_for(lock, wait, [&] { return quit_ || latest_[std::size_t(view)].seq > after; }))
+    return std::nullopt;
   if (quit_) return std::nullopt;
   return latest_[std::size_t(view)];
 }
 
 std::pair<std::uint64_t, filter::Histogram> VisionLink::histogram(int view) {
-  if (view < 0 || std::size_t(view) >= latest_.size()) throw InputError("view " + std::to_string(view) + ": no such view");
+  if (view < 0 || std::size_t(view) >= latest_.size())
+    throw InputError("view " + std::to_string(view) + ": no such view");
   std::string jpeg;
   std::uint64_t seq = 0;
   {
@@ -165,7 +177,8 @@ std::pair<std::uint64_t, filter::Histogram> VisionLink::histogram(int view) {
 }
 
 std::string VisionLink::set_levels(int view, double black, double white) {
-  if (view < 0 || std::size_t(view) >= latest_.size()) throw InputError("view " + std::to_string(view) + ": no such view");
+  if (view < 0 || std::size_t(view) >= latest_.size())
+    throw InputError("view " + std::to_string(view) + ": no such view");
   std::string text;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -189,7 +202,8 @@ std::string VisionLink::center_part(const std::string& part, double x_um, double
   if (!listed.ok()) throw InputError("vision node: " + listed.reason());
   int target_id = -1;
   for (const pb::TargetState& t : listed.targets().targets())
-    if (t.name() == part && t.tracked() && std::hypot(t.x_um() - x_um, t.y_um() - y_um) <= radius_um) target_id = t.id();
+    if (t.name() == part && t.tracked() && std::hypot(t.x_um() - x_um, t.y_um() - y_um) <= radius_um)
+      target_id = t.id();
   if (target_id < 0) {
     pb::Envelope add;
     pb::AddTarget* a = add.mutable_add_target();

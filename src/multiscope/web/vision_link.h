@@ -29,8 +29,8 @@ namespace multiscope::web {
 struct VisionLinkOptions {
   net::RequestClientOptions commands;
   net::SubscriberOptions telemetry;
-  rig::RigConfig rig;       // views' geometry (box sizes) and the starting pipelines
-  double stream_fps = 30;   // asked of the node while pages watch
+  rig::RigConfig rig;      // views' geometry (box sizes) and the starting pipelines
+  double stream_fps = 30;  // asked of the node while pages watch
   int jpeg_quality = 80;
 };
 

@@ -22,7 +22,9 @@ void reply_json(httplib::Response& res, const json& body, int status = 200) {
   res.set_content(body.dump(), "application/json");
 }
 
-void reply_error(httplib::Response& res, int status, const std::string& why) { reply_json(res, {{"error", why}}, status); }
+void reply_error(httplib::Response& res, int status, const std::string& why) {
+  reply_json(res, {{"error", why}}, status);
+}
 
 json body_of(const httplib::Request& req) {
   if (req.body.empty()) return json::object();
@@ -64,10 +66,12 @@ WebNode::WebNode(WebNodeOptions options) : options_(std::move(options)) {
   add_routes();
   if (!server_->set_mount_point("/", options_.assets_dir))
     throw InputError("--assets " + options_.assets_dir + ": not a folder");
-  port_ = options_.bind.port == 0 ? server_->bind_to_any_port(options_.bind.host)
-                                  : (server_->bind_to_port(options_.bind.host, options_.bind.port) ? options_.bind.port : -1);
+  port_ = options_.bind.port == 0
+              ? server_->bind_to_any_port(options_.bind.host)
+              : (server_->bind_to_port(options_.bind.host, options_.bind.port) ? options_.bind.port : -1);
   if (port_ <= 0)
-    throw InputError("--bind " + options_.bind.host + ":" + std::to_string(options_.bind.port) + ": cannot bind (in use?)");
+    throw InputError("--bind " + options_.bind.host + ":" + std::to_string(options_.bind.port) +
+                     ": cannot bind (in use?)");
 }
 
 WebNode::~WebNode() {
@@ -161,7 +165,8 @@ void WebNode::add_routes() {
   add_view_routes();
 
   const std::string parts_db = options_.parts_db;
-  s.Get("/api/parts", [parts_db](const httplib::Request&, httplib::Response& res) { reply_json(res, parts_json(parts_db)); });
+  s.Get("/api/parts",
+        [parts_db](const httplib::Request&, httplib::Response& res) { reply_json(res, parts_json(parts_db)); });
 }
 
 }  // namespace multiscope::web
@@ -205,7 +210,8 @@ void WebNode::add_view_routes() {
     const std::string part = b.value("part", std::string());
     if (part.empty()) throw InputError("center: part is required");
     const int view = int(number_field(b, "view", 0));
-    if (view < 0 || std::size_t(view) >= options_.rig.cameras.size()) throw InputError("center: no view " + std::to_string(view));
+    if (view < 0 || std::size_t(view) >= options_.rig.cameras.size())
+      throw InputError("center: no view " + std::to_string(view));
     const rig::ViewGeometry& g = options_.rig.cameras[std::size_t(view)].geometry;
     const cv::Point2d um = g.to_um({number_field(b, "x_px", 0), number_field(b, "y_px", 0)});
     // Near enough: within the part's own length of the click.
@@ -215,7 +221,8 @@ void WebNode::add_view_routes() {
     const std::string task_id = vision_->center_part(part, um.x, um.y, radius_um);
     log("centre " + part + " near (" + std::to_string(um.x) + ", " + std::to_string(um.y) + ") um: task " + task_id);
     json t = vision_->task();
-    if (t.empty() || t.value("task_id", "") != task_id) t = {{"task_id", task_id}, {"state", "running"}, {"part", part}};
+    if (t.empty() || t.value("task_id", "") != task_id)
+      t = {{"task_id", task_id}, {"state", "running"}, {"part", part}};
     reply_json(res, t);
   });
   s.Get("/api/task", [this](const httplib::Request&, httplib::Response& res) {

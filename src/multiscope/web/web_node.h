@@ -28,8 +28,8 @@ struct WebNodeOptions {
   rig::RigConfig rig;
   std::optional<StageLinkOptions> stage;    // none: the stage routes answer 503
   std::optional<VisionLinkOptions> vision;  // none: no views (the view routes answer 503)
-  std::string parts_db;                   // "" or a missing file: no parts
-  int http_threads = 16;  // each open view holds one during its long poll
+  std::string parts_db;                     // "" or a missing file: no parts
+  int http_threads = 16;                    // each open view holds one during its long poll
   net::LogFn log;
 };
 
