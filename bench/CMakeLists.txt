@@ -1,5 +1,5 @@
 add_executable(multiscope_bench bench_match.cpp bench_sim.cpp bench_filter.cpp)
-target_link_libraries(multiscope_bench PRIVATE multiscope::core benchmark::benchmark ${OpenCV_LIBS})
+target_link_libraries(multiscope_bench PRIVATE multiscope::library benchmark::benchmark ${OpenCV_LIBS})
 # bench_filter.cpp times FFTW against cv::dft directly.
 target_link_libraries(multiscope_bench PRIVATE PkgConfig::FFTW3F)
 # bench_net.cpp: the stage node and telemetry on loopback (ZeroMQ).

@@ -10,4 +10,4 @@ add_library(multiscope_experiments
 )
 add_library(multiscope::experiments ALIAS multiscope_experiments)
 target_include_directories(multiscope_experiments PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(multiscope_experiments PUBLIC multiscope::core nlohmann_json::nlohmann_json)
+target_link_libraries(multiscope_experiments PUBLIC multiscope::library nlohmann_json::nlohmann_json)

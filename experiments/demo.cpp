@@ -51,7 +51,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   // The operator points at the part in the low zoom (a click a few pixels
   // off its centre): of the two identical ICs, this one is to be centred.
   const sim::FrameTruth before = cams.simulator().truth({0, 0}, 0);
-  const rig::ViewGeometry& low = rig.views[0];
+  const geometry::ViewGeometry& low = rig.views[0];
   const cv::Point2d click_px = before.objects[0].views[0].center_px + cv::Point2d(3, -2);
   const int target = tracker.add_target_near(ic, low.to_um(click_px), 0.5 * spec.length_um);
   const control::ServoResult sr = control::center_target(tracker, target, high, io, o.servo);
@@ -68,7 +68,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   {
     const stage::StagePosition s = st.position();
     const sim::FrameTruth truth = cams.simulator().truth({s.x_um, s.y_um}, frame);
-    const rig::ViewGeometry& g = rig.true_views[size_t(high)];
+    const geometry::ViewGeometry& g = rig.true_views[size_t(high)];
     const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
     r.servo.true_residual_px = cv::norm(truth_px(truth.objects[0], size_t(high)) - centre);
     r.servo.true_residual_um = r.servo.true_residual_px * g.um_per_px();
@@ -85,7 +85,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   const stage::StagePosition centred = st.position();
   control::SineTrajectory sine;
   // As wide as asked, but within the travel on both sides of the centred position.
-  const rig::StageTravel& tr = rig.rig.stage;
+  const stage::StageTravel& tr = rig.rig.stage;
   sine.amplitude_um =
       std::max(0.0, std::min({o.sweep_amplitude_um, tr.x_max_um - centred.x_um - 1, centred.x_um - tr.x_min_um - 1}));
   sine.period_s = o.sweep_period_s;
@@ -143,16 +143,16 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   return r;
 }
 
-std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views, const std::vector<rig::ViewGeometry>& geometry,
+std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views, const std::vector<geometry::ViewGeometry>& geometry,
                                     const track::TrackFrame& frame, const std::vector<track::TargetModel>& models) {
   std::vector<cv::Mat> out;
   const size_t high = geometry.size() - 1;
   for (size_t v = 0; v < views.size(); ++v) {
     cv::Mat c;
     cv::cvtColor(views[v], c, cv::COLOR_GRAY2BGR);
-    const rig::ViewGeometry& g = geometry[v];
+    const geometry::ViewGeometry& g = geometry[v];
     if (v != high) {  // the high zoom's field
-      const rig::ViewGeometry& h = geometry[high];
+      const geometry::ViewGeometry& h = geometry[high];
       std::vector<cv::Point> poly;
       for (const cv::Point2d corner :
            {cv::Point2d(-0.5, -0.5), cv::Point2d(h.size_px.width - 0.5, -0.5),

@@ -38,7 +38,7 @@ ServoRun servo_once(const ExperimentRig& rig, const track::TargetModel& model, c
   // Truth: where the part really is in the high zoom, against its centre.
   const stage::StagePosition s = st.position();
   const sim::FrameTruth truth = cams.simulator().truth({s.x_um, s.y_um}, frame);
-  const rig::ViewGeometry& g = rig.true_views[size_t(high)];
+  const geometry::ViewGeometry& g = rig.true_views[size_t(high)];
   const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
   const cv::Point2d at = truth.objects.at(part).views[size_t(high)].center_px;
   run.true_residual_px = cv::norm(at - centre);
@@ -52,11 +52,11 @@ ServoRunsResult run_servo(const ExperimentRig& rig, const ServoRunsOptions& o) {
   const track::TargetModel model = teach_part(rig, spec);
   // Starts: inside the low-zoom field with the whole part in it, and where
   // the stage can bring the part to the high zoom's centre (travel).
-  const rig::ViewGeometry& low = rig.views[0];
+  const geometry::ViewGeometry& low = rig.views[0];
   const cv::Size2d fov = low.fov_um();
   const double r_um = 0.5 * std::hypot(spec.length_um, spec.width_um + 2 * spec.lead_length_um) + 60;
   const cv::Point2d c = low.to_um({(low.size_px.width - 1) / 2.0, (low.size_px.height - 1) / 2.0});
-  const rig::StageTravel& tr = rig.rig.stage;
+  const stage::StageTravel& tr = rig.rig.stage;
   const double x0 = std::max(c.x - fov.width / 2 + r_um, -tr.x_max_um + 50),
                x1 = std::min(c.x + fov.width / 2 - r_um, -tr.x_min_um - 50);
   const double y0 = std::max(c.y - fov.height / 2 + r_um, -tr.y_max_um + 50),

@@ -32,8 +32,8 @@ struct ExperimentRig {
   // The bare plate under those optics, built once: every scene of the rig is
   // this with other objects (building a simulator renders its plate caches).
   std::optional<sim::MicroscopeSimulator> plate;
-  std::vector<rig::ViewGeometry> views;       // what the vision uses
-  std::vector<rig::ViewGeometry> true_views;  // the simulator's, for scoring only
+  std::vector<geometry::ViewGeometry> views;       // what the vision uses
+  std::vector<geometry::ViewGeometry> true_views;  // the simulator's, for scoring only
   bool calibrated = false;
   double calibration_s = 0;  // wall time spent calibrating
   uint64_t seed = 1;

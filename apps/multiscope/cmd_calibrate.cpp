@@ -38,11 +38,11 @@ void run_calibrate(const CalibrateArgs& a) {
   };
   const rig::CalibrationPlan plan = rig::default_plan(r, a.grid, a.frames);
   const auto result = rig::calibrate_views(r, capture, plan);
-  const std::vector<rig::ViewGeometry> truth = simulator.true_views();
+  const std::vector<geometry::ViewGeometry> truth = simulator.true_views();
 
   nlohmann::json views = nlohmann::json::array();
   for (size_t v = 0; v < result.size(); ++v) {
-    const rig::ViewGeometry& g = result[v].geometry;
+    const geometry::ViewGeometry& g = result[v].geometry;
     nlohmann::json j = view_json(g);
     j["residual_px"] = result[v].fit.rms_px;
     j["residual_um"] = result[v].fit.rms_um;

@@ -199,7 +199,7 @@ void run_teach(const PartsArgs& a) {
   // Models are cut from the frames as the tracker sees them.
   CameraPipelines pipelines(r);
   frames = pipelines.apply(frames);
-  std::vector<rig::ViewGeometry> views;
+  std::vector<geometry::ViewGeometry> views;
   for (const auto& c : r.cameras) views.push_back(c.geometry);
   const db::TaughtModels taught = db::teach_from_view(a.name, frames, views, view, roi, part.size_um);
   parts.set_models(a.name, taught);

@@ -8,7 +8,7 @@
 
 namespace multiscope::cli {
 
-nlohmann::json view_json(const rig::ViewGeometry& g) {
+nlohmann::json view_json(const geometry::ViewGeometry& g) {
   const auto fov = g.fov_um();
   return {{"name", g.name},
           {"zoom", g.zoom},

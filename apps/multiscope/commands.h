@@ -5,7 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 
 namespace multiscope::cli {
 
@@ -27,6 +27,6 @@ void add_task_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
 
 // A view's geometry as JSON (shared by rig show and calibrate).
-nlohmann::json view_json(const rig::ViewGeometry& g);
+nlohmann::json view_json(const geometry::ViewGeometry& g);
 
 }  // namespace multiscope::cli

@@ -25,7 +25,7 @@ TEST_F(DemoPart, AFreshDatabaseGetsTheIcOnceAndItIsFoundWhereItIs) {
   EXPECT_EQ(p.size_um, cv::Size2d(1200, 600));
   ASSERT_TRUE(p.models);
   ASSERT_EQ(p.models->views.size(), 3u);
-  std::vector<rig::ViewGeometry> views;
+  std::vector<geometry::ViewGeometry> views;
   for (const auto& c : rig.cameras) views.push_back(c.geometry);
   const track::TargetModel t = to_target_model(p, views);
   const cv::Point2d stage(260, -190);
@@ -48,7 +48,7 @@ TEST_F(DemoPart, TheStoredIcDrivesSelectiveFieldOfView) {
     PartsDb db = PartsDb::open(file("fresh.sqlite"));
     ensure_demo_part(db, rig, simulator);
   }
-  std::vector<rig::ViewGeometry> views;
+  std::vector<geometry::ViewGeometry> views;
   for (const auto& c : rig.cameras) views.push_back(c.geometry);
   const track::TargetModel model =
       to_target_model(PartsDb::open(file("fresh.sqlite"), PartsDb::Access::read_only).get("IC"), views);

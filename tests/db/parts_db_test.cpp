@@ -187,7 +187,7 @@ TEST_F(Parts, ModelsOfOtherMagnificationsFitNoView) {
   const TaughtIc ic;
   PartsDb db = PartsDb::open(file("p.sqlite"));
   db.add_if_missing({.name = "IC", .size_um = {1200, 600}}, ic.models);
-  std::vector<rig::ViewGeometry> views = ic.sim.true_views();
+  std::vector<geometry::ViewGeometry> views = ic.sim.true_views();
   for (auto& v : views) v.zoom *= 2.5;
   try {
     to_target_model(db.get("IC"), views);

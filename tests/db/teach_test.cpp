@@ -132,7 +132,7 @@ TEST(ParseRoi, RectanglesAndTurnedRectangles) {
 }
 
 TEST(RegionMapping, ThereAndBackThroughARotatedView) {
-  const auto v = rig::ViewGeometry::from_parameters("v", 1.5, {640, 480}, 9.6, 3.0, {300.2, 250.7});
+  const auto v = geometry::ViewGeometry::from_parameters("v", 1.5, {640, 480}, 9.6, 3.0, {300.2, 250.7});
   const cv::RotatedRect um(cv::Point2f(120, -80), cv::Size2f(1200, 760), -25);
   const cv::RotatedRect px = region_um_to_px(v, um);
   EXPECT_NEAR(px.size.width, 1200 / 9.6, 1e-3);

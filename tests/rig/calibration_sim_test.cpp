@@ -27,7 +27,7 @@ void calibrate_preset(const std::string& name) {
   const auto result = calibrate_views(rig, capture, default_plan(rig));
   const auto truth = simulator.true_views();
   for (size_t v = 0; v < result.size(); ++v) {
-    const ViewGeometry& g = result[v].geometry;
+    const geometry::ViewGeometry& g = result[v].geometry;
     const double scale = (g.um_per_px() / truth[v].um_per_px() - 1) * 100;
     const double rot = g.rotation_deg() - truth[v].rotation_deg();
     const double ctr = cv::norm(g.center_px() - truth[v].center_px());

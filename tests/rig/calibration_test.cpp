@@ -19,15 +19,15 @@ struct PlateRig {
   static constexpr double kPlateUmPerPx = 4.0;
   cv::Mat plate;
   cv::Point2d plate_origin_px;
-  std::vector<ViewGeometry> truth;
+  std::vector<geometry::ViewGeometry> truth;
   double noise_sigma = 0;
 
   PlateRig() {
     plate = image::random_texture({3000, 2400}, 11, 6.0, 40, 215);
     plate_origin_px = {1500, 1200};
-    truth = {ViewGeometry::from_parameters("low", 1.0, {640, 480}, 14.39 * 1.0012, 0.41, {322.7, 237.15}),
-             ViewGeometry::from_parameters("mid", 1.5, {640, 480}, 14.39 / 1.497, -0.63, {317.2, 242.6}),
-             ViewGeometry::from_parameters("high", 3.0, {640, 480}, 14.39 / 2.996, 0.0, {319.5, 239.5})};
+    truth = {geometry::ViewGeometry::from_parameters("low", 1.0, {640, 480}, 14.39 * 1.0012, 0.41, {322.7, 237.15}),
+             geometry::ViewGeometry::from_parameters("mid", 1.5, {640, 480}, 14.39 / 1.497, -0.63, {317.2, 242.6}),
+             geometry::ViewGeometry::from_parameters("high", 3.0, {640, 480}, 14.39 / 2.996, 0.0, {319.5, 239.5})};
   }
 
   cv::Mat render(size_t v, cv::Point2d stage_um, uint64_t seed) const {
@@ -65,8 +65,8 @@ void expect_recovers_truth(const PlateRig& pr) {
   const auto result = calibrate_views(rig, capture, default_plan(rig));
   ASSERT_EQ(result.size(), 3u);
   for (size_t v = 0; v < 3; ++v) {
-    const ViewGeometry& g = result[v].geometry;
-    const ViewGeometry& t = pr.truth[v];
+    const geometry::ViewGeometry& g = result[v].geometry;
+    const geometry::ViewGeometry& t = pr.truth[v];
     const double scale_err_pct = (g.um_per_px() / t.um_per_px() - 1) * 100;
     const double rot_err = g.rotation_deg() - t.rotation_deg();
     const double ctr_err = cv::norm(g.center_px() - t.center_px());

@@ -91,7 +91,7 @@ TEST(SimTruth, PosesInWorldAndEveryView) {
   EXPECT_DOUBLE_EQ(t.objects[2].angle_deg, -160);  // wrapped to (-180, 180]
   for (const ObjectTruth& o : t.objects)
     for (size_t v = 0; v < 3; ++v) {
-      const rig::ViewGeometry& view = t.views[v];
+      const geometry::ViewGeometry& view = t.views[v];
       EXPECT_EQ(o.views[v].view, view.name);
       const cv::Point2d px = view.to_px(o.world_um);
       EXPECT_NEAR(o.views[v].center_px.x, px.x, 1e-9);

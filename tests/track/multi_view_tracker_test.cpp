@@ -37,7 +37,7 @@ cv::RotatedRect part_region(const sim::PlacedPart& p, cv::Point2d stage_um, doub
 
 struct TrackScene {
   sim::MicroscopeSimulator sim;
-  std::vector<rig::ViewGeometry> views;
+  std::vector<geometry::ViewGeometry> views;
   std::vector<TargetModel> models;
   std::vector<filter::Pipeline> pipelines;  // the rig preset's, one per camera
   // The frames as the tracker sees them: through each camera's pipeline.

@@ -13,5 +13,4 @@ foreach(suite stage views centre)
     RUN_SERIAL TRUE)
 endforeach()
 
-multiscope_test(test_web web_units_test.cpp)
-target_link_libraries(test_web PRIVATE multiscope::web)
+multiscope_test(test_web web_units_test.cpp LINK multiscope::web)

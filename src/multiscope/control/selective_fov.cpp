@@ -21,7 +21,7 @@ ServoResult center_target(track::MultiViewTracker& tracker, int target, int high
   if (!(opt.tolerance_px > 0) || !(opt.frame_interval_s > 0) || !(opt.gain > 0) || opt.stable_frames < 1)
     throw InputError("servo: tolerance, frame interval, gain and stable frames must be positive");
   const double speed = std::min(opt.speed_um_s, io.stage->limits().max_speed_um_s);
-  const rig::ViewGeometry& high = views[size_t(high_view)];
+  const geometry::ViewGeometry& high = views[size_t(high_view)];
   const cv::Point2d centre_px((high.size_px.width - 1) / 2.0, (high.size_px.height - 1) / 2.0);
   const cv::Point2d goal_um = high.to_um(centre_px);
 

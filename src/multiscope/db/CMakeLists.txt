@@ -8,4 +8,4 @@ add_library(multiscope_db
   demo_part.cpp
 )
 add_library(multiscope::db ALIAS multiscope_db)
-target_link_libraries(multiscope_db PUBLIC multiscope::core PRIVATE SQLite::SQLite3)
+target_link_libraries(multiscope_db PUBLIC multiscope::track multiscope::geometry multiscope::rig PRIVATE SQLite::SQLite3 opencv_imgcodecs)

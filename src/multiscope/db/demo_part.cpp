@@ -19,7 +19,7 @@ bool ensure_demo_part(PartsDb& db, const rig::RigConfig& rig, const sim::Microsc
     throw InputError("demo part: the rig " + rig.name + " has " + std::to_string(rig.cameras.size()) +
                      " cameras, the simulator " + std::to_string(simulator.camera_count()));
   std::vector<cv::Mat> frames = simulator.render({0, 0}, 0);
-  std::vector<rig::ViewGeometry> views;
+  std::vector<geometry::ViewGeometry> views;
   for (size_t v = 0; v < rig.cameras.size(); ++v) {
     views.push_back(rig.cameras[v].geometry);
     frames[v] = filter::Pipeline::parse(rig.cameras[v].pipeline).apply(frames[v]);

@@ -14,8 +14,8 @@ namespace multiscope::db {
 namespace {
 
 // World um as a "view" whose pixels are micrometres, to reuse map_rotated_rect.
-rig::ViewGeometry world_view() {
-  rig::ViewGeometry w;
+geometry::ViewGeometry world_view() {
+  geometry::ViewGeometry w;
   w.name = "world";
   return w;
 }
@@ -62,16 +62,16 @@ cv::RotatedRect parse_roi(const std::string& text) {
                          cv::Size2f(float(v[2]), float(v[3])), float(-angle_ccw));
 }
 
-cv::RotatedRect region_px_to_um(const rig::ViewGeometry& view, const cv::RotatedRect& region_px) {
-  return rig::map_rotated_rect(view, world_view(), region_px);
+cv::RotatedRect region_px_to_um(const geometry::ViewGeometry& view, const cv::RotatedRect& region_px) {
+  return geometry::map_rotated_rect(view, world_view(), region_px);
 }
 
-cv::RotatedRect region_um_to_px(const rig::ViewGeometry& view, const cv::RotatedRect& region_um) {
-  return rig::map_rotated_rect(world_view(), view, region_um);
+cv::RotatedRect region_um_to_px(const geometry::ViewGeometry& view, const cv::RotatedRect& region_um) {
+  return geometry::map_rotated_rect(world_view(), view, region_um);
 }
 
 TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv::Mat>& frames,
-                                  const std::vector<rig::ViewGeometry>& views, const cv::RotatedRect& region_um,
+                                  const std::vector<geometry::ViewGeometry>& views, const cv::RotatedRect& region_um,
                                   cv::Size2d size_um) {
   if (frames.size() != views.size())
     throw InputError("teach " + name + ": " + std::to_string(frames.size()) + " frames for " +
@@ -110,11 +110,11 @@ TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv:
 }
 
 TaughtModels teach_from_view(const std::string& name, const std::vector<cv::Mat>& frames,
-                             const std::vector<rig::ViewGeometry>& views, int view, const cv::RotatedRect& region_px,
+                             const std::vector<geometry::ViewGeometry>& views, int view, const cv::RotatedRect& region_px,
                              cv::Size2d size_um) {
   if (view < 0 || size_t(view) >= views.size())
     throw InputError("--view " + std::to_string(view) + ": the rig has views 0.." + std::to_string(views.size() - 1));
-  const rig::ViewGeometry& g = views[size_t(view)];
+  const geometry::ViewGeometry& g = views[size_t(view)];
   if (!(region_px.size.width >= 1 && region_px.size.height >= 1) || !std::isfinite(region_px.center.x) ||
       !std::isfinite(region_px.center.y) || !std::isfinite(region_px.angle))
     throw InputError("teach " + name + ": ROI (" + describe(region_px) + ") must be finite and at least 1 px a side");
@@ -127,7 +127,7 @@ TaughtModels teach_from_view(const std::string& name, const std::vector<cv::Mat>
   return teach_from_region_um(name, frames, views, region_px_to_um(g, region_px), size_um);
 }
 
-track::TargetModel to_target_model(const Part& part, const std::vector<rig::ViewGeometry>& views) {
+track::TargetModel to_target_model(const Part& part, const std::vector<geometry::ViewGeometry>& views) {
   if (!part.models || part.models->views.empty())
     throw InputError("part '" + part.name + "': not taught yet (multiscope parts teach)");
   track::TargetModel t;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "multiscope/db/parts_db.h"
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 #include "multiscope/track/multi_view_tracker.h"
 
 namespace multiscope::db {
@@ -23,24 +23,24 @@ namespace multiscope::db {
 cv::RotatedRect parse_roi(const std::string& text);
 
 // A rotated rectangle between one view's pixels and world um.
-cv::RotatedRect region_px_to_um(const rig::ViewGeometry& view, const cv::RotatedRect& region_px);
-cv::RotatedRect region_um_to_px(const rig::ViewGeometry& view, const cv::RotatedRect& region_um);
+cv::RotatedRect region_px_to_um(const geometry::ViewGeometry& view, const cv::RotatedRect& region_px);
+cv::RotatedRect region_um_to_px(const geometry::ViewGeometry& view, const cv::RotatedRect& region_um);
 
 // Models for every view the world region fits in; frames[i] is view i's
 // frame (as the tracker will see it: after the camera's pipeline).
 // InputError when the frames do not match the views or no view gets a model.
 TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv::Mat>& frames,
-                                  const std::vector<rig::ViewGeometry>& views, const cv::RotatedRect& region_um,
+                                  const std::vector<geometry::ViewGeometry>& views, const cv::RotatedRect& region_um,
                                   cv::Size2d size_um);
 // The same from a region in view `view`'s pixels; InputError when the view
 // does not exist or the region does not lie inside that view's image.
 TaughtModels teach_from_view(const std::string& name, const std::vector<cv::Mat>& frames,
-                             const std::vector<rig::ViewGeometry>& views, int view, const cv::RotatedRect& region_px,
+                             const std::vector<geometry::ViewGeometry>& views, int view, const cv::RotatedRect& region_px,
                              cv::Size2d size_um);
 
 // The tracker's target for a stored part on a rig: each view gets the stored
 // model of its magnification (views without one are not searched).
 // InputError when the part is untaught or no model fits any view.
-track::TargetModel to_target_model(const Part& part, const std::vector<rig::ViewGeometry>& views);
+track::TargetModel to_target_model(const Part& part, const std::vector<geometry::ViewGeometry>& views);
 
 }  // namespace multiscope::db

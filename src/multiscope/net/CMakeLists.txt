@@ -1,5 +1,5 @@
 # net: the protobuf messages (proto/) and the ZeroMQ plumbing between nodes.
-# multiscope_core does not depend on it; nodes and network clients do.
+# The library below it does not depend on it; nodes and network clients do.
 find_package(Protobuf REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
@@ -32,7 +32,7 @@ add_library(multiscope_net
   telemetry.cpp
 )
 add_library(multiscope::net ALIAS multiscope_net)
-target_include_directories(multiscope_net PUBLIC ${PROJECT_SOURCE_DIR}/src ${MULTISCOPE_PROTO_OUT})
-target_link_libraries(multiscope_net PUBLIC protobuf::libprotobuf PkgConfig::ZMQ)
+target_include_directories(multiscope_net PUBLIC ${MULTISCOPE_PROTO_OUT})
+target_link_libraries(multiscope_net PUBLIC multiscope::common protobuf::libprotobuf PkgConfig::ZMQ)
 # Generated code is not ours to keep warning-free.
 set_source_files_properties(${MULTISCOPE_PROTO_SRCS} PROPERTIES COMPILE_OPTIONS "-w")

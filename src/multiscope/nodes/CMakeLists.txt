@@ -9,4 +9,5 @@ add_library(multiscope_nodes
   operator_node.cpp
 )
 add_library(multiscope::nodes ALIAS multiscope_nodes)
-target_link_libraries(multiscope_nodes PUBLIC multiscope::net multiscope::core multiscope::db)
+target_link_libraries(multiscope_nodes PUBLIC multiscope::net multiscope::rig multiscope::control multiscope::db
+  PRIVATE nlohmann_json::nlohmann_json opencv_imgcodecs)

@@ -173,7 +173,7 @@ void OperatorNode::hand_back(bool resume) {
 }
 
 void OperatorNode::command_motion(const cv::Point3d& v) {
-  const rig::StageTravel& t = options_.travel;
+  const stage::StageTravel& t = options_.travel;
   cv::Point3d target = position_um_ + v * options_.lookahead_s;
   target.x = std::clamp(target.x, t.x_min_um, t.x_max_um);
   target.y = std::clamp(target.y, t.y_min_um, t.y_max_um);
@@ -217,7 +217,7 @@ void OperatorNode::stop_motion(const std::string& why) {
 
 cv::Point3d OperatorNode::wall_force(const cv::Point3d& v) const {
   // A spring pushing back against motion towards a travel limit, from wall_um away.
-  const rig::StageTravel& t = options_.travel;
+  const stage::StageTravel& t = options_.travel;
   auto axis = [&](double p, double vel, double lo, double hi) {
     if (vel > 0 && hi - p < options_.wall_um) return -options_.wall_n_per_um * (options_.wall_um - (hi - p));
     if (vel < 0 && p - lo < options_.wall_um) return options_.wall_n_per_um * (options_.wall_um - (p - lo));

@@ -35,7 +35,7 @@ struct OperatorNodeOptions {
   std::set<std::string> authorised_client_keys;
   net::RequestClientOptions stage;                  // the stage node (client "operator")
   std::optional<net::RequestClientOptions> vision;  // take-over / hand-back; none: no automatic task to take from
-  rig::StageTravel travel;
+  stage::StageTravel travel;
   double scale_um_per_mm = 100;   // motion scaling: stage um per stylus mm (and um/s per mm/s)
   double input_timeout_ms = 100;  // dead-man: no input for this long stops the stage
   double rate_hz = 50;

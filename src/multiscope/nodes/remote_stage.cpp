@@ -33,7 +33,7 @@ std::future<stage::MoveResult> ready(stage::MoveResult r) {
 }
 }  // namespace
 
-RemoteStage::RemoteStage(net::RequestClientOptions options, rig::StageTravel limits, double poll_ms)
+RemoteStage::RemoteStage(net::RequestClientOptions options, stage::StageTravel limits, double poll_ms)
     : limits_(limits), poll_ms_(poll_ms) {
   if (!(poll_ms_ > 0)) throw InputError("remote stage: poll_ms must be positive");
   client_ = std::make_unique<net::RequestClient>(context_, std::move(options));

@@ -20,7 +20,7 @@ namespace multiscope::nodes {
 class RemoteStage : public stage::Stage {
  public:
   // `limits` are the rig's (the node enforces its own too).
-  RemoteStage(net::RequestClientOptions options, rig::StageTravel limits, double poll_ms = 20);
+  RemoteStage(net::RequestClientOptions options, stage::StageTravel limits, double poll_ms = 20);
   ~RemoteStage() override;
 
   std::future<stage::MoveResult> move_to(const stage::MoveRequest& request) override;
@@ -30,7 +30,7 @@ class RemoteStage : public stage::Stage {
   double velocity() const override;
   stage::StagePosition position() const override;
   bool moving() const override;
-  const rig::StageTravel& limits() const override { return limits_; }
+  const stage::StageTravel& limits() const override { return limits_; }
 
  private:
   struct Pending {
@@ -42,7 +42,7 @@ class RemoteStage : public stage::Stage {
   net::pb::StagePosition position_message() const;
   void poll_loop();
 
-  rig::StageTravel limits_;
+  stage::StageTravel limits_;
   double poll_ms_;
   zmq::context_t context_{1};
   mutable std::mutex mu_;  // the client and the pending move

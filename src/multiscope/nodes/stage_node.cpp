@@ -32,7 +32,7 @@ std::string position_file(const std::string& dir) {
   return (std::filesystem::path(dir) / "stage-position.pb").string();
 }
 
-stage::StagePosition load_position(const std::string& dir, const rig::StageTravel& t) {
+stage::StagePosition load_position(const std::string& dir, const stage::StageTravel& t) {
   if (dir.empty()) return {0, 0, t.z_min_um};
   std::ifstream f(position_file(dir), std::ios::binary);
   if (!f) return {0, 0, t.z_min_um};

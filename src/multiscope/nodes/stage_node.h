@@ -36,7 +36,7 @@ struct StageNodeOptions {
   net::KeyPair server_keys;
   std::set<std::string> authorised_client_keys;
   bool authenticate_telemetry = false;
-  rig::StageTravel travel;
+  stage::StageTravel travel;
   double watchdog_ms = 200;
   double publish_hz = 50;
   double default_move_timeout_s = 30;

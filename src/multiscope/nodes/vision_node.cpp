@@ -544,7 +544,7 @@ void VisionNode::publish_task_progress() {
   // The loop's own view of the part: how far it is from the high zoom's centre.
   for (const auto& st : last_states_)
     if (st.id() == task_->target_id && st.tracked() && high_view_ < st.views_size()) {
-      const rig::ViewGeometry& g = views_[size_t(high_view_)];
+      const geometry::ViewGeometry& g = views_[size_t(high_view_)];
       const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
       const pb::ViewObservation& o = st.views(high_view_);
       const cv::Point2d at = o.found() ? cv::Point2d(o.x_px(), o.y_px()) : g.to_px(cv::Point2d(st.x_um(), st.y_um()));

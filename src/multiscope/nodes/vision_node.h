@@ -26,7 +26,7 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "multiscope/camera/rig_cameras.h"
+#include "multiscope/rig/rig_cameras.h"
 #include "multiscope/net/request_client.h"
 #include "multiscope/net/request_server.h"
 #include "multiscope/net/telemetry.h"
@@ -98,7 +98,7 @@ class VisionNode {
   void log(const std::string& line) const;
 
   VisionNodeOptions options_;
-  std::vector<rig::ViewGeometry> views_;
+  std::vector<geometry::ViewGeometry> views_;
   int high_view_ = 0;
   zmq::context_t context_;
   std::unique_ptr<net::ZapHandler> zap_;

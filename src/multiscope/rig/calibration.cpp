@@ -99,7 +99,7 @@ AffineFit fit_stage_affine(const std::vector<StagePoint>& points, double outlier
   return f;
 }
 
-std::vector<ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, const std::vector<ViewGeometry>& nominal,
+std::vector<geometry::ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, const std::vector<geometry::ViewGeometry>& nominal,
                                           int reference) {
   CV_Assert(fits.size() == nominal.size() && reference >= 0 && reference < int(fits.size()));
   // p = A (P + s) + t = A s + c with c = A P + t. The reference's t is its
@@ -108,11 +108,11 @@ std::vector<ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, co
   const cv::Size rs = nominal[size_t(reference)].size_px;
   const cv::Vec2d tr((rs.width - 1) / 2.0, (rs.height - 1) / 2.0);
   const cv::Vec2d P = linear(fr).inv() * (cv::Vec2d(fr(0, 2), fr(1, 2)) - tr);
-  std::vector<ViewGeometry> out;
+  std::vector<geometry::ViewGeometry> out;
   for (size_t v = 0; v < fits.size(); ++v) {
     const auto& f = fits[v].px_from_stage;
     const cv::Vec2d t = cv::Vec2d(f(0, 2), f(1, 2)) - linear(f) * P;
-    ViewGeometry g = nominal[v];
+    geometry::ViewGeometry g = nominal[v];
     g.px_from_um = cv::Matx23d(f(0, 0), f(0, 1), t[0], f(1, 0), f(1, 1), t[1]);
     out.push_back(g);
   }
@@ -124,7 +124,7 @@ CalibrationPlan default_plan(const RigConfig& rig, int grid, int frames_per_posi
   CalibrationPlan plan;
   plan.grid = grid;
   plan.frames_per_position = frames_per_position;
-  const ViewGeometry& ref = rig.cameras.at(size_t(rig.reference_camera())).geometry;
+  const geometry::ViewGeometry& ref = rig.cameras.at(size_t(rig.reference_camera())).geometry;
   const double upp = ref.um_per_px();
   const double margin_px = plan.patch_px / 2.0 + kSearchWindowPx + 8;
   const double hx = std::max(0.0, (ref.size_px.width / 2.0 - margin_px) * upp);
@@ -189,7 +189,7 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
   if (best_sd < 2.0)
     throw InputError("calibration: view " + rig.cameras[ref].name + " shows no texture to match near its centre");
   const cv::Point2d rcentre(rbox.x + (rbox.width - 1) / 2.0, rbox.y + (rbox.height - 1) / 2.0);
-  const ViewGeometry& rg = rig.cameras[ref].geometry;
+  const geometry::ViewGeometry& rg = rig.cameras[ref].geometry;
 
   std::vector<match::NccModel> models;
   std::vector<cv::Point2d> origin_px;  // where the plate point is in each view at the first position
@@ -201,7 +201,7 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
       // Find the plate point: the reference patch brought to this view's
       // nominal scale, searched near the nominal prediction, allowing the
       // small rotation between cameras.
-      const ViewGeometry& g = rig.cameras[v].geometry;
+      const geometry::ViewGeometry& g = rig.cameras[v].geometry;
       const double k = rg.um_per_px() / g.um_per_px();
       cv::Mat small;
       cv::resize(rimg(rbox), small, cv::Size(), k, k, k < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
@@ -244,7 +244,7 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
     const std::vector<cv::Mat>& imgs = shots[k];
     for (size_t v = 0; v < nv; ++v) {
       // Predict from the nominal geometry, search a window around it.
-      const ViewGeometry& g = rig.cameras[v].geometry;
+      const geometry::ViewGeometry& g = rig.cameras[v].geometry;
       const cv::Point2d d = g.to_px(s - plan.stage_um[0]) - g.to_px({0, 0});
       const cv::Point2d p = origin_px[v] + d;
       match::SearchOptions so;
@@ -259,7 +259,7 @@ std::vector<ViewCalibration> calibrate_views(const RigConfig& rig, const Capture
     }
   }
   std::vector<AffineFit> fits;
-  std::vector<ViewGeometry> nominal;
+  std::vector<geometry::ViewGeometry> nominal;
   for (size_t v = 0; v < nv; ++v) {
     if (out[v].points.size() < 9)
       throw InputError("calibration: view " + rig.cameras[v].name + " matched the patch at only " +

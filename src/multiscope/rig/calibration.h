@@ -33,7 +33,7 @@ AffineFit fit_stage_affine(const std::vector<StagePoint>& points, double outlier
 
 // View geometries from per-view fits: linear parts as measured; the world
 // origin is the centre of the reference view's image.
-std::vector<ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, const std::vector<ViewGeometry>& nominal,
+std::vector<geometry::ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, const std::vector<geometry::ViewGeometry>& nominal,
                                           int reference);
 
 struct CalibrationPlan {
@@ -53,7 +53,7 @@ CalibrationPlan default_plan(const RigConfig& rig, int grid = 5, int frames_per_
 using CaptureFn = std::function<std::vector<cv::Mat>(cv::Point2d stage_um)>;
 
 struct ViewCalibration {
-  ViewGeometry geometry;  // measured
+  geometry::ViewGeometry geometry;  // measured
   AffineFit fit;
   std::vector<StagePoint> points;
 };

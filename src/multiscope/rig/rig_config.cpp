@@ -118,13 +118,13 @@ CameraConfig camera_from_json(const json& j, const std::string& path) {
     const double rot = g.number_or("rotation_deg", 0.0);
     const auto ctr = g.has("center_px") ? g.numbers("center_px", 2)
                                         : std::vector<double>{(sz.width - 1) / 2.0, (sz.height - 1) / 2.0};
-    c.geometry = ViewGeometry::from_parameters(c.name, zoom, sz, upp, rot, {ctr[0], ctr[1]});
+    c.geometry = geometry::ViewGeometry::from_parameters(c.name, zoom, sz, upp, rot, {ctr[0], ctr[1]});
   }
   return c;
 }
 
 json camera_to_json(const CameraConfig& c) {
-  const ViewGeometry& g = c.geometry;
+  const geometry::ViewGeometry& g = c.geometry;
   json geometry = {{"um_per_px", g.um_per_px()},
                    {"rotation_deg", g.rotation_deg()},
                    {"center_px", {g.center_px().x, g.center_px().y}}};
@@ -245,7 +245,7 @@ RigConfig rig_preset(const std::string& name) {
     cc.name = c.name;
     cc.source = "sim";
     cc.geometry =
-        ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0, {319.5, 239.5});
+        geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0, {319.5, 239.5});
     // The paper rig's cameras are ideal and alike: nothing to correct. The
     // realistic rig's differ in brightness as the paper's did (its optics
     // are set so that the paper's references fit) and add periodic and
@@ -280,7 +280,7 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
   if (r.has("stage")) {
     Reader s(r.at("stage"), r.key("stage"));
     s.allow({"x_um", "y_um", "z_um", "max_speed_um_s"});
-    StageTravel& t = rig.stage;
+    stage::StageTravel& t = rig.stage;
     auto range = [&](const char* k, double& lo, double& hi) {
       if (!s.has(k)) return;
       const auto v = s.numbers(k, 2);
@@ -301,7 +301,7 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
 std::string rig_to_json_text(const RigConfig& rig) {
   json cams = json::array();
   for (const auto& c : rig.cameras) cams.push_back(camera_to_json(c));
-  const StageTravel& t = rig.stage;
+  const stage::StageTravel& t = rig.stage;
   json j = {{"format", kFormat},
             {"version", kVersion},
             {"name", rig.name},

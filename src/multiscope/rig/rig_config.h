@@ -6,7 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
+#include "multiscope/stage/stage_travel.h"
 
 namespace multiscope::rig {
 
@@ -15,20 +16,9 @@ struct CameraConfig {
   // "sim" (camera i of the built-in simulator), "file:PATTERN" (image
   // sequence, printf-style or a single file), "video:PATH", "device:N" (V4L2).
   std::string source = "sim";
-  ViewGeometry geometry;
+  geometry::ViewGeometry geometry;
   bool calibrated = false;  // geometry measured by `multiscope calibrate`
   std::string pipeline;     // noise-exclusion pipeline text (docs/filter.md)
-};
-
-// Stage travel and speed (the paper's Nanomotors: 5 mm travel, 1 mm/s).
-struct StageTravel {
-  double x_min_um = -2500, x_max_um = 2500;
-  double y_min_um = -2500, y_max_um = 2500;
-  double z_min_um = 0, z_max_um = 5000;
-  double max_speed_um_s = 1000;
-  bool contains(double x_um, double y_um) const {
-    return x_um >= x_min_um && x_um <= x_max_um && y_um >= y_min_um && y_um <= y_max_um;
-  }
 };
 
 // CURVE security of the node channels (docs/net.md). Keys are Z85 text (40
@@ -62,7 +52,7 @@ struct RigConfig {
   std::string name;
   std::string simulator;  // optics preset the "sim" sources render ("paper", "realistic")
   std::vector<CameraConfig> cameras;
-  StageTravel stage;
+  stage::StageTravel stage;
   std::string parts_db = "parts.sqlite";
   NetworkEndpoints network;
 

@@ -15,7 +15,7 @@ namespace multiscope::sim {
 struct MicroscopeSimulator::Impl {
   OpticsPreset optics;
   Scene scene;
-  std::vector<rig::ViewGeometry> views;
+  std::vector<geometry::ViewGeometry> views;
   // Built once, shared by the simulators with_objects() derives.
   std::shared_ptr<const PlateRenderer> plate;
   std::shared_ptr<const std::vector<SensorModel>> sensors;
@@ -111,6 +111,6 @@ FrameTruth MicroscopeSimulator::truth(cv::Point2d stage_um, uint64_t frame_index
 const OpticsPreset& MicroscopeSimulator::optics() const { return impl_->optics; }
 const Scene& MicroscopeSimulator::scene() const { return impl_->scene; }
 int MicroscopeSimulator::camera_count() const { return int(impl_->views.size()); }
-std::vector<rig::ViewGeometry> MicroscopeSimulator::true_views() const { return impl_->views; }
+std::vector<geometry::ViewGeometry> MicroscopeSimulator::true_views() const { return impl_->views; }
 
 }  // namespace multiscope::sim

@@ -53,7 +53,7 @@ class MicroscopeSimulator {
   const OpticsPreset& optics() const;
   const Scene& scene() const;
   int camera_count() const;
-  std::vector<rig::ViewGeometry> true_views() const;
+  std::vector<geometry::ViewGeometry> true_views() const;
 
  private:
   struct Impl;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 
 namespace multiscope::sim {
 
@@ -22,7 +22,7 @@ struct Grating {
 };
 
 struct CameraOptics {
-  rig::ViewGeometry truth;  // the view's true geometry (what calibration should find)
+  geometry::ViewGeometry truth;  // the view's true geometry (what calibration should find)
   // Frame grey = gain * vignetting(u, v) * radiance + offset + periodic + noise, saturated to 0..255.
   double gain = 1.0;
   double offset = 0.0;      // grey levels

@@ -79,7 +79,7 @@ cv::Matx23d invert(const cv::Matx23d& m) {
 
 }  // namespace
 
-PlateRenderer::PlateRenderer(const Plate& plate, uint64_t seed, const std::vector<rig::ViewGeometry>& views)
+PlateRenderer::PlateRenderer(const Plate& plate, uint64_t seed, const std::vector<geometry::ViewGeometry>& views)
     : plate_(plate), views_(views) {
   for (const auto& v : views_) um_from_px_.push_back(invert(v.px_from_um));
   if (plate_.contrast_grey <= 0) return;  // a flat plate needs neither tiles nor caches
@@ -163,7 +163,7 @@ void PlateRenderer::render_direct(int camera, cv::Point2d stage_um, cv::Point or
 }
 
 void PlateRenderer::render(int camera, cv::Point2d stage_um, cv::Mat& out32f) const {
-  const rig::ViewGeometry& v = views_[size_t(camera)];
+  const geometry::ViewGeometry& v = views_[size_t(camera)];
   if (caches_.empty()) {
     render_direct(camera, stage_um, {0, 0}, v.size_px, out32f);
     return;

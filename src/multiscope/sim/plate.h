@@ -18,14 +18,14 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 #include "multiscope/sim/scene.h"
 
 namespace multiscope::sim {
 
 class PlateRenderer {
  public:
-  PlateRenderer(const Plate& plate, uint64_t seed, const std::vector<rig::ViewGeometry>& views);
+  PlateRenderer(const Plate& plate, uint64_t seed, const std::vector<geometry::ViewGeometry>& views);
 
   // Radiance of the plate in view `camera` with the stage at stage_um
   // (CV_32F, the view's size).
@@ -46,7 +46,7 @@ class PlateRenderer {
   int mip_level(const Octave& o, int camera) const;
 
   Plate plate_;
-  std::vector<rig::ViewGeometry> views_;
+  std::vector<geometry::ViewGeometry> views_;
   std::vector<cv::Matx23d> um_from_px_;
   std::vector<Octave> octaves_;
   std::vector<Cache> caches_;

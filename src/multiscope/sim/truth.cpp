@@ -54,7 +54,7 @@ Visibility visibility(const ObjectShape& shape, const cv::Matx23d& px_from_local
   return any_overlap ? Visibility::partial : Visibility::none;
 }
 
-ObjectTruth object_truth(const std::vector<rig::ViewGeometry>& views, const ObjectShape& shape, cv::Point2d world_um,
+ObjectTruth object_truth(const std::vector<geometry::ViewGeometry>& views, const ObjectShape& shape, cv::Point2d world_um,
                          double angle_deg) {
   ObjectTruth o;
   o.world_um = world_um;
@@ -62,7 +62,7 @@ ObjectTruth object_truth(const std::vector<rig::ViewGeometry>& views, const Obje
   o.size_um = shape.size_um;
   o.height_um = shape.z_um;
   const cv::Matx23d world = world_from_local(world_um, angle_deg);
-  for (const rig::ViewGeometry& v : views) {
+  for (const geometry::ViewGeometry& v : views) {
     ViewTruth t;
     t.view = v.name;
     t.center_px = v.to_px(world_um);
@@ -125,7 +125,7 @@ Visibility visibility_from_string(const std::string& s) {
   throw InputError("truth JSON: visibility '" + s + "' (expected full, partial or none)");
 }
 
-FrameTruth frame_truth(const std::vector<rig::ViewGeometry>& views, const Scene& scene, cv::Point2d stage_um,
+FrameTruth frame_truth(const std::vector<geometry::ViewGeometry>& views, const Scene& scene, cv::Point2d stage_um,
                        uint64_t frame_index) {
   FrameTruth t;
   t.frame_index = frame_index;
@@ -150,7 +150,7 @@ FrameTruth frame_truth(const std::vector<rig::ViewGeometry>& views, const Scene&
 
 void to_json(json& j, const FrameTruth& t) {
   json views = json::array();
-  for (const rig::ViewGeometry& v : t.views) {
+  for (const geometry::ViewGeometry& v : t.views) {
     const cv::Matx23d& m = v.px_from_um;
     views.push_back({{"name", v.name},
                      {"zoom", v.zoom},
@@ -198,7 +198,7 @@ void from_json(const json& j, FrameTruth& t) {
   t.frame_index = frame.get<uint64_t>();
   t.stage_um = point(j, "stage_um");
   for (const json& jv : array(j, "views")) {
-    rig::ViewGeometry v;
+    geometry::ViewGeometry v;
     v.name = text(jv, "name");
     v.zoom = number(jv, "zoom");
     const json& sz = array(jv, "size_px");

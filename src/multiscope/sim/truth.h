@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 #include "multiscope/sim/scene.h"
 
 namespace multiscope::sim {
@@ -44,12 +44,12 @@ struct ObjectTruth {
 struct FrameTruth {
   uint64_t frame_index = 0;
   cv::Point2d stage_um;
-  std::vector<rig::ViewGeometry> views;  // the cameras' true geometry
+  std::vector<geometry::ViewGeometry> views;  // the cameras' true geometry
   std::vector<ObjectTruth> objects;      // parts in scene order, then the gripper
 };
 
 // The truth of a scene seen by these views with the stage at stage_um.
-FrameTruth frame_truth(const std::vector<rig::ViewGeometry>& views, const Scene& scene, cv::Point2d stage_um,
+FrameTruth frame_truth(const std::vector<geometry::ViewGeometry>& views, const Scene& scene, cv::Point2d stage_um,
                        uint64_t frame_index = 0);
 
 void to_json(nlohmann::json& j, const FrameTruth& t);

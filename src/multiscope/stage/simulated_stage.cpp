@@ -15,7 +15,7 @@ std::future<MoveResult> ready(MoveResult r) {
 }
 }  // namespace
 
-SimulatedStage::SimulatedStage(rig::StageTravel limits, StageDynamics dynamics, StagePosition start)
+SimulatedStage::SimulatedStage(StageTravel limits, StageDynamics dynamics, StagePosition start)
     : limits_(limits), dyn_(dynamics), pos_(start), velocity_um_s_(limits.max_speed_um_s) {}
 
 std::future<MoveResult> SimulatedStage::move_to(const MoveRequest& request) {

@@ -24,7 +24,7 @@ struct StageDynamics {
 
 class SimulatedStage : public Stage {
  public:
-  explicit SimulatedStage(rig::StageTravel limits = {}, StageDynamics dynamics = {}, StagePosition start = {});
+  explicit SimulatedStage(StageTravel limits = {}, StageDynamics dynamics = {}, StagePosition start = {});
 
   std::future<MoveResult> move_to(const MoveRequest& request) override;
   void stop(const std::string& why) override;
@@ -33,7 +33,7 @@ class SimulatedStage : public Stage {
   double velocity() const override;
   StagePosition position() const override;
   bool moving() const override;
-  const rig::StageTravel& limits() const override { return limits_; }
+  const StageTravel& limits() const override { return limits_; }
 
   // Advances the stage clock by dt_s (in steps of at most 1 ms).
   void advance(double dt_s);
@@ -49,7 +49,7 @@ class SimulatedStage : public Stage {
   void step(double dt);
   void finish(MoveStatus s, const std::string& why);
 
-  rig::StageTravel limits_;
+  StageTravel limits_;
   StageDynamics dyn_;
   mutable std::mutex mu_;
   StagePosition pos_;

@@ -27,7 +27,7 @@ std::future<MoveResult> Stage::move_by(double dx_um, double dy_um, double dz_um,
   return move_to(r);
 }
 
-std::string refusal_reason(const rig::StageTravel& t, const MoveRequest& r) {
+std::string refusal_reason(const StageTravel& t, const MoveRequest& r) {
   std::ostringstream why;
   auto axis = [&](const char* name, double v, double lo, double hi) {
     if (!std::isfinite(v)) {

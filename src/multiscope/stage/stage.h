@@ -6,7 +6,7 @@
 #include <future>
 #include <string>
 
-#include "multiscope/rig/rig_config.h"
+#include "multiscope/stage/stage_travel.h"
 
 namespace multiscope::stage {
 
@@ -42,11 +42,11 @@ class Stage {
   virtual double velocity() const = 0;
   virtual StagePosition position() const = 0;
   virtual bool moving() const = 0;
-  virtual const rig::StageTravel& limits() const = 0;
+  virtual const StageTravel& limits() const = 0;
 };
 
 // Why a request would be refused ("" when it is acceptable): a target outside
 // travel or a speed above the limit, naming the axis and the values.
-std::string refusal_reason(const rig::StageTravel& limits, const MoveRequest& r);
+std::string refusal_reason(const StageTravel& limits, const MoveRequest& r);
 
 }  // namespace multiscope::stage

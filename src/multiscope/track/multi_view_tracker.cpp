@@ -12,7 +12,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // True when the model's box, turned by angle_deg about p, lies inside the view.
-bool box_fits(const rig::ViewGeometry& g, const match::NccModel& m, cv::Point2d p, double angle_deg, double margin) {
+bool box_fits(const geometry::ViewGeometry& g, const match::NccModel& m, cv::Point2d p, double angle_deg, double margin) {
   const double a = angle_deg * kPi / 180, c = std::cos(a), s = std::sin(a);
   const double hw = m.width() / 2.0, hh = m.height() / 2.0;
   for (const double u : {-hw, hw})
@@ -34,7 +34,7 @@ cv::Point2d object_center_px(const TargetModel& model, int view, cv::Point2d mat
   return object_center(match_px, match_angle_deg, off);
 }
 
-MultiViewTracker::MultiViewTracker(std::vector<rig::ViewGeometry> views, TrackerOptions options)
+MultiViewTracker::MultiViewTracker(std::vector<geometry::ViewGeometry> views, TrackerOptions options)
     : views_(std::move(views)), opt_(options) {
   if (views_.empty()) throw InputError("tracker: no views");
   if (!(opt_.min_score >= 0 && opt_.min_score <= 100)) throw InputError("tracker: min score must be within 0..100");
@@ -105,7 +105,7 @@ void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, dou
   for (size_t v = 0; v < views_.size(); ++v) {
     const auto& model = t.model.per_view[v];
     if (!model) continue;
-    const rig::ViewGeometry& g = views_[v];
+    const geometry::ViewGeometry& g = views_[v];
     // The model's turn from its taught pose, and its centre's predicted pixel.
     const double turn = apred - t.model.angle0_deg;
     const cv::Point2d off = object_center({0, 0}, turn, t.model.center_offset_px[v]);
@@ -188,7 +188,7 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
   so.angles = {-180, 180};
   so.min_score = opt_.min_score;
   so.max_results = int(tracks_.size()) + 2;
-  const rig::ViewGeometry& g = views_[size_t(v)];
+  const geometry::ViewGeometry& g = views_[size_t(v)];
   if (t.near_um) {  // search only around the hint
     const cv::Point2d c = g.to_px(*t.near_um);
     const double r = t.near_radius_um / g.um_per_px();

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "multiscope/match/ncc_model.h"
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 #include "multiscope/track/alpha_beta.h"
 
 namespace multiscope::track {
@@ -78,7 +78,7 @@ struct TrackFrame {
 
 class MultiViewTracker {
  public:
-  MultiViewTracker(std::vector<rig::ViewGeometry> views, TrackerOptions options = {});
+  MultiViewTracker(std::vector<geometry::ViewGeometry> views, TrackerOptions options = {});
   // Adds a target; with an initial world pose it starts tracked, otherwise it
   // is acquired from the lowest-zoom view on the next update.
   int add_target(TargetModel model, std::optional<cv::Point2d> initial_um = std::nullopt, double initial_angle_deg = 0);
@@ -87,7 +87,7 @@ class MultiViewTracker {
   int add_target_near(TargetModel model, cv::Point2d near_um, double radius_um);
   // One frame per view, taken at time t_s.
   TrackFrame update(const std::vector<cv::Mat>& frames, double t_s);
-  const std::vector<rig::ViewGeometry>& views() const { return views_; }
+  const std::vector<geometry::ViewGeometry>& views() const { return views_; }
   // Tells the tracker the world moved by d_um since the last frame (a stage
   // move it commanded), so that predictions follow at once.
   void shift_world(cv::Point2d d_um);
@@ -107,7 +107,7 @@ class MultiViewTracker {
   void measure(Track& t, const std::vector<cv::Mat>& frames, double dt, double t_s);
   int lowest_zoom_view(const Track& t) const;
 
-  std::vector<rig::ViewGeometry> views_;
+  std::vector<geometry::ViewGeometry> views_;
   TrackerOptions opt_;
   std::vector<Track> tracks_;
 };

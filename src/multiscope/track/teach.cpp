@@ -9,7 +9,7 @@
 namespace multiscope::track {
 
 TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& frames,
-                         const std::vector<rig::ViewGeometry>& views, const cv::RotatedRect& region_um,
+                         const std::vector<geometry::ViewGeometry>& views, const cv::RotatedRect& region_um,
                          cv::Size2d size_um, int min_side_px, const std::vector<cv::RotatedRect>& exclude_um) {
   if (frames.size() != views.size())
     throw InputError("teach " + name + ": " + std::to_string(frames.size()) + " frames for " +

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 #include "multiscope/track/multi_view_tracker.h"
 
 namespace multiscope::track {
@@ -20,7 +20,7 @@ namespace multiscope::track {
 // of the region that are not the object (the gap between a gripper's jaws,
 // where the plate moves), left out of the mask.
 TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& frames,
-                         const std::vector<rig::ViewGeometry>& views, const cv::RotatedRect& region_um,
+                         const std::vector<geometry::ViewGeometry>& views, const cv::RotatedRect& region_um,
                          cv::Size2d size_um, int min_side_px = 12, const std::vector<cv::RotatedRect>& exclude_um = {});
 
 }  // namespace multiscope::track

@@ -9,7 +9,7 @@ nlohmann::json page_config(const rig::RigConfig& rig) {
   nlohmann::json views = nlohmann::json::array();
   int low = 0, high = 0;
   for (std::size_t i = 0; i < rig.cameras.size(); ++i) {
-    const rig::ViewGeometry& g = rig.cameras[i].geometry;
+    const geometry::ViewGeometry& g = rig.cameras[i].geometry;
     views.push_back({{"index", i},
                      {"name", rig.cameras[i].name},
                      {"zoom", g.zoom},
@@ -24,9 +24,9 @@ nlohmann::json page_config(const rig::RigConfig& rig) {
   }
   nlohmann::json fields = nlohmann::json::array();
   for (std::size_t in = 0; in < rig.cameras.size(); ++in) {
-    const rig::ViewGeometry& outer = rig.cameras[in].geometry;
+    const geometry::ViewGeometry& outer = rig.cameras[in].geometry;
     for (std::size_t of = 0; of < rig.cameras.size(); ++of) {
-      const rig::ViewGeometry& inner = rig.cameras[of].geometry;
+      const geometry::ViewGeometry& inner = rig.cameras[of].geometry;
       if (inner.zoom <= outer.zoom) continue;
       nlohmann::json corners = nlohmann::json::array();
       for (const cv::Point2d& um : inner.fov_corners_um()) {

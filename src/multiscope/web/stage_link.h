@@ -21,7 +21,7 @@ namespace multiscope::web {
 struct StageLinkOptions {
   net::RequestClientOptions commands;  // endpoint, CURVE keys, client name
   net::SubscriberOptions telemetry;    // endpoint (and keys when telemetry is authenticated)
-  rig::StageTravel travel;
+  stage::StageTravel travel;
 };
 
 struct StageReadout {

@@ -115,7 +115,7 @@ void VisionLink::on_images(const pb::FrameImages& images) {
   for (const pb::ViewImage& image : images.views()) {
     const int v = image.view();
     if (v < 0 || std::size_t(v) >= latest_.size()) continue;
-    const rig::ViewGeometry& g = options_.rig.cameras[std::size_t(v)].geometry;
+    const geometry::ViewGeometry& g = options_.rig.cameras[std::size_t(v)].geometry;
     json targets = json::array();
     json meta{{"seq", images.frame()}, {"view", v}};
     if (frame) {

@@ -212,7 +212,7 @@ void WebNode::add_view_routes() {
     const int view = int(number_field(b, "view", 0));
     if (view < 0 || std::size_t(view) >= options_.rig.cameras.size())
       throw InputError("center: no view " + std::to_string(view));
-    const rig::ViewGeometry& g = options_.rig.cameras[std::size_t(view)].geometry;
+    const geometry::ViewGeometry& g = options_.rig.cameras[std::size_t(view)].geometry;
     const cv::Point2d um = g.to_um({number_field(b, "x_px", 0), number_field(b, "y_px", 0)});
     // Near enough: within the part's own length of the click.
     double radius_um = 500;

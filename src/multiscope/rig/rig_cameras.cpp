@@ -1,4 +1,4 @@
-#include "multiscope/camera/rig_cameras.h"
+#include "multiscope/rig/rig_cameras.h"
 
 #include "multiscope/common/error.h"
 

@@ -1,9 +1,9 @@
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace multiscope::rig {
+namespace multiscope::geometry {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -84,4 +84,4 @@ cv::Rect2d map_box(const ViewGeometry& from, const ViewGeometry& to, const cv::R
   return {x0, y0, x1 - x0, y1 - y0};
 }
 
-}  // namespace multiscope::rig
+}  // namespace multiscope::geometry

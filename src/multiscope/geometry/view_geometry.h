@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace multiscope::rig {
+namespace multiscope::geometry {
 
 struct ViewGeometry {
   std::string name;
@@ -51,4 +51,4 @@ cv::RotatedRect map_rotated_rect(const ViewGeometry& from, const ViewGeometry& t
 // An axis-aligned box mapped to another view: the bounding box of its corners.
 cv::Rect2d map_box(const ViewGeometry& from, const ViewGeometry& to, const cv::Rect2d& box);
 
-}  // namespace multiscope::rig
+}  // namespace multiscope::geometry

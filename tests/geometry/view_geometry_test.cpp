@@ -1,8 +1,8 @@
-#include "multiscope/rig/view_geometry.h"
+#include "multiscope/geometry/view_geometry.h"
 
 #include <gtest/gtest.h>
 
-namespace multiscope::rig {
+namespace multiscope::geometry {
 namespace {
 
 TEST(ViewGeometry, PaperScaleIs69_5PxPer1000Um) {
@@ -71,4 +71,4 @@ TEST(ViewGeometry, LowToHighAndBackRoundTrips) {
 }
 
 }  // namespace
-}  // namespace multiscope::rig
+}  // namespace multiscope::geometry

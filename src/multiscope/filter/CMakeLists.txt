@@ -1,0 +1,21 @@
+# Noise exclusion. FFTW3 (single precision) for the notch transforms, and
+# opencv_contrib's ximgproc for thinning (libfftw3-dev, libopencv-contrib-dev).
+add_library(multiscope_filter
+  args.cpp
+  binarize.cpp
+  convolve.cpp
+  edges.cpp
+  fft.cpp
+  histogram.cpp
+  levels.cpp
+  morphology.cpp
+  notch.cpp
+  peaks.cpp
+  pipeline.cpp
+  rank.cpp
+  spectrum.cpp
+  steps.cpp
+)
+add_library(multiscope::filter ALIAS multiscope_filter)
+target_link_libraries(multiscope_filter PUBLIC multiscope::image opencv_core
+  PRIVATE opencv_imgproc opencv_ximgproc PkgConfig::FFTW3F)

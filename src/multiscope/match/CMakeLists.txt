@@ -1,0 +1,16 @@
+add_library(multiscope_match
+  angle_range.cpp
+  corr_kernel.cpp
+  template_variant.cpp
+  rotated_score.cpp
+  pose_refiner.cpp
+  ncc_model.cpp
+  ncc_search.cpp
+  overlap.cpp
+  placement_scan.cpp
+)
+add_library(multiscope::match ALIAS multiscope_match)
+target_link_libraries(multiscope_match PUBLIC multiscope::image opencv_core
+  PRIVATE opencv_imgproc nlohmann_json::nlohmann_json)
+# Vectorisation hints (#pragma omp simd) only; no OpenMP runtime.
+target_compile_options(multiscope_match PRIVATE -fopenmp-simd)

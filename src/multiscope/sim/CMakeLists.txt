@@ -1,0 +1,16 @@
+add_library(multiscope_sim
+  random.cpp
+  optics.cpp
+  scene.cpp
+  shapes.cpp
+  coverage.cpp
+  compositor.cpp
+  plate.cpp
+  sensor.cpp
+  truth.cpp
+  microscope.cpp
+)
+add_library(multiscope::sim ALIAS multiscope_sim)
+target_link_libraries(multiscope_sim PUBLIC multiscope::camera multiscope::geometry multiscope::image opencv_core
+  nlohmann_json::nlohmann_json PRIVATE opencv_imgproc)
+target_compile_options(multiscope_sim PRIVATE -fopenmp-simd)
