@@ -46,8 +46,8 @@ struct NodeOnThread {
   explicit NodeOnThread(bool curve) {
     nodes::StageNodeOptions o;
     o.curve = curve;
-    o.server_keys = server;
-    o.authorised_client_keys = {client.public_z85};
+    o.security.server_keys = server;
+    o.security.authorised_client_keys = {client.public_z85};
     o.watchdog_ms = 60000;  // the benchmark starts moves and does not poll them
     node = std::make_unique<nodes::StageNode>(o);
     thread = std::thread([this] { node->run(stop); });

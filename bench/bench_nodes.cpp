@@ -15,9 +15,13 @@
 #include <fstream>
 #include <thread>
 
+#include "experiments/demo_part.h"
+#include "multiscope/db/parts_db.h"
 #include "multiscope/net/request_client.h"
 #include "multiscope/net/telemetry.h"
 #include "multiscope/nodes/vision_node.h"
+#include "multiscope/rig/rig_cameras.h"
+#include "multiscope/sim/sim_camera.h"
 
 namespace {
 
@@ -40,10 +44,17 @@ class RunningVisionNode {
     std::filesystem::create_directories(dir_);
     nodes::VisionNodeOptions o;
     o.rig = rig::rig_preset("paper");
-    o.scene = sim::default_scene(1);
-    o.scene.parts[0].x_um = 700, o.scene.parts[0].y_um = 450, o.scene.parts[0].angle_deg = 15;
+    sim::Scene scene = sim::default_scene(1);
+    scene.parts[0].x_um = 700, scene.parts[0].y_um = 450, scene.parts[0].angle_deg = 15;
+    const sim::MicroscopeSimulator simulator(sim::optics_preset("paper"), scene);
+    o.open_cameras = [r = o.rig, simulator](stage::StagePositionFn stage) {
+      return rig::open_rig_cameras(r, sim::camera_sources(simulator, std::move(stage), 1));
+    };
     o.curve = false;
     o.parts_db = (dir_ / "parts.sqlite").string();
+    db::PartsDb parts = db::PartsDb::open(o.parts_db);
+    experiments::ensure_demo_part(parts, o.rig,
+                                  sim::MicroscopeSimulator(sim::optics_preset("paper"), sim::default_scene(1)));
     o.frame_rate_hz = 30;
     node_ = std::make_unique<nodes::VisionNode>(o);
     thread_ = std::thread([this] { node_->run(stop_); });

@@ -14,6 +14,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "experiments/world.h"
+#include "multiscope/camera/memory_source.h"
+#include "multiscope/rig/rig_cameras.h"
 
 namespace ex = multiscope::experiments;
 namespace ms = multiscope;
@@ -24,8 +26,7 @@ using Clock = std::chrono::steady_clock;
 struct TrackBench {
   ex::ExperimentRig rig;
   std::vector<ms::track::TargetModel> models;
-  std::vector<std::vector<cv::Mat>> raw;  // rendered frames (the cameras' output)
-  std::vector<cv::Point2d> stage_um;
+  std::vector<std::vector<cv::Mat>> raw;  // per camera, the rendered frames (the cameras' output)
 };
 
 const TrackBench& bench_data() {
@@ -41,13 +42,13 @@ const TrackBench& bench_data() {
     g.x_um = -1000, g.y_um = 1250;
     t.models = {ic, ic, ex::teach_gripper(t.rig, g)};
     t.models[1].name = "IC-2";
-    ex::SimCameras cams(t.rig,
-                        ex::scene_with(t.rig, {ex::ic_part(7, {-450, 300}, 35), ex::ic_part(7, {650, -350}, -20)}, g));
-    const ms::sim::MicroscopeSimulator& sim = cams.simulator();
+    const ms::sim::MicroscopeSimulator sim =
+        ex::simulator_with(t.rig, {ex::ic_part(7, {-450, 300}, 35), ex::ic_part(7, {650, -350}, -20)}, g);
+    t.raw.resize(size_t(sim.camera_count()));
     for (int i = 0; i < 60; ++i) {
       const cv::Point2d st(400 * std::sin(2 * CV_PI * i / 60.0), 0);
-      t.raw.push_back(sim.render(st, uint64_t(i + 1)));
-      t.stage_um.push_back(st);
+      const std::vector<cv::Mat> views = sim.render(st, uint64_t(i + 1));
+      for (size_t v = 0; v < views.size(); ++v) t.raw[v].push_back(views[v]);
     }
     return t;
   }();
@@ -62,8 +63,12 @@ double median(std::vector<double> v) {
 void BM_Track_three_targets_three_views(benchmark::State& state) {
   cv::setNumThreads(1);  // one thread: OpenCV's own pool would add a second core
   const TrackBench& b = bench_data();
-  std::vector<ms::filter::Pipeline> pipes;
-  for (const auto& c : b.rig.rig.cameras) pipes.push_back(ms::filter::Pipeline::parse(c.pipeline));
+  // The rig's cameras replaying the rendered frames: what is timed is each
+  // camera's pipeline, not the rendering.
+  std::vector<std::unique_ptr<ms::camera::FrameSource>> sources;
+  for (size_t v = 0; v < b.raw.size(); ++v)
+    sources.push_back(std::make_unique<ms::camera::MemorySource>(b.raw[v], b.rig.rig.cameras[v].name, true));
+  ms::camera::CameraSet cameras = ms::rig::rig_cameras(b.rig.rig, std::move(sources));
   ms::track::MultiViewTracker tracker(b.rig.views);
   tracker.add_target(b.models[0], cv::Point2d(-450, 300), 35);
   tracker.add_target(b.models[1], cv::Point2d(650, -350), -20);
@@ -89,14 +94,11 @@ void BM_Track_three_targets_three_views(benchmark::State& state) {
     }
   }
   std::vector<double> ours, ours_track, peer, peer_angles;
-  size_t i = 0;
   double t = 0;
   int tracked = 0, frames = 0;
   for (auto _ : state) {
-    const auto& raw = b.raw[i % b.raw.size()];
     const auto t0 = Clock::now();
-    std::vector<cv::Mat> f(raw.size());
-    for (size_t v = 0; v < raw.size(); ++v) f[v] = pipes[v].apply(raw[v]);
+    const std::vector<cv::Mat> f = cameras.capture().filtered;
     const auto tm = Clock::now();
     const ms::track::TrackFrame tf = tracker.update(f, t);
     const auto t1 = Clock::now();
@@ -132,7 +134,6 @@ void BM_Track_three_targets_three_views(benchmark::State& state) {
           .push_back(std::chrono::duration<double, std::milli>(Clock::now() - p0).count());
     }
     state.ResumeTiming();
-    ++i;
     t += 1.0 / 30;
   }
   state.counters["median_ms"] = median(ours);  // filters + tracking: the <= 5 ms target

@@ -7,7 +7,8 @@ add_library(multiscope_experiments
   servo_runs.cpp
   results_json.cpp
   demo.cpp
+  demo_part.cpp
 )
 add_library(multiscope::experiments ALIAS multiscope_experiments)
 target_include_directories(multiscope_experiments PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(multiscope_experiments PUBLIC multiscope::library nlohmann_json::nlohmann_json)
+target_link_libraries(multiscope_experiments PUBLIC multiscope::library multiscope::db nlohmann_json::nlohmann_json)

@@ -33,16 +33,16 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   parts[0].spec = parts[1].spec = spec;
   parts[0].x_um = o.target.x, parts[0].y_um = o.target.y, parts[0].angle_deg = o.target.z;
   parts[1].x_um = o.other.x, parts[1].y_um = o.other.y, parts[1].angle_deg = o.other.z;
-  SimCameras cams(rig, scene_with(rig, parts, gripper));
+  const sim::MicroscopeSimulator scene = simulator_with(rig, parts, gripper);
   stage::SimulatedStage st(rig.rig.stage);
+  camera::CameraSet cams = sim_cameras(rig, scene, [&st] { return st.position(); });
   uint64_t frame = 0;
-  std::vector<cv::Mat> last;
   control::ServoIO io;
   io.stage = &st;
   io.capture = [&] {
-    const stage::StagePosition s = st.position();
-    last = cams.capture({s.x_um, s.y_um}, ++frame);
-    return last;
+    camera::CameraCapture c = cams.capture();
+    frame = c.raw[0].sequence;
+    return c.filtered;
   };
   io.wait = [&](double dt) { st.advance(dt); };
 
@@ -50,7 +50,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   track::MultiViewTracker tracker(rig.views);
   // The operator points at the part in the low zoom (a click a few pixels
   // off its centre): of the two identical ICs, this one is to be centred.
-  const sim::FrameTruth before = cams.simulator().truth({0, 0}, 0);
+  const sim::FrameTruth before = scene.truth({0, 0}, 0);
   const geometry::ViewGeometry& low = rig.views[0];
   const cv::Point2d click_px = before.objects[0].views[0].center_px + cv::Point2d(3, -2);
   const int target = tracker.add_target_near(ic, low.to_um(click_px), 0.5 * spec.length_um);
@@ -67,7 +67,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   r.servo.path_um = sr.path_um;
   {
     const stage::StagePosition s = st.position();
-    const sim::FrameTruth truth = cams.simulator().truth({s.x_um, s.y_um}, frame);
+    const sim::FrameTruth truth = scene.truth({s.x_um, s.y_um}, frame);
     const geometry::ViewGeometry& g = rig.true_views[size_t(high)];
     const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
     r.servo.true_residual_px = cv::norm(truth_px(truth.objects[0], size_t(high)) - centre);
@@ -101,10 +101,12 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
     const double t = i * dt;
     const auto w0 = std::chrono::steady_clock::now();
     const stage::StagePosition s = st.position();
-    const auto views = cams.capture({s.x_um, s.y_um}, ++frame);
+    camera::CameraCapture c = cams.capture();
+    frame = c.raw[0].sequence;
+    const std::vector<cv::Mat>& views = c.filtered;
     const track::TrackFrame f = tracker.update(views, t0 + t);
     wall_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
-    const sim::FrameTruth truth = cams.simulator().truth({s.x_um, s.y_um}, frame);
+    const sim::FrameTruth truth = scene.truth({s.x_um, s.y_um}, frame);
     // Tracker order IC, IC-2, gripper; truth order parts, then the gripper.
     for (size_t k = 0; k < 3 && k < f.targets.size(); ++k) {
       const track::TargetState& ts = f.targets[k];
@@ -143,8 +145,9 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   return r;
 }
 
-std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views, const std::vector<geometry::ViewGeometry>& geometry,
-                                    const track::TrackFrame& frame, const std::vector<track::TargetModel>& models) {
+std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views,
+                                    const std::vector<geometry::ViewGeometry>& geometry, const track::TrackFrame& frame,
+                                    const std::vector<track::TargetModel>& models) {
   std::vector<cv::Mat> out;
   const size_t high = geometry.size() - 1;
   for (size_t v = 0; v < views.size(); ++v) {

@@ -8,6 +8,8 @@
 #include "multiscope/common/error.h"
 #include "multiscope/match/angle_range.h"
 #include "multiscope/match/ncc_search.h"
+#include "multiscope/rig/rig_cameras.h"
+#include "multiscope/sim/sim_camera.h"
 
 namespace multiscope::experiments {
 
@@ -34,8 +36,11 @@ RecognitionResult run_recognition(const ExperimentRig& rig, const RecognitionOpt
     for (int a = 0; a < 360; a += o.sweep_step_deg) poses.push_back({{0, 0}, double(a), false});
 
   const sim::MicroscopeSimulator base = simulator_with(rig, {});
-  std::vector<filter::Pipeline> pipelines;
-  for (const auto& c : rig.rig.cameras) pipelines.push_back(filter::Pipeline::parse(c.pipeline));
+  // One pose per capture (frame indices 1, 2, ...), through the rig's cameras
+  // and their pipelines; the stage stays at the origin.
+  sim::MicroscopeSimulator scene = base;
+  camera::CameraSet cams = rig::open_rig_cameras(
+      rig.rig, sim::camera_sources([&scene] { return scene; }, [] { return stage::StagePosition{}; }, 1));
 
   RecognitionResult r;
   r.rig = rig.rig.name;
@@ -45,8 +50,8 @@ RecognitionResult run_recognition(const ExperimentRig& rig, const RecognitionOpt
   for (size_t v = 0; v < nv; ++v) r.views[v].name = rig.views[v].name, r.views[v].zoom = rig.views[v].zoom;
   for (size_t i = 0; i < poses.size(); ++i) {
     const Pose& p = poses[i];
-    const auto scene = base.with_objects({ic_part(7, p.um, p.angle)}, std::nullopt);
-    std::vector<cv::Mat> frames = scene.render({0, 0}, uint64_t(i + 1));
+    scene = base.with_objects({ic_part(7, p.um, p.angle)}, std::nullopt);
+    const std::vector<cv::Mat> frames = capture_views(cams);
     const sim::FrameTruth truth = scene.truth({0, 0}, uint64_t(i + 1));
     RecognitionTrial tr;
     tr.angle_deg = p.angle;
@@ -60,7 +65,7 @@ RecognitionResult run_recognition(const ExperimentRig& rig, const RecognitionOpt
       RecognitionView& rv = r.views[v];
       if (!model.per_view[v] || truth.objects[0].views[v].visibility != sim::Visibility::full) continue;
       ++rv.trials;
-      const cv::Mat img = pipelines[v].apply(frames[v]);
+      const cv::Mat& img = frames[v];
       match::SearchOptions so;
       so.angles = {-180, 180};
       so.min_score = o.min_score;

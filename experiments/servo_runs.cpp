@@ -11,14 +11,16 @@ namespace multiscope::experiments {
 
 ServoRun servo_once(const ExperimentRig& rig, const track::TargetModel& model, const sim::Scene& scene, size_t part,
                     const control::ServoOptions& options) {
-  SimCameras cams(rig, scene);
+  const sim::MicroscopeSimulator world = simulator_with(rig, scene.parts, scene.gripper);
   stage::SimulatedStage st(rig.rig.stage);
+  camera::CameraSet cams = sim_cameras(rig, world, [&st] { return st.position(); });
   uint64_t frame = 0;
   control::ServoIO io;
   io.stage = &st;
   io.capture = [&] {
-    const stage::StagePosition s = st.position();
-    return cams.capture({s.x_um, s.y_um}, ++frame);
+    camera::CameraCapture c = cams.capture();
+    frame = c.raw[0].sequence;
+    return c.filtered;
   };
   io.wait = [&](double dt) { st.advance(dt); };
   track::MultiViewTracker tracker(rig.views);
@@ -37,7 +39,7 @@ ServoRun servo_once(const ExperimentRig& rig, const track::TargetModel& model, c
   run.path_um = res.path_um;
   // Truth: where the part really is in the high zoom, against its centre.
   const stage::StagePosition s = st.position();
-  const sim::FrameTruth truth = cams.simulator().truth({s.x_um, s.y_um}, frame);
+  const sim::FrameTruth truth = world.truth({s.x_um, s.y_um}, frame);
   const geometry::ViewGeometry& g = rig.true_views[size_t(high)];
   const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
   const cv::Point2d at = truth.objects.at(part).views[size_t(high)].center_px;

@@ -13,9 +13,10 @@ Table2Result run_table2(const ExperimentRig& rig, const Table2Options& o) {
   const track::TargetModel model = teach_part(rig, spec);
   const std::vector<sim::PlacedPart> parts = {ic_part(7, {o.part_a.x, o.part_a.y}, o.part_a.z),
                                               ic_part(7, {o.part_b.x, o.part_b.y}, o.part_b.z)};
-  SimCameras cams(rig, scene_with(rig, parts));
+  const sim::MicroscopeSimulator scene = simulator_with(rig, parts);
+  camera::CameraSet cams = sim_cameras(rig, scene, [] { return stage::StagePosition{}; });
   const size_t nv = rig.views.size();
-  const sim::FrameTruth truth = cams.simulator().truth({0, 0}, 0);
+  const sim::FrameTruth truth = scene.truth({0, 0}, 0);
   for (size_t v = 0; v < nv; ++v)
     for (const auto& obj : truth.objects)
       if (obj.views[v].visibility != sim::Visibility::full)
@@ -29,7 +30,7 @@ Table2Result run_table2(const ExperimentRig& rig, const Table2Options& o) {
   double fused_sum = 0;
   int fused_n = 0;
   for (int i = 0; i < o.frames; ++i) {
-    const track::TrackFrame f = tracker.update(cams.capture({0, 0}, uint64_t(i + 1)), i / 30.0);
+    const track::TrackFrame f = tracker.update(capture_views(cams), i / 30.0);
     if (f.distances.empty()) continue;
     const track::TargetDistance& td = f.distances[0];
     if (f.targets[0].tracked && f.targets[1].tracked) fused_sum += td.um, ++fused_n;

@@ -17,10 +17,11 @@ Table3Result run_table3(const ExperimentRig& rig, const Table3Options& o) {
   const track::TargetModel model = teach_part(rig, spec);
   const std::vector<sim::PlacedPart> parts = {ic_part(7, {o.part_a.x, o.part_a.y}, o.part_a.z),
                                               ic_part(7, {o.part_b.x, o.part_b.y}, o.part_b.z)};
-  SimCameras cams(rig, scene_with(rig, parts));
+  const sim::MicroscopeSimulator scene = simulator_with(rig, parts);
   const size_t nv = rig.views.size();
 
   stage::SimulatedStage st(rig.rig.stage);
+  camera::CameraSet cams = sim_cameras(rig, scene, [&st] { return st.position(); });
   control::SineTrajectory sine;
   sine.amplitude_um = o.stroke_um / 2;
   sine.period_s = o.period_s;
@@ -45,8 +46,8 @@ Table3Result run_table3(const ExperimentRig& rig, const Table3Options& o) {
   for (int i = 0; i < total; ++i) {
     const double t = i * dt;
     const double stage_x = st.position().x_um;
-    const track::TrackFrame f = tracker.update(cams.capture({stage_x, 0}, uint64_t(i + 1)), t);
-    const sim::FrameTruth truth = cams.simulator().truth({stage_x, 0}, uint64_t(i + 1));
+    const track::TrackFrame f = tracker.update(capture_views(cams), t);
+    const sim::FrameTruth truth = scene.truth({stage_x, 0}, uint64_t(i + 1));
     Table3Sample s;
     s.t_s = t;
     s.stage_command_um = sine.at(t).x;

@@ -5,6 +5,8 @@
 
 #include "multiscope/common/error.h"
 #include "multiscope/rig/calibration.h"
+#include "multiscope/rig/rig_cameras.h"
+#include "multiscope/sim/sim_camera.h"
 #include "multiscope/track/teach.h"
 
 namespace multiscope::experiments {
@@ -38,9 +40,14 @@ ExperimentRig make_rig(const RigSetup& setup) {
                          (setup.calibrate == Calibrate::automatic && !all_calibrated && e.rig.name != "paper");
   if (calibrate) {
     const auto t0 = std::chrono::steady_clock::now();
-    SimCameras cams(e, *e.plate);
-    uint64_t frame = 1u << 20;  // away from the experiments' own frame indices
-    const rig::CaptureFn capture = [&](cv::Point2d stage_um) { return cams.capture(stage_um, frame++); };
+    stage::StagePosition at;
+    // Frame indices away from the experiments' own.
+    camera::CameraSet cams = sim_cameras(
+        e, *e.plate, [&at] { return at; }, 1u << 20);
+    const rig::CaptureFn capture = [&](cv::Point2d stage_um) {
+      at = {stage_um.x, stage_um.y, 0};
+      return capture_views(cams);
+    };
     const auto cal = rig::calibrate_views(e.rig, capture, rig::default_plan(e.rig));
     for (size_t v = 0; v < cal.size(); ++v) e.views[v] = cal[v].geometry;
     e.calibrated = true;
@@ -55,18 +62,12 @@ sim::MicroscopeSimulator simulator_with(const ExperimentRig& rig, std::vector<si
   return rig.plate->with_objects(std::move(parts), gripper);
 }
 
-SimCameras::SimCameras(const ExperimentRig& rig, const sim::Scene& scene)
-    : SimCameras(rig, simulator_with(rig, scene.parts, scene.gripper)) {}
-
-SimCameras::SimCameras(const ExperimentRig& rig, sim::MicroscopeSimulator simulator) : sim_(std::move(simulator)) {
-  for (const auto& c : rig.rig.cameras) pipelines_.push_back(filter::Pipeline::parse(c.pipeline));
+camera::CameraSet sim_cameras(const ExperimentRig& rig, sim::MicroscopeSimulator simulator,
+                              stage::StagePositionFn stage, uint64_t first_frame) {
+  return rig::open_rig_cameras(rig.rig, sim::camera_sources(std::move(simulator), std::move(stage), first_frame));
 }
 
-std::vector<cv::Mat> SimCameras::capture(cv::Point2d stage_um, uint64_t frame_index) {
-  std::vector<cv::Mat> f = sim_.render(stage_um, frame_index);
-  for (size_t v = 0; v < f.size() && v < pipelines_.size(); ++v) f[v] = pipelines_[v].apply(f[v]);
-  return f;
-}
+std::vector<cv::Mat> capture_views(camera::CameraSet& cameras) { return cameras.capture().filtered; }
 
 sim::PlacedPart ic_part(uint64_t marking_seed, cv::Point2d plate_um, double angle_deg) {
   sim::PlacedPart p;
@@ -94,10 +95,15 @@ namespace {
 // Each view's mean over one capture per stage position (frame indices
 // first_frame, first_frame + 1, ...): sensor noise, and what moves between
 // the positions, average out of a taught model.
-std::vector<cv::Mat> mean_frames(SimCameras& cams, const std::vector<cv::Point2d>& stage_um, uint64_t first_frame) {
+std::vector<cv::Mat> mean_frames(const ExperimentRig& rig, const sim::MicroscopeSimulator& scene,
+                                 const std::vector<cv::Point2d>& stage_um, uint64_t first_frame) {
+  stage::StagePosition at;
+  camera::CameraSet cams = sim_cameras(
+      rig, scene, [&at] { return at; }, first_frame);
   std::vector<cv::Mat> sum;
   for (size_t i = 0; i < stage_um.size(); ++i) {
-    const auto f = cams.capture(stage_um[i], first_frame + i);
+    at = {stage_um[i].x, stage_um[i].y, 0};
+    const auto f = capture_views(cams);
     if (sum.empty())
       for (const auto& m : f) sum.push_back(cv::Mat::zeros(m.size(), CV_32F));
     for (size_t v = 0; v < f.size(); ++v) cv::add(sum[v], f[v], sum[v], cv::noArray(), CV_32F);
@@ -115,9 +121,9 @@ std::vector<cv::Mat> mean_frames(SimCameras& cams, const std::vector<cv::Point2d
 track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spec, int exposures) {
   sim::PlacedPart p;
   p.spec = spec;
-  SimCameras cams(rig, scene_with(rig, {p}));
   const std::vector<cv::Mat> frames =
-      mean_frames(cams, std::vector<cv::Point2d>(size_t(std::max(1, exposures)), cv::Point2d(0, 0)), 1u << 24);
+      mean_frames(rig, simulator_with(rig, {p}),
+                  std::vector<cv::Point2d>(size_t(std::max(1, exposures)), cv::Point2d(0, 0)), 1u << 24);
   return track::teach_target(spec.name, frames, rig.views, part_region_um(spec, {0, 0}, 0),
                              {spec.length_um, spec.width_um});
 }
@@ -131,11 +137,10 @@ track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spe
 // one plate position, the mid zoom's score fell from 98 to 62 once the plate
 // had moved 370 um).
 track::TargetModel teach_gripper(const ExperimentRig& rig, const sim::Gripper& g) {
-  SimCameras cams(rig, scene_with(rig, {}, g));
   std::vector<cv::Point2d> plate_um;
   for (const double sx : {-400.0, 0.0, 400.0})
     for (const double sy : {-400.0, 0.0, 400.0}) plate_um.emplace_back(sx, sy);
-  const std::vector<cv::Mat> frames = mean_frames(cams, plate_um, 1u << 25);
+  const std::vector<cv::Mat> frames = mean_frames(rig, simulator_with(rig, {}, g), plate_um, 1u << 25);
   const double a = g.angle_deg * CV_PI / 180, back_um = 700, band_um = 60;
   const cv::Point2d dir(std::cos(a), -std::sin(a));  // along the jaws, towards the tips
   const cv::Point2d tip(g.x_um, g.y_um), c = tip - dir * ((back_um - band_um) / 2);

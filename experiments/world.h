@@ -8,9 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "multiscope/filter/pipeline.h"
+#include "multiscope/camera/camera_set.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/microscope.h"
+#include "multiscope/stage/stage.h"
 #include "multiscope/track/multi_view_tracker.h"
 
 namespace multiscope::experiments {
@@ -50,18 +51,14 @@ ExperimentRig make_rig(const RigSetup& setup);
 sim::MicroscopeSimulator simulator_with(const ExperimentRig& rig, std::vector<sim::PlacedPart> parts,
                                         std::optional<sim::Gripper> gripper = std::nullopt);
 
-// The cameras of a rig over one scene: render + each camera's pipeline.
-class SimCameras {
- public:
-  SimCameras(const ExperimentRig& rig, const sim::Scene& scene);  // the scene on the rig's plate
-  SimCameras(const ExperimentRig& rig, sim::MicroscopeSimulator simulator);
-  std::vector<cv::Mat> capture(cv::Point2d stage_um, uint64_t frame_index);
-  const sim::MicroscopeSimulator& simulator() const { return sim_; }
+// The rig's cameras as the vision reads them (rig::open_rig_cameras): they
+// render `simulator` where `stage` says the stage is, at frame indices
+// first_frame, first_frame + 1, ..., each through its camera's pipeline.
+camera::CameraSet sim_cameras(const ExperimentRig& rig, sim::MicroscopeSimulator simulator,
+                              stage::StagePositionFn stage, uint64_t first_frame = 1);
 
- private:
-  sim::MicroscopeSimulator sim_;
-  std::vector<filter::Pipeline> pipelines_;
-};
+// Filtered views of the next capture (the cameras' frame index advances).
+std::vector<cv::Mat> capture_views(camera::CameraSet& cameras);
 
 // An IC like the paper's, of a given marking seed, placed on the plate.
 sim::PlacedPart ic_part(uint64_t marking_seed, cv::Point2d plate_um, double angle_deg);

@@ -38,13 +38,14 @@ multiscope_test(test_sim
   sim/render_test.cpp
   sim/realistic_test.cpp
   sim/truth_test.cpp
+  sim/sim_camera_test.cpp
   LINK multiscope::sim
 )
 multiscope_test(test_rig rig/rig_config_test.cpp rig/calibration_test.cpp rig/calibration_sim_test.cpp
-  rig/cli_rig_test.cpp LINK multiscope::rig)
+  rig/rig_cameras_test.cpp rig/cli_rig_test.cpp LINK multiscope::rig multiscope::sim)
 multiscope_test(test_camera camera/frame_source_test.cpp LINK multiscope::camera opencv_imgcodecs opencv_videoio)
 multiscope_test(test_stage stage/simulated_stage_test.cpp LINK multiscope::stage)
-multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig)
+multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
 multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)
 multiscope_test(test_filter
   filter/fft_test.cpp
@@ -72,12 +73,18 @@ multiscope_test(test_nodes nodes/stage_node_test.cpp nodes/remote_stage_test.cpp
   nodes/operator_node_test.cpp nodes/serve_test.cpp LINK multiscope::nodes multiscope::sim)
 
 # The paper's experiments (experiments/), at full size, and their CLI.
-multiscope_test(test_experiments experiments/experiments_test.cpp LINK multiscope::experiments)
+multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp LINK multiscope::experiments)
 multiscope_test(test_experiment_cli experiments/cli_experiment_test.cpp)
 
 # The parts database (SQLite) and its CLI.
-multiscope_test(test_db db/schema_test.cpp db/parts_db_test.cpp db/teach_test.cpp db/demo_part_test.cpp
-  db/concurrency_test.cpp db/cli_parts_test.cpp LINK multiscope::db multiscope::sim multiscope::control)
+multiscope_test(test_db db/schema_test.cpp db/parts_db_test.cpp db/teach_test.cpp
+  db/concurrency_test.cpp db/cli_parts_test.cpp LINK multiscope::db multiscope::rig multiscope::sim multiscope::control)
 
 # The operator page in a real browser (Playwright + Debian chromium) against the real nodes.
 add_subdirectory(web)
+
+# The module graph of docs/architecture.md holds every include of the library,
+# and a planted upward include is caught.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py)
+add_test(NAME layering_self_test COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/scripts/check_layers.py --self-test)

@@ -4,12 +4,13 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "camera_pipeline.h"
 #include "commands.h"
 #include "multiscope/common/error.h"
 #include "multiscope/rig/calibration.h"
+#include "multiscope/rig/rig_cameras.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/microscope.h"
+#include "multiscope/sim/sim_camera.h"
 #include "sim_scenes.h"
 
 namespace multiscope::cli {
@@ -30,11 +31,12 @@ void run_calibrate(const CalibrateArgs& a) {
                        "': calibrating real cameras needs a stage driver, which this build does not have yet");
   if (r.simulator.empty()) throw InputError(a.rig + ": the rig names no simulator preset");
   const sim::MicroscopeSimulator simulator(sim::optics_preset(r.simulator), bare_plate(a.seed));
-  CameraPipelines pipelines(r);
-  uint64_t frame = 0;
+  stage::StagePosition at;  // where calibration has moved the simulated stage
+  camera::CameraSet cameras = rig::open_rig_cameras(r, sim::camera_sources(
+                                                           simulator, [&at] { return at; }, 0));
   const rig::CaptureFn capture = [&](cv::Point2d stage_um) {
-    std::vector<cv::Mat> views = simulator.render(stage_um, frame++);
-    return pipelines.apply(views);
+    at = {stage_um.x, stage_um.y, 0};
+    return cameras.capture().filtered;
   };
   const rig::CalibrationPlan plan = rig::default_plan(r, a.grid, a.frames);
   const auto result = rig::calibrate_views(r, capture, plan);

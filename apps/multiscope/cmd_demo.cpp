@@ -14,10 +14,10 @@
 
 #include "commands.h"
 #include "experiments/demo.h"
+#include "experiments/demo_part.h"
 #include "experiments/results_json.h"
 #include "gnuplot.h"
 #include "multiscope/common/error.h"
-#include "multiscope/db/demo_part.h"
 #include "multiscope/db/parts_db.h"
 #include "multiscope/db/teach_part.h"
 
@@ -81,10 +81,10 @@ void run_demo_command(const DemoArgs& a) {
     sim::PlacedPart alone;
     alone.spec = ex::demo_part_spec();
     const sim::MicroscopeSimulator teach_sim = ex::simulator_with(rig, {alone});
-    const bool added = db::ensure_demo_part(parts, taught_rig, teach_sim);
-    o.part_model = db::to_target_model(parts.get(db::kDemoPartName), rig.views);
+    const bool added = ex::ensure_demo_part(parts, taught_rig, teach_sim);
+    o.part_model = db::to_target_model(parts.get(ex::kDemoPartName), rig.views);
     if (text)
-      std::printf("  part %s %s the parts database %s\n", db::kDemoPartName, added ? "taught into" : "taken from",
+      std::printf("  part %s %s the parts database %s\n", ex::kDemoPartName, added ? "taught into" : "taken from",
                   db_path.c_str());
   }
   if (text) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "experiments/demo_part.h"
 #include "multiscope/common/error.h"
 #include "multiscope/net/curve_keys.h"
 #include "multiscope/nodes/endpoints.h"
@@ -17,23 +18,14 @@
 #include "multiscope/nodes/operator_node.h"
 #include "multiscope/nodes/stage_node.h"
 #include "multiscope/nodes/vision_node.h"
+#include "multiscope/rig/rig_cameras.h"
 #include "multiscope/rig/rig_config.h"
+#include "multiscope/sim/sim_camera.h"
+#include "stop_signals.h"
 
 namespace multiscope::cli {
 
 namespace {
-// Set by the signal handler only; the node loop looks at it every turn.
-std::atomic<bool> g_stop{false};
-extern "C" void on_stop_signal(int) { g_stop = true; }
-
-void install_stop_signals() {
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: a blocking poll returns at once
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
 
 struct NodeArgs {
   std::string rig = "paper", state_dir = ".multiscope/stage";
@@ -48,15 +40,13 @@ void run_stage_node(const NodeArgs& a) {
   o.command_endpoint = r.network.stage;
   o.telemetry_endpoint = r.network.stage_telemetry;
   o.curve = true;
-  o.server_keys = sec.server_keys;
-  o.authorised_client_keys = sec.authorised_client_keys;
-  o.authenticate_telemetry = sec.authenticate_telemetry;
+  o.security = sec;
   o.travel = r.stage;
   o.watchdog_ms = r.network.stage_watchdog_ms;
   o.publish_hz = a.publish_hz;
   o.state_dir = a.state_dir;
   o.log = [](const std::string& line) { std::fprintf(stderr, "stage node: %s\n", line.c_str()); };
-  install_stop_signals();
+  const std::atomic<bool>& stop = install_stop_signals();
   nodes::StageNode node(o);
   const auto p = node.position();
   if (a.json) {
@@ -65,9 +55,9 @@ void run_stage_node(const NodeArgs& a) {
                                 {"telemetry", node.telemetry_endpoint()},
                                 {"curve", true},
                                 {"curve_available", net::curve_available()},
-                                {"authenticate_telemetry", o.authenticate_telemetry},
-                                {"server_public_key", o.server_keys.public_z85},
-                                {"authorised_clients", o.authorised_client_keys.size()},
+                                {"authenticate_telemetry", sec.authenticate_telemetry},
+                                {"server_public_key", sec.server_keys.public_z85},
+                                {"authorised_clients", sec.authorised_client_keys.size()},
                                 {"keys", sec.source},
                                 {"watchdog_ms", o.watchdog_ms},
                                 {"publish_hz", o.publish_hz},
@@ -80,13 +70,13 @@ void run_stage_node(const NodeArgs& a) {
         "stage node (rig %s)\n  commands  %s  (CURVE, %zu authorised client key%s; keys %s)\n"
         "  telemetry %s  (%s, %.0f Hz)\n  server public key %s\n  watchdog %.0f ms, state %s, "
         "position (%.2f, %.2f, %.2f) um\n",
-        r.name.c_str(), node.command_endpoint().c_str(), o.authorised_client_keys.size(),
-        o.authorised_client_keys.size() == 1 ? "" : "s", sec.source.c_str(), node.telemetry_endpoint().c_str(),
-        o.authenticate_telemetry ? "CURVE" : "open", o.publish_hz, o.server_keys.public_z85.c_str(), o.watchdog_ms,
+        r.name.c_str(), node.command_endpoint().c_str(), sec.authorised_client_keys.size(),
+        sec.authorised_client_keys.size() == 1 ? "" : "s", sec.source.c_str(), node.telemetry_endpoint().c_str(),
+        sec.authenticate_telemetry ? "CURVE" : "open", o.publish_hz, sec.server_keys.public_z85.c_str(), o.watchdog_ms,
         o.state_dir.c_str(), p.x_um, p.y_um, p.z_um);
     std::fflush(stdout);
   }
-  node.run(g_stop);
+  node.run(stop);
   std::fprintf(stderr, "stage node: stopped by a signal\n");
 }
 
@@ -126,6 +116,34 @@ net::RequestClientOptions stage_client(const rig::RigConfig& r, const nodes::Cli
   return o;
 }
 
+// The vision node's cameras. A rig whose cameras are the simulator's gets
+// the ICs of --place on the plate, and a fresh parts database gets the demo
+// part taught from the simulator first (as `multiscope parts init` does).
+nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a, const std::string& parts_db) {
+  const bool simulated =
+      std::any_of(r.cameras.begin(), r.cameras.end(), [](const rig::CameraConfig& c) { return c.source == "sim"; });
+  if (!simulated) return [r](stage::StagePositionFn) { return rig::open_rig_cameras(r); };
+  sim::Scene scene = sim::default_scene(a.seed);
+  scene.parts.clear();
+  for (const auto& text : a.place) {
+    const cv::Point3d pose = parse_pose(text);
+    sim::PlacedPart p;
+    p.spec.seed = a.seed;  // the IC of the default scene: the demo part's model fits it
+    p.x_um = pose.x, p.y_um = pose.y, p.angle_deg = pose.z;
+    scene.parts.push_back(p);
+  }
+  const sim::OpticsPreset optics = sim::optics_preset(r.simulator);
+  db::PartsDb parts = db::PartsDb::open(parts_db);
+  if (experiments::ensure_demo_part(parts, r, sim::MicroscopeSimulator(optics, sim::default_scene(a.seed))))
+    std::fprintf(stderr, "vision node: taught the demo part %s into %s\n", experiments::kDemoPartName,
+                 parts_db.c_str());
+  const sim::MicroscopeSimulator simulator(optics, scene);
+  // Frame 1 first, as the node counts its frames.
+  return [r, simulator](stage::StagePositionFn stage) {
+    return rig::open_rig_cameras(r, sim::camera_sources(simulator, std::move(stage), 1));
+  };
+}
+
 void run_vision_node(const VisionArgs& a) {
   const rig::RigConfig r = rig::load_rig(a.rig);
   // Clients' keys first: with the presets they exist once the stage node has started.
@@ -133,39 +151,29 @@ void run_vision_node(const VisionArgs& a) {
   const nodes::ServerSecurity sec = nodes::server_security(r.network.security, a.stage_state);
   nodes::VisionNodeOptions o;
   o.rig = r;
-  o.scene = sim::default_scene(a.seed);
-  o.scene.parts.clear();
-  for (const auto& text : a.place) {
-    const cv::Point3d pose = parse_pose(text);
-    sim::PlacedPart p;
-    p.spec.seed = a.seed;  // the IC of the default scene: the demo part's model fits it
-    p.x_um = pose.x, p.y_um = pose.y, p.angle_deg = pose.z;
-    o.scene.parts.push_back(p);
-  }
+  o.parts_db = a.db.empty() ? r.parts_db : a.db;
+  o.open_cameras = vision_cameras(r, a, o.parts_db);
   o.command_endpoint = r.network.vision;
   o.telemetry_endpoint = r.network.vision_telemetry;
   o.curve = true;
-  o.server_keys = sec.server_keys;
-  o.authorised_client_keys = sec.authorised_client_keys;
-  o.authenticate_telemetry = sec.authenticate_telemetry;
+  o.security = sec;
   o.stage = stage_client(r, keys, a.stage, "vision");
   o.stage_telemetry.endpoint =
       nodes::local_connect_endpoint(a.stage_telemetry.empty() ? r.network.stage_telemetry : a.stage_telemetry);
   o.stage_telemetry.curve = sec.authenticate_telemetry;
   o.stage_telemetry.client_keys = keys.client_keys;
   o.stage_telemetry.server_public_z85 = keys.server_public_z85;
-  o.parts_db = a.db.empty() ? r.parts_db : a.db;
   o.frame_rate_hz = a.fps;
   o.state_dir = a.state_dir;
   o.log = [](const std::string& line) { std::fprintf(stderr, "vision node: %s\n", line.c_str()); };
-  install_stop_signals();
+  const std::atomic<bool>& stop = install_stop_signals();
   nodes::VisionNode node(o);
   if (a.json) {
     std::cout << nlohmann::json{{"node", "vision"},
                                 {"commands", node.command_endpoint()},
                                 {"telemetry", node.telemetry_endpoint()},
                                 {"curve", true},
-                                {"server_public_key", o.server_keys.public_z85},
+                                {"server_public_key", sec.server_keys.public_z85},
                                 {"stage", o.stage.endpoint},
                                 {"stage_telemetry", o.stage_telemetry.endpoint},
                                 {"cameras", node.cameras()},
@@ -179,11 +187,11 @@ void run_vision_node(const VisionArgs& a) {
         "vision node (rig %s, %zu cameras at %.0f Hz)\n  commands  %s  (CURVE)\n  telemetry %s  (%s)\n"
         "  stage     %s, telemetry %s\n  parts     %s\n",
         r.name.c_str(), node.cameras(), o.frame_rate_hz, node.command_endpoint().c_str(),
-        node.telemetry_endpoint().c_str(), o.authenticate_telemetry ? "CURVE" : "open", o.stage.endpoint.c_str(),
+        node.telemetry_endpoint().c_str(), sec.authenticate_telemetry ? "CURVE" : "open", o.stage.endpoint.c_str(),
         o.stage_telemetry.endpoint.c_str(), o.parts_db.c_str());
     std::fflush(stdout);
   }
-  node.run(g_stop);
+  node.run(stop);
   std::fprintf(stderr, "vision node: stopped by a signal\n");
 }
 
@@ -215,8 +223,7 @@ void run_operator_node(const OperatorArgs& a) {
   nodes::OperatorNodeOptions o;
   o.command_endpoint = r.network.operator_node;
   o.curve = true;
-  o.server_keys = sec.server_keys;
-  o.authorised_client_keys = sec.authorised_client_keys;
+  o.security = sec;
   o.stage = stage_client(r, keys, a.stage, "operator");
   // A teleoperation loop cannot wait ten seconds for an answer.
   o.stage.timeout = std::chrono::milliseconds(300);
@@ -238,7 +245,7 @@ void run_operator_node(const OperatorArgs& a) {
     else
       std::cout << ev << (detail.empty() ? "" : ": " + detail) << std::endl;
   };
-  install_stop_signals();
+  const std::atomic<bool>& stop = install_stop_signals();
   auto master = make_master(a.master);
   const std::string master_name = master->describe();
   nodes::OperatorNode node(o, std::move(master));
@@ -263,7 +270,7 @@ void run_operator_node(const OperatorArgs& a) {
       std::printf("  keys: t take over, arrows/wasd move (r/f z), space stop, h hand back, q quit\n");
     std::fflush(stdout);
   }
-  node.run(g_stop);
+  node.run(stop);
   std::fprintf(stderr, "operator node: stopped\n");
 }
 }  // namespace

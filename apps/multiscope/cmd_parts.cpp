@@ -9,17 +9,22 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "camera_pipeline.h"
 #include "commands.h"
+#include "experiments/demo_part.h"
+#include "multiscope/camera/memory_source.h"
 #include "multiscope/common/error.h"
-#include "multiscope/db/demo_part.h"
 #include "multiscope/db/parts_db.h"
 #include "multiscope/db/teach_part.h"
+#include "multiscope/image/grey.h"
+#include "multiscope/rig/rig_cameras.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/microscope.h"
+#include "multiscope/sim/sim_camera.h"
 #include "quiet_stderr.h"
 
 namespace multiscope::cli {
+
+namespace ex = multiscope::experiments;
 
 namespace {
 using nlohmann::json;
@@ -174,31 +179,32 @@ void run_teach(const PartsArgs& a) {
   const int view = resolve_view(r, a.view);
   db::PartsDb parts = db::PartsDb::open(a.db, db::PartsDb::Access::read_write_existing);
   const db::Part part = parts.get(a.name);
-  std::vector<cv::Mat> frames;
+  // Models are cut from the frames as the tracker sees them: through the
+  // rig's cameras and their pipelines, from the simulator or the images.
+  std::optional<camera::CameraSet> cameras;
   if (a.sim) {
     if (r.simulator.empty()) throw InputError(a.rig + ": the rig names no simulator preset for --sim");
     const sim::MicroscopeSimulator simulator(sim::optics_preset(r.simulator), sim::default_scene(a.seed));
     if (size_t(simulator.camera_count()) != r.cameras.size())
       throw InputError(a.rig + ": the rig has " + std::to_string(r.cameras.size()) + " cameras, the simulator " +
                        std::to_string(simulator.camera_count()));
-    frames = simulator.render({0, 0}, 0);
+    std::vector<std::unique_ptr<camera::FrameSource>> sources;
+    const sim::SimSources sim_source = sim::camera_sources(
+        simulator, [] { return stage::StagePosition{}; }, 0);
+    for (size_t k = 0; k < r.cameras.size(); ++k) sources.push_back(sim_source(int(k)));
+    cameras.emplace(rig::rig_cameras(r, std::move(sources)));
   } else {
     if (a.images.size() != r.cameras.size())
       throw InputError("--image: " + std::to_string(a.images.size()) + " image(s) for the rig's " +
                        std::to_string(r.cameras.size()) + " cameras (one per camera, in camera order)");
+    std::vector<std::unique_ptr<camera::FrameSource>> sources;
     for (const auto& path : a.images) {
-      cv::Mat m;
-      {
-        const QuietStderr quiet;  // the codecs' own complaints: we report one line
-        m = cv::imread(path, cv::IMREAD_UNCHANGED);
-      }
-      if (m.empty()) throw InputError(path + ": no such file or not a readable image");
-      frames.push_back(m);
+      const QuietStderr quiet;  // the codecs' own complaints: we report one line
+      sources.push_back(std::make_unique<camera::MemorySource>(std::vector<cv::Mat>{image::read_grey8(path)}, path));
     }
+    cameras.emplace(rig::rig_cameras(r, std::move(sources)));
   }
-  // Models are cut from the frames as the tracker sees them.
-  CameraPipelines pipelines(r);
-  frames = pipelines.apply(frames);
+  const std::vector<cv::Mat> frames = cameras->capture().filtered;
   std::vector<geometry::ViewGeometry> views;
   for (const auto& c : r.cameras) views.push_back(c.geometry);
   const db::TaughtModels taught = db::teach_from_view(a.name, frames, views, view, roi, part.size_um);
@@ -222,12 +228,12 @@ void run_init(const PartsArgs& a) {
   const rig::RigConfig r = rig::load_rig(a.rig);
   if (r.simulator.empty()) throw InputError(a.rig + ": the rig names no simulator preset for the demo part");
   db::PartsDb parts = db::PartsDb::open(a.db);
-  const bool added = db::ensure_demo_part(
+  const bool added = ex::ensure_demo_part(
       parts, r, sim::MicroscopeSimulator(sim::optics_preset(r.simulator), sim::default_scene(a.seed)));
   if (a.json)
-    std::cout << json{{"db", a.db}, {"part", db::kDemoPartName}, {"added", added}}.dump() << "\n";
+    std::cout << json{{"db", a.db}, {"part", ex::kDemoPartName}, {"added", added}}.dump() << "\n";
   else
-    std::printf("%s: part %s %s\n", a.db.c_str(), db::kDemoPartName, added ? "taught and added" : "already present");
+    std::printf("%s: part %s %s\n", a.db.c_str(), ex::kDemoPartName, added ? "taught and added" : "already present");
 }
 
 CLI::App* sub(CLI::App* parent, const std::shared_ptr<PartsArgs>& a, const char* name, const char* help) {

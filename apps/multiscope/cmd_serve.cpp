@@ -23,12 +23,11 @@
 
 #include "commands.h"
 #include "multiscope/common/error.h"
+#include "stop_signals.h"
 
 namespace multiscope::cli {
 
 namespace {
-std::atomic<bool> g_serve_stop{false};
-extern "C" void on_serve_signal(int) { g_serve_stop = true; }
 
 struct ServeArgs {
   std::string rig = "paper", state_dir = ".multiscope", master = "idle", db;
@@ -71,7 +70,7 @@ Child spawn(const std::string& name, const std::vector<std::string>& args) {
 }
 
 // The next line the child prints, or nothing when it exits or the time is up.
-std::optional<std::string> read_line(Child& c, std::chrono::milliseconds timeout) {
+std::optional<std::string> read_line(Child& c, std::chrono::milliseconds timeout, const std::atomic<bool>& stop) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
     const auto nl = c.buffer.find('\n');
@@ -82,7 +81,7 @@ std::optional<std::string> read_line(Child& c, std::chrono::milliseconds timeout
     }
     const auto left =
         std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0 || g_serve_stop) return std::nullopt;
+    if (left.count() <= 0 || stop) return std::nullopt;
     pollfd p{c.out_fd, POLLIN, 0};
     if (poll(&p, 1, int(std::min<long>(left.count(), 100))) <= 0) continue;
     char chunk[4096];
@@ -123,10 +122,11 @@ void stop_all(std::vector<Child>& children) {
   }
 }
 
-nlohmann::json start_node(std::vector<Child>& children, const std::string& name, const std::vector<std::string>& args) {
+nlohmann::json start_node(std::vector<Child>& children, const std::string& name, const std::vector<std::string>& args,
+                          const std::atomic<bool>& stop) {
   children.push_back(spawn(name, args));
   Child& c = children.back();
-  const auto line = read_line(c, std::chrono::seconds(120));
+  const auto line = read_line(c, std::chrono::seconds(120), stop);
   if (!line) {
     stop_all(children);
     throw InputError("serve: the " + name + " node did not start (see its messages above)");
@@ -142,17 +142,13 @@ nlohmann::json start_node(std::vector<Child>& children, const std::string& name,
 }
 
 void run_serve(const ServeArgs& a) {
-  struct sigaction sa {};
-  sa.sa_handler = on_serve_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  const std::atomic<bool>& stop = install_stop_signals();
   const std::string stage_state = (std::filesystem::path(a.state_dir) / "stage").string();
   const std::string vision_state = (std::filesystem::path(a.state_dir) / "vision").string();
   std::vector<Child> children;
   // The stage node first: with a rig without keys it makes the keys the others use.
   const nlohmann::json stage =
-      start_node(children, "stage", {"node", "stage", "--rig", a.rig, "--state", stage_state, "--json"});
+      start_node(children, "stage", {"node", "stage", "--rig", a.rig, "--state", stage_state, "--json"}, stop);
   std::vector<std::string> vargs = {"node",
                                     "vision",
                                     "--rig",
@@ -170,11 +166,12 @@ void run_serve(const ServeArgs& a) {
                                     "--json"};
   if (!a.db.empty()) vargs.insert(vargs.end(), {"--db", a.db});
   for (const auto& p : a.place) vargs.insert(vargs.end(), {"--place", p});
-  const nlohmann::json vision = start_node(children, "vision", vargs);
+  const nlohmann::json vision = start_node(children, "vision", vargs, stop);
   const nlohmann::json op = start_node(children, "operator",
                                        {"node", "operator", "--rig", a.rig, "--stage-state", stage_state, "--stage",
                                         stage.at("commands").get<std::string>(), "--vision",
-                                        vision.at("commands").get<std::string>(), "--master", a.master, "--json"});
+                                        vision.at("commands").get<std::string>(), "--master", a.master, "--json"},
+                                       stop);
   if (a.json) {
     std::cout
         << nlohmann::json{{"stage", stage}, {"vision", vision}, {"operator", op}, {"state_dir", a.state_dir}}.dump()
@@ -191,7 +188,7 @@ void run_serve(const ServeArgs& a) {
     std::fflush(stdout);
   }
   int died = 0;
-  while (!g_serve_stop && !died) {
+  while (!stop && !died) {
     std::vector<pollfd> fds;
     for (auto& c : children) fds.push_back({c.out_fd, POLLIN, 0});
     if (poll(fds.data(), fds.size(), 50) > 0) {

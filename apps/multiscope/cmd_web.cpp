@@ -17,14 +17,11 @@
 #include "multiscope/nodes/node_security.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/web/web_node.h"
+#include "stop_signals.h"
 
 namespace multiscope::cli {
 
 namespace {
-// Set by the signal handler only; the node loop looks at it.
-std::atomic<bool> g_web_stop{false};
-extern "C" void on_web_stop_signal(int) { g_web_stop = true; }
-
 struct WebArgs {
   std::string rig = "paper", bind = "127.0.0.1:8080", token, token_file, assets;
   std::string stage, stage_telemetry, vision, vision_telemetry, keys_state = ".multiscope/stage", parts;
@@ -113,11 +110,7 @@ void run_web_node(const WebArgs& a) {
     o.vision = v;
   }
   o.log = [](const std::string& line) { std::fprintf(stderr, "web node: %s\n", line.c_str()); };
-  struct sigaction sa {};
-  sa.sa_handler = on_web_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  const std::atomic<bool>& stop = install_stop_signals();
   std::signal(SIGPIPE, SIG_IGN);  // a browser closing a connection must not end the node
 
   web::WebNode node(o);
@@ -139,7 +132,7 @@ void run_web_node(const WebArgs& a) {
                 o.vision ? o.vision->commands.endpoint.c_str() : "(none)", o.parts_db.c_str());
     std::fflush(stdout);
   }
-  node.run(g_web_stop);
+  node.run(stop);
   std::fprintf(stderr, "web node: stopped by a signal\n");
 }
 }  // namespace

@@ -7,6 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "multiscope/camera/camera_set.h"
+#include "multiscope/camera/memory_source.h"
 #include "multiscope/common/error.h"
 #include "multiscope/image/synthetic.h"
 
@@ -91,19 +93,78 @@ TEST(FrameSource, MissingFilesAndDevicesAreClearErrors) {
   EXPECT_NE(message_of("usb:0").find("unknown source"), std::string::npos);
 }
 
-TEST(FrameSource, IndependentCamerasReadInLockstepUntilOneEnds) {
-  const fs::path d = temp_dir("rig");
-  for (int i = 0; i < 2; ++i) cv::imwrite((d / cv::format("a_%d.png", i)).string(), image::random_texture({32, 32}, 1));
-  for (int i = 0; i < 3; ++i) cv::imwrite((d / cv::format("b_%d.png", i)).string(), image::random_texture({32, 32}, 2));
-  std::vector<std::unique_ptr<FrameSource>> v;
-  v.push_back(open_source("file:" + (d / "a_%d.png").string()));
-  v.push_back(open_source("file:" + (d / "b_%d.png").string()));
-  IndependentCameras rig(std::move(v));
-  EXPECT_EQ(rig.cameras(), 2u);
-  EXPECT_TRUE(rig.read().has_value());
-  EXPECT_TRUE(rig.read().has_value());
-  EXPECT_FALSE(rig.read().has_value());
-  fs::remove_all(d);
+TEST(MemorySource, ReplaysItsFramesOnceOrInALoop) {
+  const std::vector<cv::Mat> frames = {image::random_texture({16, 16}, 1), image::random_texture({16, 16}, 2)};
+  MemorySource once(frames, "two");
+  EXPECT_EQ(once.read()->image.data, frames[0].data);
+  const auto second = once.read();
+  EXPECT_EQ(second->sequence, 1u);
+  EXPECT_DOUBLE_EQ(second->timestamp_s, 1.0 / 30);
+  EXPECT_FALSE(once.read());
+  EXPECT_EQ(once.stats().delivered, 2u);
+  MemorySource loop(frames, "two", true);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(loop.read()->image.data, frames[size_t(i % 2)].data);
+  EXPECT_EQ(loop.info().size_px, cv::Size(16, 16));
+  EXPECT_THROW(MemorySource({}, "none"), InputError);
+  EXPECT_THROW(MemorySource({cv::Mat(4, 4, CV_32F)}, "float"), InputError);
+}
+
+std::vector<CameraSet::Camera> two_cameras(size_t frames_a, size_t frames_b, const std::string& pipeline_b) {
+  std::vector<cv::Mat> a, b;
+  for (size_t i = 0; i < frames_a; ++i) a.push_back(image::random_texture({32, 32}, i + 1));
+  for (size_t i = 0; i < frames_b; ++i) b.push_back(image::random_texture({32, 32}, i + 10));
+  std::vector<CameraSet::Camera> cams;
+  cams.push_back({"low", std::make_unique<MemorySource>(a, "a"), filter::Pipeline::parse("")});
+  cams.push_back({"high", std::make_unique<MemorySource>(b, "b"), filter::Pipeline::parse(pipeline_b)});
+  return cams;
+}
+
+TEST(CameraSet, ReadsEveryCameraInLockstepThroughItsPipelineUntilOneEnds) {
+  CameraSet set(two_cameras(2, 3, "binarize:t=128"));
+  EXPECT_EQ(set.count(), 2u);
+  EXPECT_EQ(set.name(1), "high");
+  const auto c = set.read();
+  ASSERT_TRUE(c);
+  ASSERT_EQ(c->raw.size(), 2u);
+  ASSERT_EQ(c->filtered.size(), 2u);
+  EXPECT_EQ(cv::norm(c->raw[0].image, c->filtered[0], cv::NORM_INF), 0);  // no pipeline: the frame itself
+  EXPECT_GT(cv::norm(c->raw[1].image, c->filtered[1], cv::NORM_L1), 0);
+  EXPECT_TRUE(set.read());
+  EXPECT_FALSE(set.read());  // camera low had two frames
+}
+
+TEST(CameraSet, AnEndedSourceIsARuntimeFailureNamingTheCamera) {
+  CameraSet set(two_cameras(3, 1, ""));
+  set.capture();
+  try {
+    set.capture();
+    FAIL() << "no failure";
+  } catch (const RuntimeFailure& e) {
+    EXPECT_NE(std::string(e.what()).find("camera high"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no more frames"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CameraSet, ABadPipelineIsRefusedAndTheOldOneStays) {
+  CameraSet set(two_cameras(2, 2, "binarize:t=100"));
+  try {
+    set.set_pipeline(1, "binarize:t=banana");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera high: pipeline"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(set.pipeline(1), "binarize:t=100");
+  EXPECT_THROW(set.set_pipeline(2, ""), InputError);
+  set.set_pipeline(1, "");
+  const auto c = set.read();
+  EXPECT_EQ(cv::norm(c->raw[1].image, c->filtered[1], cv::NORM_INF), 0);
+}
+
+TEST(CameraSet, NoCamerasOrNoSourceIsBadInput) {
+  EXPECT_THROW(CameraSet({}), InputError);
+  std::vector<CameraSet::Camera> cams;
+  cams.push_back({"low", nullptr, filter::Pipeline::parse("")});
+  EXPECT_THROW(CameraSet(std::move(cams)), InputError);
 }
 
 }  // namespace

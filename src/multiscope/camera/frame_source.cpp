@@ -49,6 +49,14 @@ class ImageSequence : public FrameSource {
     return f;
   }
   std::string describe() const override { return "file:" + pattern_; }
+  SourceInfo info() const override {
+    SourceInfo i;
+    i.kind = "file";
+    i.id = pattern_;
+    i.frame_rate_hz = fps_;
+    return i;
+  }
+  SourceStats stats() const override { return {next_, 0, 0}; }
 
  private:
   std::string pattern_;
@@ -66,7 +74,7 @@ class Capture : public FrameSource {
   std::optional<Frame> read() override {
     cv::Mat raw;
     if (!cap_.read(raw) || raw.empty()) {
-      if (live_) throw InputError(what_ + ": the device stopped delivering frames");
+      if (live_) throw RuntimeFailure(what_ + ": the device stopped delivering frames");
       return std::nullopt;
     }
     Frame f;
@@ -77,6 +85,15 @@ class Capture : public FrameSource {
     return f;
   }
   std::string describe() const override { return what_; }
+  SourceInfo info() const override {
+    SourceInfo i;
+    i.kind = live_ ? "device" : "video";
+    i.id = what_.substr(what_.find(':') + 1);
+    i.size_px = {int(cap_.get(cv::CAP_PROP_FRAME_WIDTH)), int(cap_.get(cv::CAP_PROP_FRAME_HEIGHT))};
+    i.frame_rate_hz = cap_.get(cv::CAP_PROP_FPS);
+    return i;
+  }
+  SourceStats stats() const override { return {next_, 0, 0}; }
 
  private:
   std::string what_;
@@ -87,6 +104,12 @@ class Capture : public FrameSource {
 };
 
 }  // namespace
+
+SourceInfo FrameSource::info() const {
+  SourceInfo i;
+  i.id = describe();
+  return i;
+}
 
 std::unique_ptr<FrameSource> open_source(const std::string& spec, double fps) {
   if (!(fps > 0)) throw InputError(spec + ": frame rate must be positive");
@@ -110,21 +133,6 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, double fps) {
     return std::make_unique<Capture>(spec, std::move(cap), true);
   }
   throw InputError(spec + ": unknown source (use file:PATTERN, video:PATH or device:N; sim is built from the rig)");
-}
-
-IndependentCameras::IndependentCameras(std::vector<std::unique_ptr<FrameSource>> sources)
-    : sources_(std::move(sources)) {
-  if (sources_.empty()) throw InputError("cameras: no sources");
-}
-
-std::optional<std::vector<Frame>> IndependentCameras::read() {
-  std::vector<Frame> out;
-  for (auto& s : sources_) {
-    auto f = s->read();
-    if (!f) return std::nullopt;
-    out.push_back(std::move(*f));
-  }
-  return out;
 }
 
 }  // namespace multiscope::camera

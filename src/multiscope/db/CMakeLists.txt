@@ -5,7 +5,6 @@ add_library(multiscope_db
   schema.cpp
   parts_db.cpp
   teach_part.cpp
-  demo_part.cpp
 )
 add_library(multiscope::db ALIAS multiscope_db)
-target_link_libraries(multiscope_db PUBLIC multiscope::track multiscope::geometry multiscope::rig PRIVATE SQLite::SQLite3 opencv_imgcodecs)
+target_link_libraries(multiscope_db PUBLIC multiscope::track multiscope::geometry PRIVATE SQLite::SQLite3 opencv_imgcodecs)

@@ -1,8 +1,15 @@
 # net: the protobuf messages (proto/) and the ZeroMQ plumbing between nodes.
 # The library below it does not depend on it; nodes and network clients do.
 find_package(Protobuf REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+# libzmq by its header and library, not pkg-config: its .pc file's private
+# requirements (gssapi, pgm, ...) add include flags that move between the
+# first configure and the next, which rebuilt every object that includes
+# ZeroMQ on the second `make` (make run after make test).
+find_path(MULTISCOPE_ZMQ_INCLUDE_DIR zmq.h REQUIRED)
+find_library(MULTISCOPE_ZMQ_LIBRARY zmq REQUIRED)
+add_library(multiscope_libzmq INTERFACE)
+target_include_directories(multiscope_libzmq SYSTEM INTERFACE ${MULTISCOPE_ZMQ_INCLUDE_DIR})
+target_link_libraries(multiscope_libzmq INTERFACE ${MULTISCOPE_ZMQ_LIBRARY})
 
 # protoc from Debian generates the C++ messages into the build tree, under the
 # same relative path as in proto/, so sources include "multiscope/v1/messages.pb.h".
@@ -33,6 +40,6 @@ add_library(multiscope_net
 )
 add_library(multiscope::net ALIAS multiscope_net)
 target_include_directories(multiscope_net PUBLIC ${MULTISCOPE_PROTO_OUT})
-target_link_libraries(multiscope_net PUBLIC multiscope::common protobuf::libprotobuf PkgConfig::ZMQ)
+target_link_libraries(multiscope_net PUBLIC multiscope::common protobuf::libprotobuf multiscope_libzmq)
 # Generated code is not ours to keep warning-free.
 set_source_files_properties(${MULTISCOPE_PROTO_SRCS} PROPERTIES COMPILE_OPTIONS "-w")

@@ -18,11 +18,12 @@ OperatorNode::OperatorNode(OperatorNodeOptions options, std::unique_ptr<MasterDe
   if (!(options_.rate_hz > 0 && options_.rate_hz <= 1000))
     throw InputError("operator node: rate_hz must be in (0, 1000]");
   if (!(options_.lookahead_s > 0)) throw InputError("operator node: lookahead_s must be positive");
-  if (options_.curve) zap_ = std::make_unique<net::ZapHandler>(context_, options_.authorised_client_keys, options_.log);
+  if (options_.curve)
+    zap_ = std::make_unique<net::ZapHandler>(context_, options_.security.authorised_client_keys, options_.log);
   net::RequestServerOptions so;
   so.endpoint = options_.command_endpoint;
   so.curve = options_.curve;
-  so.server_keys = options_.server_keys;
+  so.server_keys = options_.security.server_keys;
   so.remembered = [](const pb::Envelope&) { return false; };  // status reads only
   so.log = options_.log;
   server_ = std::make_unique<net::RequestServer>(context_, so);

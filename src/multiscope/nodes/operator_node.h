@@ -24,6 +24,7 @@
 #include "multiscope/net/request_server.h"
 #include "multiscope/net/zap_handler.h"
 #include "multiscope/nodes/master_device.h"
+#include "multiscope/nodes/node_security.h"
 #include "multiscope/rig/rig_config.h"
 
 namespace multiscope::nodes {
@@ -31,9 +32,8 @@ namespace multiscope::nodes {
 struct OperatorNodeOptions {
   std::string command_endpoint = "tcp://127.0.0.1:*";  // status requests
   bool curve = true;
-  net::KeyPair server_keys;
-  std::set<std::string> authorised_client_keys;
-  net::RequestClientOptions stage;                  // the stage node (client "operator")
+  ServerSecurity security;          // authenticate_telemetry unused: the operator node publishes nothing
+  net::RequestClientOptions stage;  // the stage node (client "operator")
   std::optional<net::RequestClientOptions> vision;  // take-over / hand-back; none: no automatic task to take from
   stage::StageTravel travel;
   double scale_um_per_mm = 100;   // motion scaling: stage um per stylus mm (and um/s per mm/s)

@@ -49,12 +49,12 @@ StageNode::StageNode(StageNodeOptions options) : options_(std::move(options)), c
   if (!(options_.publish_hz > 0)) throw InputError("stage node: publish_hz must be positive");
   if (!options_.state_dir.empty()) std::filesystem::create_directories(options_.state_dir);
   // The ZAP handler is bound before any CURVE socket, so no handshake slips past it.
-  if (options_.curve || options_.authenticate_telemetry)
-    zap_ = std::make_unique<net::ZapHandler>(context_, options_.authorised_client_keys, options_.log);
+  if (options_.curve || options_.security.authenticate_telemetry)
+    zap_ = std::make_unique<net::ZapHandler>(context_, options_.security.authorised_client_keys, options_.log);
   net::RequestServerOptions so;
   so.endpoint = options_.command_endpoint;
   so.curve = options_.curve;
-  so.server_keys = options_.server_keys;
+  so.server_keys = options_.security.server_keys;
   if (!options_.state_dir.empty())
     so.reply_journal = (std::filesystem::path(options_.state_dir) / "stage-replies.journal").string();
   // Reads are harmless to repeat; everything that changes the stage is remembered.
@@ -66,8 +66,8 @@ StageNode::StageNode(StageNodeOptions options) : options_(std::move(options)), c
   net::PublisherOptions po;
   po.endpoint = options_.telemetry_endpoint;
   po.source = "stage";
-  po.curve = options_.authenticate_telemetry;
-  po.server_keys = options_.server_keys;
+  po.curve = options_.security.authenticate_telemetry;
+  po.server_keys = options_.security.server_keys;
   publisher_ = std::make_unique<net::Publisher>(context_, po);
   stage_ = std::make_unique<stage::SimulatedStage>(options_.travel, stage::StageDynamics{},
                                                    load_position(options_.state_dir, options_.travel));

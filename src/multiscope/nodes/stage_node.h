@@ -24,6 +24,7 @@
 #include "multiscope/net/request_server.h"
 #include "multiscope/net/telemetry.h"
 #include "multiscope/net/zap_handler.h"
+#include "multiscope/nodes/node_security.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/stage/simulated_stage.h"
 
@@ -33,9 +34,7 @@ struct StageNodeOptions {
   std::string command_endpoint = "tcp://127.0.0.1:*";
   std::string telemetry_endpoint = "tcp://127.0.0.1:*";
   bool curve = true;  // commands on CURVE with a ZAP handler; off only in in-process tests
-  net::KeyPair server_keys;
-  std::set<std::string> authorised_client_keys;
-  bool authenticate_telemetry = false;
+  ServerSecurity security;
   stage::StageTravel travel;
   double watchdog_ms = 200;
   double publish_hz = 50;

@@ -6,7 +6,6 @@
 
 #include "multiscope/common/error.h"
 #include "multiscope/control/selective_fov.h"
-#include "multiscope/db/demo_part.h"
 #include "multiscope/db/parts_db.h"
 #include "multiscope/db/teach_part.h"
 #include "multiscope/nodes/remote_stage.h"
@@ -77,24 +76,20 @@ VisionNode::VisionNode(VisionNodeOptions options) : options_(std::move(options))
     throw InputError("vision node: frame rate must be in (0, 1000] Hz");
   for (const auto& c : options_.rig.cameras) views_.push_back(c.geometry);
   high_view_ = options_.rig.reference_camera();
-  cameras_ = std::make_unique<camera::RigCameras>(options_.rig, options_.scene);
+  if (!options_.open_cameras) throw InputError("vision node: no cameras");
+  // The loop's own thread reads the stage position: the sources are read there.
+  cameras_ = std::make_unique<camera::CameraSet>(options_.open_cameras([this] {
+    return stage::StagePosition{stage_.x_um(), stage_.y_um(), stage_.z_um()};
+  }));
   tracker_ = std::make_unique<track::MultiViewTracker>(views_);
   if (options_.parts_db.empty()) throw InputError("vision node: no parts database file");
-  if (options_.ensure_demo_part && cameras_->simulator()) {
-    // A fresh set-up gets the demo's part, taught from the simulator's IC at the origin.
-    db::PartsDb parts = db::PartsDb::open(options_.parts_db);
-    const sim::MicroscopeSimulator at_origin(sim::optics_preset(options_.rig.simulator),
-                                             sim::default_scene(options_.scene.seed));
-    if (db::ensure_demo_part(parts, options_.rig, at_origin))
-      log("taught the demo part " + std::string(db::kDemoPartName) + " into " + options_.parts_db);
-  }
   if (!options_.state_dir.empty()) std::filesystem::create_directories(options_.state_dir);
-  if (options_.curve || options_.authenticate_telemetry)
-    zap_ = std::make_unique<net::ZapHandler>(context_, options_.authorised_client_keys, options_.log);
+  if (options_.curve || options_.security.authenticate_telemetry)
+    zap_ = std::make_unique<net::ZapHandler>(context_, options_.security.authorised_client_keys, options_.log);
   net::RequestServerOptions so;
   so.endpoint = options_.command_endpoint;
   so.curve = options_.curve;
-  so.server_keys = options_.server_keys;
+  so.server_keys = options_.security.server_keys;
   if (!options_.state_dir.empty())
     so.reply_journal = (std::filesystem::path(options_.state_dir) / "vision-replies.journal").string();
   // Requests that change the node are remembered; reads (and frames, which are large) are not.
@@ -107,8 +102,8 @@ VisionNode::VisionNode(VisionNodeOptions options) : options_(std::move(options))
   net::PublisherOptions po;
   po.endpoint = options_.telemetry_endpoint;
   po.source = "vision";
-  po.curve = options_.authenticate_telemetry;
-  po.server_keys = options_.server_keys;
+  po.curve = options_.security.authenticate_telemetry;
+  po.server_keys = options_.security.server_keys;
   publisher_ = std::make_unique<net::Publisher>(context_, po);
   if (!options_.stage_telemetry.endpoint.empty()) {
     net::SubscriberOptions sub = options_.stage_telemetry;
@@ -145,6 +140,8 @@ void VisionNode::run(const std::atomic<bool>& stop) {
         process_frame();
       } catch (const InputError& e) {
         log(std::string("frame: ") + e.what());
+      } catch (const RuntimeFailure& e) {
+        log(std::string("frame: ") + e.what());
       }
       next_frame_ += period;
       if (next_frame_ < now) next_frame_ = now + period;  // fell behind: skip, do not burst
@@ -167,9 +164,14 @@ void VisionNode::read_stage_telemetry() {
 
 void VisionNode::process_frame() {
   const auto t0 = Clock::now();
-  const cv::Point2d stage_um(stage_.x_um(), stage_.y_um());
-  latest_ = cameras_->capture(stage_um, ++frame_);
+  latest_ = cameras_->capture();
+  ++frame_;
   const std::int64_t captured_ns = net::unix_time_ns();
+  // Where the stage was for these frames: the source's own record (the
+  // simulator's), or else the telemetry's latest word.
+  const std::optional<cv::Point3d>& seen = latest_.raw[0].stage_um;
+  const stage::StagePosition frame_stage = seen ? stage::StagePosition{seen->x, seen->y, seen->z}
+                                                : stage::StagePosition{stage_.x_um(), stage_.y_um(), stage_.z_um()};
   if (task_) {
     auto copy = std::make_shared<std::vector<cv::Mat>>();
     for (const cv::Mat& m : latest_.filtered) copy->push_back(m.clone());
@@ -177,7 +179,7 @@ void VisionNode::process_frame() {
       std::lock_guard<std::mutex> lock(frames_mu_);
       task_frames_ = std::move(copy);
       task_frame_ = frame_;
-      task_frame_stage_ = {stage_um.x, stage_um.y, stage_.z_um()};
+      task_frame_stage_ = frame_stage;
     }
     frames_cv_.notify_all();
   }
@@ -226,7 +228,9 @@ void VisionNode::process_frame() {
 pb::FrameImages VisionNode::images(const std::vector<int>& views, int quality, bool raw) const {
   pb::FrameImages out;
   out.set_frame(frame_);
-  const std::vector<cv::Mat>& frames = raw ? latest_.raw : latest_.filtered;
+  std::vector<cv::Mat> frames = latest_.filtered;
+  if (raw)
+    for (size_t v = 0; v < frames.size(); ++v) frames[v] = latest_.raw[v].image;
   std::vector<int> which = views;
   if (which.empty())
     for (size_t v = 0; v < frames.size(); ++v) which.push_back(int(v));

@@ -1,7 +1,8 @@
 #pragma once
-// The vision node: the rig's cameras (the simulator renders the plate where
-// the stage node's telemetry says the stage is), each camera's filter
-// pipeline, and the multi-view tracker. Every frame it publishes the
+// The vision node: the rig's cameras (opened by the caller's function, which
+// is given where the stage node's telemetry says the stage is: a simulated
+// camera renders the plate there), each camera's filter pipeline, and the
+// multi-view tracker. Every frame it publishes the
 // tracker's results ("vision.frame": all targets in all views, and the stage
 // position they were seen at) at the camera rate. It answers requests: list,
 // add (by part name, models from the parts database) and remove targets;
@@ -26,31 +27,33 @@
 #include <vector>
 #include <zmq.hpp>
 
-#include "multiscope/rig/rig_cameras.h"
+#include "multiscope/camera/camera_set.h"
 #include "multiscope/net/request_client.h"
 #include "multiscope/net/request_server.h"
 #include "multiscope/net/telemetry.h"
 #include "multiscope/net/zap_handler.h"
+#include "multiscope/nodes/node_security.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/stage/stage.h"
 #include "multiscope/track/multi_view_tracker.h"
 
 namespace multiscope::nodes {
 
+// Opens the rig's cameras. `stage` tells where the stage is at any moment
+// (from the stage node's telemetry), for sources that need it.
+using OpenCamerasFn = std::function<camera::CameraSet(stage::StagePositionFn stage)>;
+
 struct VisionNodeOptions {
-  rig::RigConfig rig;
-  sim::Scene scene;  // what the "sim" cameras see
+  rig::RigConfig rig;  // views, names, the reference camera, the stage's travel
+  OpenCamerasFn open_cameras;
   std::string command_endpoint = "tcp://127.0.0.1:*";
   std::string telemetry_endpoint = "tcp://127.0.0.1:*";
   bool curve = true;
-  net::KeyPair server_keys;
-  std::set<std::string> authorised_client_keys;
-  bool authenticate_telemetry = false;
+  ServerSecurity security;
   // The stage node: commands (a RemoteStage per task) and its telemetry.
   net::RequestClientOptions stage;
   net::SubscriberOptions stage_telemetry;
-  std::string parts_db;  // the parts database file (created with the demo part when missing)
-  bool ensure_demo_part = true;
+  std::string parts_db;  // the parts database file
   double frame_rate_hz = 30;
   std::string state_dir;  // recent replies; "" = in memory
   net::LogFn log;
@@ -105,7 +108,7 @@ class VisionNode {
   std::unique_ptr<net::RequestServer> server_;
   std::unique_ptr<net::Publisher> publisher_;
   std::unique_ptr<net::Subscriber> stage_sub_;
-  std::unique_ptr<camera::RigCameras> cameras_;
+  std::unique_ptr<camera::CameraSet> cameras_;
 
   // Tracking (the loop's).
   std::unique_ptr<track::MultiViewTracker> tracker_;
@@ -114,7 +117,7 @@ class VisionNode {
   int next_target_id_ = 1;
 
   // The newest frames and stage position.
-  camera::RigCapture latest_;
+  camera::CameraCapture latest_;
   uint64_t frame_ = 0;
   Clock::time_point start_, next_frame_;
   net::pb::StagePosition stage_;

@@ -9,8 +9,9 @@ add_library(multiscope_sim
   sensor.cpp
   truth.cpp
   microscope.cpp
+  sim_camera.cpp
 )
 add_library(multiscope::sim ALIAS multiscope_sim)
-target_link_libraries(multiscope_sim PUBLIC multiscope::camera multiscope::geometry multiscope::image opencv_core
+target_link_libraries(multiscope_sim PUBLIC multiscope::camera multiscope::stage multiscope::geometry multiscope::image opencv_core
   nlohmann_json::nlohmann_json PRIVATE opencv_imgproc)
 target_compile_options(multiscope_sim PRIVATE -fopenmp-simd)

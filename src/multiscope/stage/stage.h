@@ -3,6 +3,7 @@
 // complete or fail (a future), velocity, stop, home, position, limits.
 // A move that is refused, times out or is stopped says so with a reason; it
 // is never reported done while the stage still moves.
+#include <functional>
 #include <future>
 #include <string>
 
@@ -13,6 +14,8 @@ namespace multiscope::stage {
 struct StagePosition {
   double x_um = 0, y_um = 0, z_um = 0;
 };
+// Where the stage is now, as whoever knows tells it (a stage, its telemetry).
+using StagePositionFn = std::function<StagePosition()>;
 
 enum class MoveStatus { done, refused, timed_out, stopped };
 std::string to_string(MoveStatus s);

@@ -6,7 +6,7 @@
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/microscope.h"
 
-namespace multiscope::db {
+namespace multiscope::experiments {
 
 inline constexpr const char* kDemoPartName = "IC";
 
@@ -15,6 +15,6 @@ inline constexpr const char* kDemoPartName = "IC";
 // the scene's first part named IC (its body and leads) through the rig's
 // geometry. True when it added the part. InputError when the scene has no
 // IC or the rig and simulator disagree on the number of cameras.
-bool ensure_demo_part(PartsDb& db, const rig::RigConfig& rig, const sim::MicroscopeSimulator& simulator);
+bool ensure_demo_part(db::PartsDb& db, const rig::RigConfig& rig, const sim::MicroscopeSimulator& simulator);
 
-}  // namespace multiscope::db
+}  // namespace multiscope::experiments

@@ -1,15 +1,17 @@
 // A fresh set-up gets the demo's IC, taught from the simulator, once.
-#include "multiscope/db/demo_part.h"
+#include "experiments/demo_part.h"
 
 #include <gtest/gtest.h>
 
-#include "db_test_util.h"
+#include "db/db_test_util.h"
 #include "multiscope/control/selective_fov.h"
 #include "multiscope/db/teach_part.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/stage/simulated_stage.h"
 
 namespace multiscope::db {
+using experiments::ensure_demo_part;
+using experiments::kDemoPartName;
 namespace {
 
 using DemoPart = testing::ScratchDir;
