@@ -4,7 +4,13 @@ add_library(multiscope_nodes
   node_security.cpp
   stage_node.cpp
   remote_stage.cpp
+  frame_handoff.cpp
+  center_task.cpp
+  target_messages.cpp
   vision_node.cpp
+  vision_targets.cpp
+  vision_requests.cpp
+  vision_task.cpp
   master_device.cpp
   operator_node.cpp
 )

@@ -2,28 +2,24 @@
 // The vision node: the rig's cameras (opened by the caller's function, which
 // is given where the stage node's telemetry says the stage is: a simulated
 // camera renders the plate there), each camera's filter pipeline, and the
-// multi-view tracker. Every frame it publishes the
-// tracker's results ("vision.frame": all targets in all views, and the stage
-// position they were seen at) at the camera rate. It answers requests: list,
-// add (by part name, models from the parts database) and remove targets;
-// frames as JPEG (polled, or streamed on "vision.images"); a camera's
-// pipeline; and the selective field of view (control::center_target), which
-// runs on a task thread and drives the stage node through a RemoteStage,
-// whose move-status polls are the heartbeats that keep the stage watchdog
-// quiet. The operator may take the stage over (the task stops) and hand back.
+// multi-view tracker. Every frame it publishes the tracker's results
+// ("vision.frame": all targets in all views, and the stage position they
+// were seen at) at the camera rate. It answers requests (vision_requests.cpp):
+// list, add (by part name, models from the parts database) and remove
+// targets; frames as JPEG (polled, or streamed on "vision.images"); a
+// camera's pipeline; and the selective field of view, which runs as a
+// CenterTask on a thread of its own. The operator may take the stage over
+// (the task stops) and hand back.
 //
 // Threads: one loop (cameras, tracking, requests, telemetry) owns everything
 // but the task; the task has its own tracker and RemoteStage, and gets each
-// new frame set from the loop.
+// new frame set from the loop through a FrameHandoff.
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
+#include <functional>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <set>
 #include <string>
-#include <thread>
 #include <vector>
 #include <zmq.hpp>
 
@@ -32,6 +28,8 @@
 #include "multiscope/net/request_server.h"
 #include "multiscope/net/telemetry.h"
 #include "multiscope/net/zap_handler.h"
+#include "multiscope/nodes/center_task.h"
+#include "multiscope/nodes/frame_handoff.h"
 #include "multiscope/nodes/node_security.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/stage/stage.h"
@@ -77,28 +75,52 @@ class VisionNode {
     std::optional<cv::Point2d> near_um;
     double near_radius_um = 0;
   };
-  struct Task;  // the running selective field of view
+  struct Stream {  // frames streamed on telemetry
+    std::vector<int> views;
+    int quality = 80;
+    bool raw = false;
+    double max_fps = 10;
+    Clock::time_point until{}, next{};
+  };
 
+  // The loop (vision_node.cpp).
   void process_frame();
+  void publish_frame(const track::TrackFrame& f, std::int64_t captured_ns, Clock::time_point t0);
+  void publish_stream();
   void read_stage_telemetry();
-  net::pb::Reply handle(const net::pb::Envelope& e);
-  net::pb::Reply add_target(const net::pb::Envelope& e);
-  net::pb::Reply remove_target(const net::pb::Envelope& e);
-  net::pb::Reply get_frames(const net::pb::Envelope& e);
-  net::pb::Reply set_pipeline(const net::pb::Envelope& e);
-  net::pb::Reply center_target(const net::pb::Envelope& e);
-  net::pb::Reply task_status(const net::pb::Envelope& e);
+  stage::StagePosition telemetry_stage() const;
+  net::pb::FrameImages images(const std::vector<int>& views, int quality, bool raw) const;
+  void log(const std::string& line) const;
+
+  // Targets and the tracker (vision_targets.cpp).
   net::pb::TargetList target_list() const;
+  const net::pb::TargetState* last_state(int target_id) const;
+  // Adds `t` to `tracker` where the loop last saw it, or to be acquired.
+  void seed(track::MultiViewTracker& tracker, const Target& t) const;
   int add_tracked(track::TargetModel model, std::optional<cv::Point2d> near_um, double radius_um);
   void rebuild_tracker();
   track::TargetModel model_of_part(const std::string& part) const;
-  net::pb::FrameImages images(const std::vector<int>& views, int quality, bool raw) const;
+
+  // Requests, one handler each (vision_requests.cpp).
+  net::pb::Reply handle(const net::pb::Envelope& e);
+  net::pb::Reply list_targets(const net::pb::Envelope& e);
+  net::pb::Reply add_target(const net::pb::Envelope& e);
+  net::pb::Reply remove_target(const net::pb::Envelope& e);
+  net::pb::Reply get_frames(const net::pb::Envelope& e);
+  net::pb::Reply stream_frames(const net::pb::Envelope& e);
+  net::pb::Reply set_pipeline(const net::pb::Envelope& e);
+  net::pb::Reply center_target(const net::pb::Envelope& e);
+  net::pb::Reply task_status(const net::pb::Envelope& e);
+  net::pb::Reply cancel_task_request(const net::pb::Envelope& e);
+  net::pb::Reply take_over(const net::pb::Envelope& e);
+  net::pb::Reply hand_back(const net::pb::Envelope& e);
+
+  // The task (vision_task.cpp).
   void start_task(const std::string& task_id, const net::pb::CenterTarget& request, int target_id);
   // Stops the running task (if any) with `why` and waits for its thread.
   void cancel_task(const std::string& why);
   void finish_task_if_done();
   void publish_task_progress();
-  void log(const std::string& line) const;
 
   VisionNodeOptions options_;
   std::vector<geometry::ViewGeometry> views_;
@@ -122,27 +144,13 @@ class VisionNode {
   Clock::time_point start_, next_frame_;
   net::pb::StagePosition stage_;
   bool stage_known_ = false;
-
-  // Streaming frames on telemetry.
-  struct Stream {
-    std::vector<int> views;
-    int quality = 80;
-    bool raw = false;
-    double max_fps = 10;
-    Clock::time_point until{}, next{};
-  };
   std::optional<Stream> stream_;
 
-  // The task and its thread; frames are handed to it under frames_mu_.
-  std::mutex frames_mu_;
-  std::condition_variable frames_cv_;
-  std::shared_ptr<const std::vector<cv::Mat>> task_frames_;
-  uint64_t task_frame_ = 0;
-  stage::StagePosition task_frame_stage_;  // where the stage was for task_frames_
-  std::unique_ptr<Task> task_;
-  std::optional<net::pb::TaskStatus> last_task_;      // the newest finished or running task
+  // The task, and what the operator's take-over interrupted.
+  FrameHandoff task_frames_;
+  std::unique_ptr<CenterTask> task_;
+  std::optional<net::pb::TaskStatus> last_task_;      // the newest finished task
   std::optional<net::pb::CenterTarget> interrupted_;  // the task the operator's take-over stopped
-  std::string interrupted_part_;
   bool operator_in_control_ = false;
 };
 

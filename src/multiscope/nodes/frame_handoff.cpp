@@ -1,0 +1,54 @@
+#include "multiscope/nodes/frame_handoff.h"
+
+#include <cstdio>
+
+#include "multiscope/common/error.h"
+
+namespace multiscope::nodes {
+
+namespace {
+std::string seconds_text(std::chrono::milliseconds t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", double(t.count()) / 1000.0);
+  return buf;
+}
+}  // namespace
+
+void FrameHandoff::publish(const std::vector<cv::Mat>& views, uint64_t frame, stage::StagePosition stage) {
+  auto copy = std::make_shared<std::vector<cv::Mat>>();
+  for (const cv::Mat& m : views) copy->push_back(m.clone());
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    latest_ = Frames{std::move(copy), frame, stage};
+  }
+  cv_.notify_all();
+}
+
+std::optional<FrameHandoff::Frames> FrameHandoff::wait_newer(uint64_t after, std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mu_);
+  if (!cv_.wait_for(lock, timeout, [&] { return cancelled_ || (latest_ && latest_->frame > after); }))
+    throw RuntimeFailure("vision node: no camera frame for " + seconds_text(timeout));
+  if (cancelled_) return std::nullopt;
+  return latest_;
+}
+
+void FrameHandoff::cancel() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    cancelled_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool FrameHandoff::cancelled() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return cancelled_;
+}
+
+void FrameHandoff::reset() {
+  std::lock_guard<std::mutex> lock(mu_);
+  latest_.reset();
+  cancelled_ = false;
+}
+
+}  // namespace multiscope::nodes

@@ -1,0 +1,42 @@
+#pragma once
+// The newest filtered frames, handed from the vision node's camera loop to
+// its task thread: the loop publishes every frame set, the task waits for
+// one newer than the last it used. Wait and cancel share one lock, so a
+// cancel never slips between the task's check and its wait.
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "multiscope/stage/stage.h"
+
+namespace multiscope::nodes {
+
+class FrameHandoff {
+ public:
+  struct Frames {
+    std::shared_ptr<const std::vector<cv::Mat>> views;
+    uint64_t frame = 0;
+    stage::StagePosition stage;  // where the stage was when they were taken
+  };
+  // The loop's side: copies of the views (the loop reuses its buffers).
+  void publish(const std::vector<cv::Mat>& views, uint64_t frame, stage::StagePosition stage);
+  // The task's side: the first set newer than `after`; nothing once
+  // cancel() was called; RuntimeFailure when none comes within `timeout`.
+  std::optional<Frames> wait_newer(uint64_t after, std::chrono::milliseconds timeout);
+  void cancel();
+  bool cancelled() const;
+  // Forgets the frames and the cancel: a new task starts from the next set.
+  void reset();
+
+ private:
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::optional<Frames> latest_;
+  bool cancelled_ = false;
+};
+
+}  // namespace multiscope::nodes

@@ -1,0 +1,233 @@
+// The vision node's requests, one handler each.
+#include <algorithm>
+
+#include "multiscope/common/error.h"
+#include "multiscope/nodes/vision_node.h"
+
+namespace multiscope::nodes {
+
+namespace pb = net::pb;
+
+namespace {
+pb::Reply reply_with_task(const std::string& id, const pb::TaskStatus& t) {
+  pb::Reply r = net::ok_reply(id);
+  *r.mutable_task() = t;
+  return r;
+}
+}  // namespace
+
+pb::Reply VisionNode::handle(const pb::Envelope& e) {
+  switch (e.payload_case()) {
+    case pb::Envelope::kListTargets:
+      return list_targets(e);
+    case pb::Envelope::kAddTarget:
+      return add_target(e);
+    case pb::Envelope::kRemoveTarget:
+      return remove_target(e);
+    case pb::Envelope::kGetFrames:
+      return get_frames(e);
+    case pb::Envelope::kStreamFrames:
+      return stream_frames(e);
+    case pb::Envelope::kSetPipeline:
+      return set_pipeline(e);
+    case pb::Envelope::kCenterTarget:
+      return center_target(e);
+    case pb::Envelope::kGetTaskStatus:
+      return task_status(e);
+    case pb::Envelope::kCancelTask:
+      return cancel_task_request(e);
+    case pb::Envelope::kTakeOver:
+      return take_over(e);
+    case pb::Envelope::kHandBack:
+      return hand_back(e);
+    case pb::Envelope::kHeartbeat:
+      return net::ok_reply(e.command_id());
+    default:
+      break;
+  }
+  return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD,
+                          "the vision node does not serve " + net::payload_name(e));
+}
+
+pb::Reply VisionNode::list_targets(const pb::Envelope& e) {
+  pb::Reply r = net::ok_reply(e.command_id());
+  *r.mutable_targets() = target_list();
+  return r;
+}
+
+pb::Reply VisionNode::add_target(const pb::Envelope& e) {
+  const pb::AddTarget& a = e.add_target();
+  if (a.part().empty()) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "add_target.part: empty");
+  if (a.near() && !(a.radius_um() > 0))
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "add_target.radius_um: must be positive with near");
+  track::TargetModel model;
+  try {
+    model = model_of_part(a.part());
+  } catch (const InputError& err) {
+    return net::error_reply(e.command_id(), pb::UNKNOWN_PART, err.what());
+  }
+  const int id = add_tracked(
+      std::move(model), a.near() ? std::optional<cv::Point2d>(cv::Point2d(a.near_x_um(), a.near_y_um())) : std::nullopt,
+      a.radius_um());
+  log("target " + std::to_string(id) + ": part " + a.part() + " (from client '" + e.client() + "')");
+  pb::Reply r = net::ok_reply(e.command_id());
+  *r.mutable_targets() = target_list();
+  r.mutable_targets()->set_added_id(id);
+  return r;
+}
+
+pb::Reply VisionNode::remove_target(const pb::Envelope& e) {
+  const int id = e.remove_target().target_id();
+  const auto it = std::find_if(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == id; });
+  if (it == targets_.end())
+    return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET,
+                            "remove_target.target_id: no target " + std::to_string(id));
+  if (task_ && task_->spec().target_id == id)
+    return net::error_reply(e.command_id(), pb::BUSY,
+                            "target " + std::to_string(id) + " is being centred (cancel the task first)");
+  targets_.erase(it);
+  rebuild_tracker();
+  pb::Reply r = net::ok_reply(e.command_id());
+  *r.mutable_targets() = target_list();
+  return r;
+}
+
+pb::Reply VisionNode::get_frames(const pb::Envelope& e) {
+  const pb::GetFrames& g = e.get_frames();
+  const int q = g.jpeg_quality() == 0 ? 80 : g.jpeg_quality();
+  if (q < 1 || q > 100)
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "get_frames.jpeg_quality: must be 1-100");
+  for (int v : g.views())
+    if (v < 0 || size_t(v) >= cameras_->count())
+      return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "get_frames.views: no view " + std::to_string(v));
+  pb::Reply r = net::ok_reply(e.command_id());
+  if (frame_ == 0 || frame_ <= g.after_frame()) {
+    r.mutable_images()->set_frame(frame_);  // nothing newer yet: ask again
+    return r;
+  }
+  *r.mutable_images() = images({g.views().begin(), g.views().end()}, q, g.raw());
+  return r;
+}
+
+pb::Reply VisionNode::set_pipeline(const pb::Envelope& e) {
+  const pb::SetPipeline& s = e.set_pipeline();
+  try {
+    cameras_->set_pipeline(s.camera(), s.pipeline());
+  } catch (const InputError& err) {
+    log(std::string("set_pipeline refused: ") + err.what());
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, std::string("set_pipeline: ") + err.what());
+  }
+  log("camera " + options_.rig.cameras[size_t(s.camera())].name + ": pipeline '" + cameras_->pipeline(s.camera()) +
+      "' (from client '" + e.client() + "')");
+  return net::ok_reply(e.command_id());
+}
+
+pb::Reply VisionNode::center_target(const pb::Envelope& e) {
+  const pb::CenterTarget& c = e.center_target();
+  if (operator_in_control_)
+    return net::error_reply(e.command_id(), pb::BUSY, "the operator has the stage (until the operator hands back)");
+  if (task_) return net::error_reply(e.command_id(), pb::BUSY, "task " + task_->spec().id + " is running");
+  if (c.tolerance_px() < 0 || c.timeout_s() < 0 || c.speed_um_s() < 0)
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT,
+                            "center_target: tolerance_px, timeout_s and speed_um_s must not be negative");
+  int id = -1;
+  if (c.by_id()) {
+    id = c.target_id();
+    if (std::none_of(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == id; }))
+      return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET,
+                              "center_target.target_id: no target " + std::to_string(id));
+  } else {
+    if (c.part().empty()) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "center_target.part: empty");
+    for (const Target& t : targets_)
+      if (t.model.name == c.part()) {
+        id = t.id;
+        break;
+      }
+    if (id < 0) {
+      try {
+        id = add_tracked(model_of_part(c.part()), std::nullopt, 0);
+      } catch (const InputError& err) {
+        return net::error_reply(e.command_id(), pb::UNKNOWN_PART, err.what());
+      }
+    }
+  }
+  start_task(e.command_id(), c, id);
+  log("task " + e.command_id() + ": centring target " + std::to_string(id) + " (" + task_->spec().part +
+      ") for client '" + e.client() + "'");
+  return reply_with_task(e.command_id(), task_->running_status());
+}
+
+pb::Reply VisionNode::task_status(const pb::Envelope& e) {
+  const std::string& id = e.get_task_status().task_id();
+  if (task_ && (id.empty() || id == task_->spec().id)) return reply_with_task(e.command_id(), task_->running_status());
+  if (last_task_ && (id.empty() || id == last_task_->task_id())) return reply_with_task(e.command_id(), *last_task_);
+  return net::error_reply(
+      e.command_id(), pb::UNKNOWN_TASK,
+      id.empty() ? "no task has run on this node" : "no task '" + id + "' here (or the node restarted)");
+}
+
+pb::Reply VisionNode::stream_frames(const pb::Envelope& e) {
+  const pb::StreamFrames& s = e.stream_frames();
+  if (!s.enable()) {
+    stream_.reset();
+    return net::ok_reply(e.command_id());
+  }
+  Stream st;
+  st.views.assign(s.views().begin(), s.views().end());
+  for (int v : st.views)
+    if (v < 0 || size_t(v) >= cameras_->count())
+      return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "stream_frames.views: no view " + std::to_string(v));
+  st.quality = s.jpeg_quality() == 0 ? 80 : s.jpeg_quality();
+  if (st.quality < 1 || st.quality > 100)
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "stream_frames.jpeg_quality: must be 1-100");
+  st.max_fps = s.max_fps() > 0 ? s.max_fps() : 10;
+  if (s.lease_s() < 0) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "stream_frames.lease_s: negative");
+  st.raw = s.raw();
+  st.until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                std::chrono::duration<double>(s.lease_s() > 0 ? s.lease_s() : 10));
+  st.next = Clock::now();
+  stream_ = std::move(st);
+  return net::ok_reply(e.command_id());
+}
+
+pb::Reply VisionNode::cancel_task_request(const pb::Envelope& e) {
+  if (!task_) return net::error_reply(e.command_id(), pb::UNKNOWN_TASK, "no task is running");
+  const std::string why = e.cancel_task().reason();
+  cancel_task("cancelled by client '" + e.client() + "'" + (why.empty() ? "" : ": " + why));
+  return reply_with_task(e.command_id(), *last_task_);
+}
+
+pb::Reply VisionNode::take_over(const pb::Envelope& e) {
+  operator_in_control_ = true;
+  pb::Reply r = net::ok_reply(e.command_id());
+  if (task_) {
+    // Kept to resume on hand-back: the same request, for the same target.
+    interrupted_ = task_->spec().request;
+    interrupted_->set_part(task_->spec().part);
+    interrupted_->set_by_id(true);
+    interrupted_->set_target_id(task_->spec().target_id);
+    const std::string why = e.take_over().reason();
+    cancel_task("the operator took over" + (why.empty() ? "" : ": " + why));
+    *r.mutable_task() = *last_task_;
+  }
+  log("the operator ('" + e.client() + "') took over the stage");
+  return r;
+}
+
+pb::Reply VisionNode::hand_back(const pb::Envelope& e) {
+  operator_in_control_ = false;
+  log("the operator ('" + e.client() + "') handed the stage back");
+  pb::Reply r = net::ok_reply(e.command_id());
+  if (e.hand_back().resume() && interrupted_ && !task_) {
+    const int id = interrupted_->target_id();
+    if (std::any_of(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == id; })) {
+      start_task(e.command_id(), *interrupted_, id);
+      log("task " + e.command_id() + ": resumes centring " + interrupted_->part());
+      *r.mutable_task() = task_->running_status();
+    }
+  }
+  interrupted_.reset();
+  return r;
+}
+
+}  // namespace multiscope::nodes
