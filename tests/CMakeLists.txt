@@ -83,6 +83,11 @@ multiscope_test(test_db db/schema_test.cpp db/parts_db_test.cpp db/teach_test.cp
 # The operator page in a real browser (Playwright + Debian chromium) against the real nodes.
 add_subdirectory(web)
 
+# The error classes through the binary and main()'s mapping (docs/errors.md).
+multiscope_test(test_cli_errors cli/errors_test.cpp ${PROJECT_SOURCE_DIR}/apps/multiscope/exit_status.cpp
+  LINK CLI11::CLI11 opencv_core)
+target_include_directories(test_cli_errors PRIVATE ${PROJECT_SOURCE_DIR}/apps/multiscope ${PROJECT_SOURCE_DIR}/src)
+
 # The module graph of docs/architecture.md holds every include of the library,
 # and a planted upward include is caught.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)

@@ -146,7 +146,7 @@ void run_demo_command(const DemoArgs& a) {
     cv::Mat row;
     cv::hconcat(annotated, row);
     const std::string path = (out / ("views_" + moment + ".png")).string();
-    if (!cv::imwrite(path, row)) throw InputError("--out: cannot write " + path);
+    if (!cv::imwrite(path, row)) throw RuntimeFailure("--out: cannot write " + path);
     written.push_back(path);
   };
   const ex::DemoResult r = ex::run_demo(rig, o);
@@ -193,7 +193,7 @@ void run_demo_command(const DemoArgs& a) {
     nlohmann::json full = j;
     full["frames"] = log;
     f << full.dump() << "\n";
-    if (!f) throw InputError("--out: cannot write " + path);
+    if (!f) throw RuntimeFailure("--out: cannot write " + path);
     written.push_back(path);
   }
   j["written"] = written;
@@ -221,7 +221,7 @@ void run_demo_command(const DemoArgs& a) {
     for (const auto& w : written) std::printf(" %s", w.c_str());
     std::printf("\n");
   }
-  if (!r.servo.succeeded) throw InputError("demo: selective field of view failed: " + r.servo.reason);
+  if (!r.servo.succeeded) throw RuntimeFailure("demo: selective field of view failed: " + r.servo.reason);
 }
 }  // namespace
 

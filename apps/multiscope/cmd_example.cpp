@@ -29,7 +29,7 @@ void run_example(const ExampleArgs& a) {
   const cv::Mat model = texture(cv::Rect(336, 336, 128, 128)).clone();
   const cv::Mat scene = image::place(texture, {640, 480}, 399.5, 399.5, a.x, a.y, a.angle);
   const std::string mp = a.out + "/model.png", sp = a.out + "/scene.png";
-  if (!cv::imwrite(mp, model) || !cv::imwrite(sp, scene)) throw InputError(a.out + ": cannot write images");
+  if (!cv::imwrite(mp, model) || !cv::imwrite(sp, scene)) throw RuntimeFailure(a.out + ": cannot write images");
   if (a.json) {
     std::cout << nlohmann::json{{"model", mp}, {"image", sp}, {"x", a.x}, {"y", a.y}, {"angle", a.angle}}.dump()
               << "\n";

@@ -38,7 +38,7 @@ std::string fmt(const char* f, double x) {
 void write_text(const std::filesystem::path& p, const std::string& text) {
   std::ofstream f(p);
   f << text;
-  if (!f) throw InputError("--out: cannot write " + p.string());
+  if (!f) throw RuntimeFailure("--out: cannot write " + p.string());
 }
 
 // ---- Table 2 ----

@@ -46,11 +46,11 @@ struct Child {
 
 Child spawn(const std::string& name, const std::vector<std::string>& args) {
   int fds[2];
-  if (pipe(fds) != 0) throw InputError("serve: cannot make a pipe");
+  if (pipe(fds) != 0) throw RuntimeFailure("serve: cannot make a pipe");
   Child c;
   c.name = name;
   c.pid = fork();
-  if (c.pid < 0) throw InputError("serve: cannot start the " + name + " node");
+  if (c.pid < 0) throw RuntimeFailure("serve: cannot start the " + name + " node");
   if (c.pid == 0) {
     dup2(fds[1], STDOUT_FILENO);
     close(fds[0]);
@@ -129,7 +129,7 @@ nlohmann::json start_node(std::vector<Child>& children, const std::string& name,
   const auto line = read_line(c, std::chrono::seconds(120), stop);
   if (!line) {
     stop_all(children);
-    throw InputError("serve: the " + name + " node did not start (see its messages above)");
+    throw RuntimeFailure("serve: the " + name + " node did not start (see its messages above)");
   }
   try {
     nlohmann::json j = nlohmann::json::parse(*line);
@@ -137,7 +137,7 @@ nlohmann::json start_node(std::vector<Child>& children, const std::string& name,
     return j;
   } catch (const nlohmann::json::exception&) {
     stop_all(children);
-    throw InputError("serve: the " + name + " node printed '" + *line + "' instead of its endpoints");
+    throw RuntimeFailure("serve: the " + name + " node printed '" + *line + "' instead of its endpoints");
   }
 }
 

@@ -50,7 +50,7 @@ void run_simulate(const SimulateArgs& a) {
     render_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
     for (size_t v = 0; v < views.size(); ++v) {
       const std::string path = a.out + "/" + r.cameras[v].name + cv::format("_%04d.png", i);
-      if (!cv::imwrite(path, views[v])) throw InputError(path + ": cannot write");
+      if (!cv::imwrite(path, views[v])) throw RuntimeFailure(path + ": cannot write");
     }
     nlohmann::json truth = simulator.truth(stage, uint64_t(i));
     truth["stage_um"] = {stage.x, stage.y};

@@ -46,20 +46,19 @@ void run_center(const TaskArgs& a) {
   c->set_tolerance_px(a.tolerance_px);
   c->set_timeout_s(a.timeout_s);
   const pb::Reply started = net::require_reply(client.request(e), o);
-  if (!started.ok())
-    throw InputError("vision node " + o.endpoint + ": " + pb::ErrorCode_Name(started.code()) + ": " + started.reason());
+  if (!started.ok()) net::throw_reply_error(started, "vision node " + o.endpoint);
   const std::string task_id = started.task().task_id();
   // The task ends on the node within its timeout; the margin covers a busy machine.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(a.timeout_s + 60);
   pb::TaskStatus s = started.task();
   while (s.state() == pb::TASK_RUNNING) {
     if (std::chrono::steady_clock::now() > deadline)
-      throw InputError("vision node " + o.endpoint + ": task " + task_id + " still running past its timeout");
+      throw RuntimeFailure("vision node " + o.endpoint + ": task " + task_id + " still running past its timeout");
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     pb::Envelope q;
     q.mutable_get_task_status()->set_task_id(task_id);
     const pb::Reply r2 = net::require_reply(client.request(q), o);
-    if (!r2.ok()) throw InputError("vision node " + o.endpoint + ": " + r2.reason());
+    if (!r2.ok()) net::throw_reply_error(r2, "vision node " + o.endpoint);
     s = r2.task();
   }
   const bool ok = s.state() == pb::TASK_SUCCEEDED;

@@ -1,7 +1,8 @@
 #pragma once
 // Each subcommand registers itself on the app and runs through a callback; the
-// callbacks throw multiscope::InputError for bad input, which main() turns
-// into one stderr line and exit code 2.
+// callbacks throw the library's error classes, which main() turns into one
+// stderr line and an exit code (docs/errors.md): InputError 2, RuntimeFailure 1,
+// anything else 3.
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 

@@ -28,7 +28,7 @@ std::string gnuplot_png_terminal(int w, int h) {
 
 void run_gnuplot(const std::string& script, const std::string& what) {
   int in[2], err[2];
-  if (::pipe(in) != 0 || ::pipe(err) != 0) throw InputError(what + ": cannot start gnuplot (pipe failed)");
+  if (::pipe(in) != 0 || ::pipe(err) != 0) throw RuntimeFailure(what + ": cannot start gnuplot (pipe failed)");
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, in[0], 0);
@@ -45,7 +45,7 @@ void run_gnuplot(const std::string& script, const std::string& what) {
   if (rc != 0) {
     ::close(in[1]);
     ::close(err[0]);
-    throw InputError(what + ": cannot run gnuplot (" + std::strerror(rc) + "; Debian package gnuplot-nox)");
+    throw RuntimeFailure(what + ": cannot run gnuplot (" + std::strerror(rc) + "; Debian package gnuplot-nox)");
   }
   // The script is small (a few kB): it fits the pipe, so writing it all
   // before reading gnuplot's messages cannot deadlock.
@@ -71,7 +71,7 @@ void run_gnuplot(const std::string& script, const std::string& what) {
       if (line.find_first_not_of(" \t^") == std::string::npos) line.clear();
       p = e == std::string::npos ? messages.size() : e + 1;
     }
-    throw InputError(what + ": gnuplot failed" + (line.empty() ? std::string() : " (" + line + ")"));
+    throw RuntimeFailure(what + ": gnuplot failed" + (line.empty() ? std::string() : " (" + line + ")"));
   }
 }
 

@@ -3,6 +3,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "commands.h"
+#include "exit_status.h"
 #include "multiscope/common/error.h"
 
 int main(int argc, char** argv) {
@@ -33,18 +34,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "multiscope: " << e.what() << "\n";
-    return 2;
-  } catch (const multiscope::InputError& e) {
-    std::cerr << "multiscope: " << e.what() << "\n";
-    return 2;
-  } catch (const cv::Exception& e) {
-    std::cerr << "multiscope: " << e.err << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "multiscope: internal error: " << e.what() << "\n";
-    return 3;
+  } catch (...) {
+    return multiscope::cli::report_error(std::current_exception(), std::cerr);
   }
   return 0;
 }

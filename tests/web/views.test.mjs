@@ -117,3 +117,17 @@ test('figures: frame rate in the page and the web node CPU while streaming', asy
   console.log(`figures: ${JSON.stringify(figures)}`);
   for (const f of figures.fps) assert.ok(f > 0, 'every view kept updating');
 });
+
+test('a bad query or view is a 400 that names it, not a 500', async () => {
+  for (const [path, names] of [
+    ['/api/views/0/frame?after=abc', 'after'],
+    ['/api/views/0/frame?after=-1', 'after'],
+    ['/api/views/99999999999999999999/histogram', 'view'],
+    ['/api/views/7/histogram', 'view 7'],
+  ]) {
+    const res = await fetch(new URL(path, rig.url));
+    assert.equal(res.status, 400, `${path} answers 400`);
+    const body = await res.json();
+    assert.ok(body.error.includes(names), `${path}: "${body.error}" names ${names}`);
+  }
+});

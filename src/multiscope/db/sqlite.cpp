@@ -47,7 +47,10 @@ void Connection::fail(int rc, const std::string& what) const {
       throw InputError(path_ + ": corrupt database file (" + msg + ")");
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      throw InputError(path_ + ": database busy: another connection holds its lock (" + what + ")");
+      throw RuntimeFailure(path_ + ": database busy: another connection holds its lock (" + what + ")");
+    case SQLITE_IOERR:
+    case SQLITE_FULL:
+      throw RuntimeFailure(path_ + ": " + what + ": " + msg);
     case SQLITE_READONLY:
       throw InputError(path_ + ": database is read-only (" + what + ")");
     default:

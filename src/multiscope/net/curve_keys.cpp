@@ -16,23 +16,17 @@ namespace multiscope::net {
 bool curve_available() { return zmq_has("curve") == 1; }
 
 KeyPair make_key_pair() {
-  if (!curve_available()) throw InputError("keys: this libzmq has no CURVE support");
+  if (!curve_available()) throw RuntimeFailure("keys: this libzmq has no CURVE support");
   char pub[41], sec[41];
   if (zmq_curve_keypair(pub, sec) != 0)
-    throw InputError(std::string("keys: zmq_curve_keypair failed: ") + zmq_strerror(zmq_errno()));
+    throw RuntimeFailure(std::string("keys: zmq_curve_keypair failed: ") + zmq_strerror(zmq_errno()));
   return {std::string(pub, 40), std::string(sec, 40)};
-}
-
-void check_z85_key(const std::string& z85, const std::string& what) {
-  uint8_t bin[32];
-  if (z85.size() != 40 || zmq_z85_decode(bin, z85.c_str()) == nullptr)
-    throw InputError(what + ": expected a CURVE key of 40 Z85 characters");
 }
 
 std::string public_key_of(const std::string& secret_z85) {
   check_z85_key(secret_z85, "secret key");
   char pub[41];
-  if (zmq_curve_public(pub, secret_z85.c_str()) != 0) throw InputError("secret key: zmq_curve_public failed");
+  if (zmq_curve_public(pub, secret_z85.c_str()) != 0) throw RuntimeFailure("secret key: zmq_curve_public failed");
   return std::string(pub, 40);
 }
 
@@ -74,24 +68,24 @@ KeyFiles save_key_files(const KeyPair& keys, const std::string& dir, const std::
     throw InputError("keys --name: '" + name + "' is not a file name");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw InputError(dir + ": cannot create the directory (" + ec.message() + ")");
+  if (ec) throw RuntimeFailure(dir + ": cannot create the directory (" + ec.message() + ")");
   const std::string sec_path = (std::filesystem::path(dir) / (name + ".key")).string();
   const std::string pub_path = (std::filesystem::path(dir) / (name + ".pub")).string();
   {
     // Created 0600 before the secret is written, so it is never readable by others.
     const int fd = ::open(sec_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    if (fd < 0) throw InputError(sec_path + ": cannot open for writing");
+    if (fd < 0) throw RuntimeFailure(sec_path + ": cannot open for writing");
     const std::string text = "# multiscope CURVE key pair: keep this file secret\npublic = " + keys.public_z85 +
                              "\nsecret = " + keys.secret_z85 + "\n";
     const bool ok = ::write(fd, text.data(), text.size()) == ssize_t(text.size());
     ::close(fd);
-    if (!ok) throw InputError(sec_path + ": write failed");
+    if (!ok) throw RuntimeFailure(sec_path + ": write failed");
   }
   std::filesystem::permissions(sec_path, std::filesystem::perms::owner_read | std::filesystem::perms::owner_write, ec);
   std::ofstream p(pub_path, std::ios::trunc);
-  if (!p) throw InputError(pub_path + ": cannot open for writing");
+  if (!p) throw RuntimeFailure(pub_path + ": cannot open for writing");
   p << "# multiscope CURVE public key\npublic = " << keys.public_z85 << "\n";
-  if (!p) throw InputError(pub_path + ": write failed");
+  if (!p) throw RuntimeFailure(pub_path + ": write failed");
   return {sec_path, pub_path};
 }
 

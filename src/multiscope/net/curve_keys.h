@@ -9,6 +9,8 @@
 // A public file holds only the `public = ...` line.
 #include <string>
 
+#include "multiscope/common/z85_key.h"
+
 namespace multiscope::net {
 
 struct KeyPair {
@@ -19,8 +21,7 @@ struct KeyPair {
 // Whether this libzmq was built with CURVE (zmq_has("curve")).
 bool curve_available();
 KeyPair make_key_pair();
-// Throws InputError naming `what` unless `z85` is a 40-character Z85 key.
-void check_z85_key(const std::string& z85, const std::string& what);
+using multiscope::check_z85_key;  // common/z85_key.h: the one check of a key's form
 // The public key of a secret key (both Z85).
 std::string public_key_of(const std::string& secret_z85);
 

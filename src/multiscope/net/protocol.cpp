@@ -2,6 +2,9 @@
 
 #include <cstdio>
 #include <random>
+#include <stdexcept>
+
+#include "multiscope/common/error.h"
 
 namespace multiscope::net {
 
@@ -74,6 +77,26 @@ std::string serialize(const google::protobuf::MessageLite& m) {
   std::string s;
   m.SerializeToString(&s);
   return s;
+}
+
+void throw_reply_error(const pb::Reply& reply, const std::string& what) {
+  const std::string why = what + ": " + pb::ErrorCode_Name(reply.code()) + ": " + reply.reason();
+  switch (reply.code()) {
+    case pb::BAD_ARGUMENT:
+    case pb::REFUSED:
+    case pb::UNKNOWN_PART:
+    case pb::UNKNOWN_TARGET:
+    case pb::UNKNOWN_TASK:
+    case pb::UNKNOWN_MOVE:
+    case pb::UNKNOWN_PAYLOAD:
+    case pb::UNSUPPORTED_VERSION:
+      throw InputError(why);
+    case pb::FAILED:
+    case pb::BUSY:
+      throw RuntimeFailure(why);
+    default:
+      throw std::logic_error(why);
+  }
 }
 
 }  // namespace multiscope::net

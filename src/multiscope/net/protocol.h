@@ -33,6 +33,13 @@ ParsedRequest parse_request(const void* data, std::size_t size);
 pb::Reply ok_reply(const std::string& command_id);
 pb::Reply error_reply(const std::string& command_id, pb::ErrorCode code, const std::string& reason);
 
+// A failed reply as the exception of its class (docs/errors.md), with
+// `what` (who answered) and the node's reason: the request's fault
+// (BAD_ARGUMENT, REFUSED, UNKNOWN_*) is an InputError; a failure on the
+// node's side (FAILED, BUSY) a RuntimeFailure; anything else an internal
+// error (std::logic_error).
+[[noreturn]] void throw_reply_error(const pb::Reply& reply, const std::string& what);
+
 // The payload's name, for logs ("move_to", "heartbeat", ...; "none").
 std::string payload_name(const pb::Envelope& e);
 

@@ -30,7 +30,7 @@ void write_all(int fd, const std::string& bytes, const std::string& path) {
     const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (w < 0) {
       if (errno == EINTR) continue;
-      throw InputError(path + ": write failed (" + std::strerror(errno) + ")");
+      throw RuntimeFailure(path + ": write failed (" + std::strerror(errno) + ")");
     }
     done += size_t(w);
   }
@@ -61,13 +61,13 @@ ReplyStore::ReplyStore(std::string path, std::size_t capacity) : path_(std::move
       remember(std::move(r));
     }
     fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND);
-    if (fd_ < 0) throw InputError(path_ + ": cannot open for appending");
-    if (::ftruncate(fd_, off_t(good_bytes)) != 0) throw InputError(path_ + ": cannot drop a torn record");
+    if (fd_ < 0) throw RuntimeFailure(path_ + ": cannot open for appending");
+    if (::ftruncate(fd_, off_t(good_bytes)) != 0) throw RuntimeFailure(path_ + ": cannot drop a torn record");
   } else {
     std::filesystem::path parent = std::filesystem::path(path_).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent, ec);
     fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_TRUNC, 0644);
-    if (fd_ < 0) throw InputError(path_ + ": cannot create the reply journal");
+    if (fd_ < 0) throw RuntimeFailure(path_ + ": cannot create the reply journal");
     write_all(fd_, kHeader, path_);
   }
 }
@@ -106,16 +106,16 @@ void ReplyStore::append(const pb::Reply& reply) {
 void ReplyStore::compact() {
   const std::string tmp = path_ + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw InputError(tmp + ": cannot create");
+  if (fd < 0) throw RuntimeFailure(tmp + ": cannot create");
   std::string bytes = kHeader;
   for (const auto& id : order_) bytes += record(replies_.at(id));
   write_all(fd, bytes, tmp);
   ::fsync(fd);
   ::close(fd);
-  if (std::rename(tmp.c_str(), path_.c_str()) != 0) throw InputError(path_ + ": cannot replace the journal");
+  if (std::rename(tmp.c_str(), path_.c_str()) != 0) throw RuntimeFailure(path_ + ": cannot replace the journal");
   ::close(fd_);
   fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND);
-  if (fd_ < 0) throw InputError(path_ + ": cannot reopen the journal");
+  if (fd_ < 0) throw RuntimeFailure(path_ + ": cannot reopen the journal");
   records_in_file_ = order_.size();
 }
 

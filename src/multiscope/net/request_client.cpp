@@ -16,7 +16,7 @@ void RequestClient::connect() {
   socket_->set(zmq::sockopt::linger, 0);
   socket_->set(zmq::sockopt::maxmsgsize, int64_t(kZmqMaxMessageBytes));
   if (options_.curve) configure_curve_client(*socket_, options_.client_keys, options_.server_public_z85);
-  socket_->connect(options_.endpoint);
+  connect_socket(*socket_, options_.endpoint, "request client " + options_.client_name);
 }
 
 std::optional<pb::Reply> RequestClient::request_once(const pb::Envelope& e, std::chrono::milliseconds timeout) {
@@ -65,8 +65,8 @@ std::optional<pb::Reply> RequestClient::request(pb::Envelope e) {
 
 pb::Reply require_reply(const std::optional<pb::Reply>& reply, const RequestClientOptions& o) {
   if (!reply)
-    throw InputError(o.endpoint + ": no reply after " + std::to_string(o.attempts) + " attempts of " +
-                     std::to_string(o.timeout.count()) + " ms");
+    throw RuntimeFailure(o.endpoint + ": no reply after " + std::to_string(o.attempts) + " attempts of " +
+                         std::to_string(o.timeout.count()) + " ms");
   return *reply;
 }
 

@@ -1,6 +1,9 @@
 #include "multiscope/net/request_server.h"
 
+#include <cerrno>
 #include <vector>
+
+#include "multiscope/common/error.h"
 
 namespace multiscope::net {
 
@@ -12,6 +15,26 @@ void configure_server_socket(zmq::socket_t& socket, bool curve, const KeyPair& k
     socket.set(zmq::sockopt::curve_server, true);
     socket.set(zmq::sockopt::curve_secretkey, keys.secret_z85);
     socket.set(zmq::sockopt::zap_domain, "multiscope");
+  }
+}
+
+void bind_socket(zmq::socket_t& socket, const std::string& endpoint, const std::string& what) {
+  try {
+    socket.bind(endpoint);
+  } catch (const zmq::error_t& e) {
+    const std::string why = what + ": cannot bind " + endpoint + " (" + e.what() + ")";
+    if (e.num() == EINVAL || e.num() == EPROTONOSUPPORT) throw InputError(why);
+    throw RuntimeFailure(why);
+  }
+}
+
+void connect_socket(zmq::socket_t& socket, const std::string& endpoint, const std::string& what) {
+  try {
+    socket.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    const std::string why = what + ": cannot connect to " + endpoint + " (" + e.what() + ")";
+    if (e.num() == EINVAL || e.num() == EPROTONOSUPPORT) throw InputError(why);
+    throw RuntimeFailure(why);
   }
 }
 
@@ -29,7 +52,7 @@ RequestServer::RequestServer(zmq::context_t& context, RequestServerOptions optio
       socket_(context, zmq::socket_type::router),
       store_(options_.reply_journal, options_.reply_capacity) {
   configure_server_socket(socket_, options_.curve, options_.server_keys);
-  socket_.bind(options_.endpoint);
+  bind_socket(socket_, options_.endpoint, "request server");
   endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
 }
 
@@ -64,6 +87,24 @@ int RequestServer::serve_for(std::chrono::milliseconds timeout, const Handler& h
   return answered;
 }
 
+// The handler's reply; what it throws becomes the reply of its class
+// (docs/errors.md): bad input, a runtime failure, or an internal error.
+pb::Reply RequestServer::handle_guarded(const pb::Envelope& e, const Handler& handle) const {
+  pb::ErrorCode code = pb::INTERNAL;
+  std::string why;
+  try {
+    return handle(e);
+  } catch (const InputError& ex) {
+    code = pb::BAD_ARGUMENT, why = ex.what();
+  } catch (const RuntimeFailure& ex) {
+    code = pb::FAILED, why = ex.what();
+  } catch (const std::exception& ex) {
+    why = std::string("internal error: ") + ex.what();
+  }
+  log("command " + e.command_id() + " (" + payload_name(e) + ") failed: " + pb::ErrorCode_Name(code) + ": " + why);
+  return error_reply(e.command_id(), code, why);
+}
+
 void RequestServer::answer(std::vector<zmq::message_t>& frames, const Handler& handle, const Observer& observe) {
   // [identity, (empty delimiter from REQ), body]: the reply echoes all but the body.
   if (frames.size() < 2) return;         // an identity alone: nothing to answer
@@ -90,12 +131,7 @@ void RequestServer::answer(std::vector<zmq::message_t>& frames, const Handler& h
           "': answered with the stored reply");
     } else {
       ++counters_.requests;
-      try {
-        reply = handle(e);
-      } catch (const std::exception& ex) {
-        reply = error_reply(e.command_id(), pb::INTERNAL, ex.what());
-        log("command " + e.command_id() + " (" + payload_name(e) + ") failed: " + ex.what());
-      }
+      reply = handle_guarded(e, handle);
       reply.set_version(kProtocolVersion);
       reply.set_command_id(e.command_id());
       // Stored before it is sent: a client that saw the reply can never see the command run twice.

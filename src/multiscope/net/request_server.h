@@ -57,6 +57,8 @@ class RequestServer {
   void log(const std::string& line) const;
 
   RequestServerOptions options_;
+  net::pb::Reply handle_guarded(const net::pb::Envelope& e, const Handler& handle) const;
+
   zmq::socket_t socket_;
   std::string endpoint_;
   ReplyStore store_;
@@ -66,6 +68,12 @@ class RequestServer {
 // Applies the socket options every multiscope socket gets (size limit, no
 // linger) and, with `curve`, makes it a CURVE server with `keys`.
 void configure_server_socket(zmq::socket_t& socket, bool curve, const KeyPair& keys);
+// Binds `socket` to `endpoint`: a malformed endpoint is an InputError, an
+// address the system will not give (in use, not ours) a RuntimeFailure; both
+// name the endpoint and `what` binds it.
+void bind_socket(zmq::socket_t& socket, const std::string& endpoint, const std::string& what);
+// Connects `socket` to `endpoint`; a malformed endpoint is an InputError.
+void connect_socket(zmq::socket_t& socket, const std::string& endpoint, const std::string& what);
 // Makes `socket` a CURVE client of the server with public key `server_public_z85`.
 void configure_curve_client(zmq::socket_t& socket, const KeyPair& client_keys, const std::string& server_public_z85);
 

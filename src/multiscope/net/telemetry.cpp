@@ -13,7 +13,7 @@ Publisher::Publisher(zmq::context_t& context, PublisherOptions options)
     : options_(std::move(options)), socket_(context, zmq::socket_type::pub) {
   configure_server_socket(socket_, options_.curve, options_.server_keys);
   socket_.set(zmq::sockopt::sndhwm, options_.send_high_water_mark);
-  socket_.bind(options_.endpoint);
+  bind_socket(socket_, options_.endpoint, "telemetry publisher " + options_.source);
   endpoint_ = socket_.get(zmq::sockopt::last_endpoint);
 }
 
@@ -33,7 +33,7 @@ Subscriber::Subscriber(zmq::context_t& context, SubscriberOptions o) : socket_(c
   socket_.set(zmq::sockopt::maxmsgsize, int64_t(kZmqMaxMessageBytes));
   if (o.curve) configure_curve_client(socket_, o.client_keys, o.server_public_z85);
   for (const auto& t : o.topics) socket_.set(zmq::sockopt::subscribe, t);
-  socket_.connect(o.endpoint);
+  connect_socket(socket_, o.endpoint, "telemetry subscriber");
 }
 
 std::optional<TelemetryMessage> Subscriber::receive(std::chrono::milliseconds timeout) {

@@ -96,7 +96,7 @@ void RemoteStage::set_velocity(double um_s) {
   e.mutable_set_velocity()->set_speed_um_s(um_s);
   std::lock_guard<std::mutex> lock(mu_);
   const pb::Reply r = call(std::move(e));
-  if (!r.ok()) throw InputError(r.reason());
+  if (!r.ok()) net::throw_reply_error(r, "stage node");
 }
 
 pb::StagePosition RemoteStage::position_message() const {
@@ -104,7 +104,7 @@ pb::StagePosition RemoteStage::position_message() const {
   e.mutable_get_position();
   std::lock_guard<std::mutex> lock(mu_);
   const pb::Reply r = call(std::move(e));
-  if (!r.ok()) throw InputError("stage node: " + r.reason());
+  if (!r.ok()) net::throw_reply_error(r, "stage node");
   return r.position();
 }
 

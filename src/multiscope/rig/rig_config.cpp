@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "multiscope/common/error.h"
+#include "multiscope/common/z85_key.h"
 #include "multiscope/filter/pipeline.h"
 
 namespace multiscope::rig {
@@ -150,13 +151,6 @@ std::string endpoint_at(const Reader& r, const char* k, const std::string& d) {
   return e;
 }
 
-// 40 characters of the Z85 alphabet (a CURVE key as text).
-bool is_z85_key(const std::string& k) {
-  static constexpr const char* kZ85 =
-      "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.-:+=^!/*?&<>()[]{}@%$#";
-  return k.size() == 40 && k.find_first_not_of(kZ85) == std::string::npos;
-}
-
 NetworkSecurity security_from_json(const json& j, const std::string& path) {
   Reader r(j, path);
   r.allow({"server_secret_key_file", "server_public_key", "client_secret_key_file", "authorized_client_keys",
@@ -244,8 +238,8 @@ RigConfig rig_preset(const std::string& name) {
     CameraConfig cc;
     cc.name = c.name;
     cc.source = "sim";
-    cc.geometry =
-        geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0, {319.5, 239.5});
+    cc.geometry = geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom,
+                                                          0.0, {319.5, 239.5});
     // The paper rig's cameras are ideal and alike: nothing to correct. The
     // realistic rig's differ in brightness as the paper's did (its optics
     // are set so that the paper's references fit) and add periodic and
@@ -337,7 +331,7 @@ void save_rig(const RigConfig& rig, const std::string& path) {
   std::ofstream f(path, std::ios::binary);
   if (!f) throw InputError(path + ": cannot open for writing");
   f << rig_to_json_text(rig);
-  if (!f) throw InputError(path + ": write failed");
+  if (!f) throw RuntimeFailure(path + ": write failed");
 }
 
 }  // namespace multiscope::rig

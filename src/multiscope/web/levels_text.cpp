@@ -5,19 +5,18 @@
 #include <vector>
 
 #include "multiscope/common/error.h"
+#include "multiscope/filter/args.h"
 
 namespace multiscope::web {
 
 namespace {
-std::vector<std::string> split(const std::string& text, char sep) {
-  std::vector<std::string> out;
-  std::string part;
-  std::istringstream in(text);
-  while (std::getline(in, part, sep)) out.push_back(part);
-  return out;
+// A step's name and the text after its ':', by the pipeline grammar's own
+// splitting (filter/args.h): the text the node's Pipeline::parse accepted.
+std::pair<std::string, std::string> name_and_args(const std::string& step) {
+  const auto colon = step.find(':');
+  if (colon == std::string::npos) return {filter::trim(step), ""};
+  return {filter::trim(step.substr(0, colon)), step.substr(colon + 1)};
 }
-
-bool is_levels_step(const std::string& step) { return step == "levels" || step.rfind("levels:", 0) == 0; }
 
 std::string number_text(double v) {
   std::ostringstream s;
@@ -27,23 +26,16 @@ std::string number_text(double v) {
 }  // namespace
 
 std::optional<filter::Levels> levels_in_pipeline(const std::string& pipeline) {
-  for (const std::string& step : split(pipeline, '|')) {
-    if (!is_levels_step(step)) continue;
-    if (step == "levels") return std::nullopt;
+  for (const std::string& step : filter::split(pipeline, '|')) {
+    const auto [name, args] = name_and_args(step);
+    if (name != "levels") continue;
+    const filter::StepArgs a("levels", args);
+    if (!a.has("black") && !a.has("white")) return std::nullopt;  // auto, or gain/offset
     filter::Levels l;
-    bool fixed = false;
-    for (const std::string& arg : split(step.substr(7), ',')) {
-      const auto eq = arg.find('=');
-      if (eq == std::string::npos) {
-        if (arg == "auto") return std::nullopt;
-        continue;
-      }
-      const std::string key = arg.substr(0, eq);
-      const double value = std::atof(arg.c_str() + eq + 1);
-      if (key == "black") l.black = value, fixed = true;
-      if (key == "white") l.white = value == 0 ? 255 : value, fixed = true;
-    }
-    return fixed ? std::optional<filter::Levels>(l) : std::nullopt;
+    l.black = a.number("black", 0, 0, 254);
+    l.white = a.number("white", 255, 0, 255);
+    if (l.white == 0) l.white = 255;  // the paper's frame grabber: white reference 0 = none
+    return l;
   }
   return std::nullopt;
 }
@@ -53,10 +45,11 @@ std::string with_levels(const std::string& pipeline, const filter::Levels& level
     throw InputError("levels: need 0 <= black < white <= 255 (got black " + number_text(levels.black) + ", white " +
                      number_text(levels.white) + ")");
   const std::string step = "levels:black=" + number_text(levels.black) + ",white=" + number_text(levels.white);
-  std::vector<std::string> steps = split(pipeline, '|');
+  std::vector<std::string> steps =
+      filter::trim(pipeline).empty() ? std::vector<std::string>{} : filter::split(pipeline, '|');
   bool replaced = false;
   for (std::string& s : steps)
-    if (!replaced && is_levels_step(s)) s = step, replaced = true;
+    if (!replaced && name_and_args(s).first == "levels") s = step, replaced = true;
   if (!replaced) steps.insert(steps.begin(), step);
   std::string out;
   for (const std::string& s : steps) {

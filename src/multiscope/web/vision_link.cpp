@@ -96,7 +96,7 @@ void VisionLink::renew_stream_if_watched() {
   s->set_lease_s(kLeaseS);
   try {
     call(std::move(e));
-  } catch (const InputError&) {
+  } catch (const RuntimeFailure&) {
     // The vision node is away; the next renewal tries again.
   }
 }
@@ -188,7 +188,7 @@ std::string VisionLink::set_levels(int view, double black, double white) {
   e.mutable_set_pipeline()->set_camera(view);
   e.mutable_set_pipeline()->set_pipeline(text);
   const pb::Reply r = call(std::move(e));
-  if (!r.ok()) throw InputError("vision node: " + r.reason());
+  if (!r.ok()) net::throw_reply_error(r, "vision node");
   std::lock_guard<std::mutex> lock(mu_);
   pipelines_[std::size_t(view)] = text;
   return text;
@@ -199,7 +199,7 @@ std::string VisionLink::center_part(const std::string& part, double x_um, double
   pb::Envelope list;
   list.mutable_list_targets();
   const pb::Reply listed = call(std::move(list));
-  if (!listed.ok()) throw InputError("vision node: " + listed.reason());
+  if (!listed.ok()) net::throw_reply_error(listed, "vision node");
   int target_id = -1;
   for (const pb::TargetState& t : listed.targets().targets())
     if (t.name() == part && t.tracked() && std::hypot(t.x_um() - x_um, t.y_um() - y_um) <= radius_um)
@@ -213,7 +213,7 @@ std::string VisionLink::center_part(const std::string& part, double x_um, double
     a->set_near_y_um(y_um);
     a->set_radius_um(radius_um);
     const pb::Reply added = call(std::move(add));
-    if (!added.ok()) throw InputError("vision node: " + added.reason());
+    if (!added.ok()) net::throw_reply_error(added, "vision node");
     target_id = added.targets().added_id();
   }
   pb::Envelope c;
@@ -223,7 +223,7 @@ std::string VisionLink::center_part(const std::string& part, double x_um, double
   c.mutable_center_target()->set_by_id(true);
   c.mutable_center_target()->set_part(part);
   const pb::Reply r = call(std::move(c));
-  if (!r.ok()) throw InputError("vision node: " + r.reason());
+  if (!r.ok()) net::throw_reply_error(r, "vision node");
   std::lock_guard<std::mutex> lock(mu_);
   if (r.has_task()) task_ = r.task();
   return task_id;

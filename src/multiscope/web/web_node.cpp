@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <charconv>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -39,6 +40,28 @@ double number_field(const json& j, const char* key, double fallback) {
   return j.at(key).get<double>();
 }
 
+// A whole non-negative integer, or InputError naming where it came from.
+std::uint64_t whole_number(const std::string& text, const std::string& what) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || p != end)
+    throw InputError(what + ": '" + text + "' is not a whole non-negative number");
+  return v;
+}
+
+std::uint64_t query_number(const httplib::Request& req, const char* name, std::uint64_t fallback) {
+  if (!req.has_param(name)) return fallback;
+  return whole_number(req.get_param_value(name), std::string("query parameter ") + name);
+}
+
+// The view index of a /api/views/N/... path.
+int view_of(const httplib::Request& req) {
+  const std::uint64_t v = whole_number(req.matches[1], "view");
+  if (v > 1000) throw InputError("view " + std::string(req.matches[1]) + ": no such view");
+  return int(v);
+}
+
 json parts_json(const std::string& path) {
   json out = json::array();
   if (path.empty() || !std::filesystem::exists(path)) return out;
@@ -70,8 +93,8 @@ WebNode::WebNode(WebNodeOptions options) : options_(std::move(options)) {
               ? server_->bind_to_any_port(options_.bind.host)
               : (server_->bind_to_port(options_.bind.host, options_.bind.port) ? options_.bind.port : -1);
   if (port_ <= 0)
-    throw InputError("--bind " + options_.bind.host + ":" + std::to_string(options_.bind.port) +
-                     ": cannot bind (in use?)");
+    throw RuntimeFailure("--bind " + options_.bind.host + ":" + std::to_string(options_.bind.port) +
+                         ": cannot bind (in use?)");
 }
 
 WebNode::~WebNode() {
@@ -119,9 +142,12 @@ void WebNode::add_routes() {
       std::rethrow_exception(ep);
     } catch (const InputError& e) {
       reply_error(res, 400, e.what());
-    } catch (const std::exception& e) {
+    } catch (const RuntimeFailure& e) {  // a node or the network failed: not the page's fault
       log(req.method + " " + req.path + ": " + e.what());
-      reply_error(res, 500, e.what());
+      reply_error(res, 503, e.what());
+    } catch (const std::exception& e) {
+      log(req.method + " " + req.path + ": internal error: " + e.what());
+      reply_error(res, 500, std::string("internal error: ") + e.what());
     }
   });
 
@@ -178,8 +204,8 @@ void WebNode::add_view_routes() {
   // Long poll: the next frame newer than ?after=, or 204 after a second without one.
   s.Get(R"(/api/views/(\d+)/frame)", [this](const httplib::Request& req, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
-    const int view = std::stoi(req.matches[1]);
-    const std::uint64_t after = req.has_param("after") ? std::stoull(req.get_param_value("after")) : 0;
+    const int view = view_of(req);
+    const std::uint64_t after = query_number(req, "after", 0);
     const std::optional<ViewFrame> f = vision_->next_frame(view, after, std::chrono::milliseconds(1000));
     if (!f) {
       res.status = 204;
@@ -191,14 +217,14 @@ void WebNode::add_view_routes() {
   });
   s.Get(R"(/api/views/(\d+)/histogram)", [this](const httplib::Request& req, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
-    const auto [seq, h] = vision_->histogram(std::stoi(req.matches[1]));
+    const auto [seq, h] = vision_->histogram(view_of(req));
     reply_json(res, {{"seq", seq}, {"bins", h.bins}, {"mean", h.stats.mean}, {"p1", h.stats.p1}, {"p99", h.stats.p99}});
   });
   s.Post(R"(/api/views/(\d+)/levels)", [this](const httplib::Request& req, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
     const json b = body_of(req);
     if (!b.contains("black") || !b.contains("white")) throw InputError("levels: black and white are required");
-    const int view = std::stoi(req.matches[1]);
+    const int view = view_of(req);
     const std::string pipeline = vision_->set_levels(view, number_field(b, "black", 0), number_field(b, "white", 255));
     log("camera " + std::to_string(view) + " pipeline: " + pipeline);
     reply_json(res, {{"ok", true}, {"pipeline", pipeline}});
