@@ -4,9 +4,13 @@
 JOBS ?= $(shell nproc)
 BUILD := build/release
 ASAN := build/asan
+TSAN := build/tsan
 BIN := $(BUILD)/bin/multiscope
+# The tests of the threaded code (ctest label "threaded"): what ThreadSanitizer runs.
+TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_web test_stage test_track test_camera
+FORMATTED := $(shell git ls-files '*.cpp' '*.h' 2>/dev/null)
 
-.PHONY: run test build bench deps testdata test-asan clean docs-figures
+.PHONY: run test build bench deps testdata test-asan test-tsan format check-format clean docs-figures
 
 deps:
 	@scripts/install-deps.sh
@@ -29,7 +33,25 @@ test: build testdata
 test-asan: deps testdata
 	@cmake --preset asan >/dev/null
 	@cmake --build $(ASAN) -j $(JOBS)
-	@MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata ctest --test-dir $(ASAN) -j $(JOBS) --output-on-failure
+	@MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
+	  ctest --test-dir $(ASAN) -j $(JOBS) --output-on-failure
+
+# The threaded code's tests (nodes, web, stage, tracker, cameras) under
+# ThreadSanitizer; tests/tsan.supp names what it cannot see into (libzmq's
+# own threads are not instrumented).
+test-tsan: deps testdata
+	@cmake --preset tsan >/dev/null
+	@cmake --build $(TSAN) -j $(JOBS) --target $(TSAN_TARGETS)
+	@MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata \
+	  TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1 second_deadlock_stack=1" \
+	  ctest --test-dir $(TSAN) -L threaded -j $(JOBS) --output-on-failure
+
+# Formatting (.clang-format, Debian's clang-format).
+format:
+	@clang-format -i $(FORMATTED)
+
+check-format:
+	@clang-format --dry-run --Werror $(FORMATTED) && echo "check-format: $(words $(FORMATTED)) files formatted"
 
 # The figures of docs/filter.md, from the real test images (not committed).
 docs-figures: build testdata

@@ -5,6 +5,7 @@ set -euo pipefail
 
 packages=(
   g++ cmake ninja-build make pkg-config python3
+  clang-format           # make check-format (CI)
   libopencv-dev          # images, I/O, warps, DFT
   libcli11-dev           # command line
   nlohmann-json3-dev     # JSON output and files

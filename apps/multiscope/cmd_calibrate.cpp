@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "multiscope/common/error.h"
+#include "multiscope/geometry/view_geometry_json.h"
 #include "multiscope/rig/calibration.h"
 #include "multiscope/rig/rig_cameras.h"
 #include "multiscope/rig/rig_config.h"
@@ -45,7 +46,7 @@ void run_calibrate(const CalibrateArgs& a) {
   nlohmann::json views = nlohmann::json::array();
   for (size_t v = 0; v < result.size(); ++v) {
     const geometry::ViewGeometry& g = result[v].geometry;
-    nlohmann::json j = view_json(g);
+    nlohmann::json j = geometry::view_to_json(g);
     j["residual_px"] = result[v].fit.rms_px;
     j["residual_um"] = result[v].fit.rms_um;
     j["positions"] = result[v].fit.samples;

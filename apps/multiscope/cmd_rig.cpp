@@ -4,20 +4,11 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "multiscope/geometry/view_geometry_json.h"
 #include "multiscope/rig/rig_config.h"
+#include "multiscope/stage/stage_travel_json.h"
 
 namespace multiscope::cli {
-
-nlohmann::json view_json(const geometry::ViewGeometry& g) {
-  const auto fov = g.fov_um();
-  return {{"name", g.name},
-          {"zoom", g.zoom},
-          {"size_px", {g.size_px.width, g.size_px.height}},
-          {"um_per_px", g.um_per_px()},
-          {"rotation_deg", g.rotation_deg()},
-          {"center_px", {g.center_px().x, g.center_px().y}},
-          {"fov_um", {fov.width, fov.height}}};
-}
 
 namespace {
 struct RigArgs {
@@ -30,21 +21,17 @@ void run_show(const RigArgs& a) {
   if (a.json) {
     nlohmann::json views = nlohmann::json::array();
     for (const auto& c : r.cameras) {
-      nlohmann::json v = view_json(c.geometry);
+      nlohmann::json v = geometry::view_to_json(c.geometry);
       v["source"] = c.source;
       v["pipeline"] = c.pipeline;
       v["calibrated"] = c.calibrated;
       views.push_back(v);
     }
-    const auto& t = r.stage;
     std::cout << nlohmann::json{{"name", r.name},
                                 {"simulator", r.simulator},
                                 {"reference_view", r.cameras[size_t(r.reference_camera())].name},
                                 {"views", views},
-                                {"stage",
-                                 {{"x_um", {t.x_min_um, t.x_max_um}},
-                                  {"y_um", {t.y_min_um, t.y_max_um}},
-                                  {"max_speed_um_s", t.max_speed_um_s}}}}
+                                {"stage", stage::travel_to_json(r.stage)}}
                      .dump()
               << "\n";
     return;

@@ -1,7 +1,8 @@
-// multiscope serve: the three nodes (stage, vision, operator) as child
-// processes on this machine, on the simulator: each is `multiscope node ...`
-// started from this same executable, so they are the processes a lab would
-// run on three machines. Prints their endpoints, forwards what they print
+// multiscope serve: the three nodes (stage, vision, operator) and the web node
+// (the operator page) as child processes on this machine, on the simulator:
+// each is `multiscope node ...` or `multiscope web` started from this same
+// executable, so they are the processes a lab would run on three machines.
+// Prints their endpoints and the page's address, forwards what they print
 // afterwards (the operator's events), stops them all on SIGINT or SIGTERM,
 // and when one dies says so and stops the others.
 #include <poll.h>
@@ -30,10 +31,10 @@ namespace multiscope::cli {
 namespace {
 
 struct ServeArgs {
-  std::string rig = "paper", state_dir = ".multiscope", master = "idle", db;
+  std::string rig = "paper", state_dir = ".multiscope", master = "idle", db, web_bind = "127.0.0.1:8080";
   std::vector<std::string> place;
   double fps = 30;
-  bool json = false;
+  bool json = false, no_web = false;
 };
 
 struct Child {
@@ -141,6 +142,29 @@ nlohmann::json start_node(std::vector<Child>& children, const std::string& name,
   }
 }
 
+// The web node as a client of the nodes just started.
+std::vector<std::string> web_args(const ServeArgs& a, const nlohmann::json& stage, const nlohmann::json& vision,
+                                  const std::string& stage_state) {
+  std::vector<std::string> args = {"web",
+                                   "--rig",
+                                   a.rig,
+                                   "--bind",
+                                   a.web_bind,
+                                   "--stage",
+                                   stage.at("commands").get<std::string>(),
+                                   "--stage-telemetry",
+                                   stage.at("telemetry").get<std::string>(),
+                                   "--vision",
+                                   vision.at("commands").get<std::string>(),
+                                   "--vision-telemetry",
+                                   vision.at("telemetry").get<std::string>(),
+                                   "--keys-state",
+                                   stage_state,
+                                   "--json"};
+  if (!a.db.empty()) args.insert(args.end(), {"--parts", a.db});
+  return args;
+}
+
 void run_serve(const ServeArgs& a) {
   const std::atomic<bool>& stop = install_stop_signals();
   const std::string stage_state = (std::filesystem::path(a.state_dir) / "stage").string();
@@ -172,10 +196,12 @@ void run_serve(const ServeArgs& a) {
                                         stage.at("commands").get<std::string>(), "--vision",
                                         vision.at("commands").get<std::string>(), "--master", a.master, "--json"},
                                        stop);
+  nlohmann::json web;
+  if (!a.no_web) web = start_node(children, "web", web_args(a, stage, vision, stage_state), stop);
   if (a.json) {
-    std::cout
-        << nlohmann::json{{"stage", stage}, {"vision", vision}, {"operator", op}, {"state_dir", a.state_dir}}.dump()
-        << std::endl;
+    nlohmann::json all{{"stage", stage}, {"vision", vision}, {"operator", op}, {"state_dir", a.state_dir}};
+    if (!a.no_web) all["web"] = web;
+    std::cout << all.dump() << std::endl;
   } else {
     std::printf("multiscope serve (rig %s, state %s)\n", a.rig.c_str(), a.state_dir.c_str());
     std::printf("  stage     commands %s  telemetry %s  (pid %d)\n", stage.at("commands").get<std::string>().c_str(),
@@ -184,6 +210,9 @@ void run_serve(const ServeArgs& a) {
                 vision.at("telemetry").get<std::string>().c_str(), vision.at("pid").get<int>());
     std::printf("  operator  commands %s  master %s  (pid %d)\n", op.at("commands").get<std::string>().c_str(),
                 op.at("master").get<std::string>().c_str(), op.at("pid").get<int>());
+    if (!a.no_web)
+      std::printf("  web       the operator page: open %s  (pid %d)\n", web.at("url").get<std::string>().c_str(),
+                  web.at("pid").get<int>());
     std::printf("  stop with Ctrl-C\n");
     std::fflush(stdout);
   }
@@ -223,13 +252,16 @@ void run_serve(const ServeArgs& a) {
 
 void add_serve_command(CLI::App& app) {
   auto a = std::make_shared<ServeArgs>();
-  CLI::App* c = app.add_subcommand("serve", "Start the stage, vision and operator nodes on this machine (simulator)");
+  CLI::App* c = app.add_subcommand(
+      "serve", "Start the stage, vision and operator nodes and the operator page on this machine (simulator)");
   c->add_option("--rig", a->rig, "paper, realistic or a rig JSON file (default paper)");
   c->add_option("--state", a->state_dir, "Folder for the nodes' state and keys (default .multiscope)");
   c->add_option("--master", a->master, "The operator's master: idle, keyboard or script:FILE (default idle)");
   c->add_option("--db", a->db, "Parts database (default: the rig's parts_db)");
   c->add_option("--place", a->place, "Simulator: an IC at x,y,angle on the plate (repeatable; default 700,450,15)");
   c->add_option("--fps", a->fps, "Camera rate (default 30)")->check(CLI::Range(0.1, 1000.0));
+  c->add_option("--web-bind", a->web_bind, "HOST:PORT of the operator page (default 127.0.0.1:8080; port 0: any free)");
+  c->add_flag("--no-web", a->no_web, "Do not start the web node");
   c->add_flag("--json", a->json, "Print the endpoints as one JSON object");
   c->callback([a] { run_serve(*a); });
 }

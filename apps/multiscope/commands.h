@@ -6,8 +6,6 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "multiscope/geometry/view_geometry.h"
-
 namespace multiscope::cli {
 
 void add_match_command(CLI::App& app);
@@ -26,8 +24,5 @@ void add_keys_command(CLI::App& app);
 void add_web_command(CLI::App& app);
 void add_task_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
-
-// A view's geometry as JSON (shared by rig show and calibrate).
-nlohmann::json view_json(const geometry::ViewGeometry& g);
 
 }  // namespace multiscope::cli

@@ -2,6 +2,7 @@
 // them; a clean stop on SIGTERM; a node that dies is reported.
 #include <signal.h>
 
+#include "common/http_get.h"
 #include "nodes_fixture.h"
 
 namespace multiscope::testing {
@@ -14,7 +15,7 @@ class Served {
   Served(const std::filesystem::path& dir, const std::filesystem::path& rig) {
     process = std::make_unique<NodeProcess>(
         std::vector<std::string>{"serve", "--rig", rig.string(), "--state", (dir / "serve").string(), "--db",
-                                 (dir / "parts.sqlite").string(), "--json"},
+                                 (dir / "parts.sqlite").string(), "--web-bind", "127.0.0.1:0", "--json"},
         dir / "serve-stderr.txt");
     if (const auto line = process->read_line(std::chrono::seconds(180))) endpoints = nlohmann::json::parse(*line);
   }
@@ -30,6 +31,14 @@ TEST_F(ServeTest, StartsTheThreeNodesAndTaskCenterCentresThePartThroughThem) {
     EXPECT_EQ(s.endpoints[node].at("node"), node);
     EXPECT_EQ(s.endpoints[node].at("commands").get<std::string>().rfind("tcp://127.0.0.1:", 0), 0u);
   }
+  // The operator page is served too, and knows both nodes.
+  ASSERT_TRUE(s.endpoints.contains("web")) << s.endpoints.dump();
+  const std::string url = s.endpoints["web"].at("url").get<std::string>();
+  const HttpReply page = http_get(url + (url.back() == '/' ? "" : "/") + "api/config");
+  ASSERT_EQ(page.status, 200) << url;
+  const auto config = nlohmann::json::parse(page.body);
+  EXPECT_TRUE(config.at("stage").get<bool>()) << page.body;
+  EXPECT_TRUE(config.at("vision").get<bool>()) << page.body;
   const CliResult r = run_cli({"task", "center", "--part", "IC", "--rig", (dir_ / "rig.json").string(), "--vision",
                                s.endpoints["vision"].at("commands").get<std::string>(), "--json"},
                               dir_);
@@ -49,7 +58,7 @@ TEST_F(ServeTest, StartsTheThreeNodesAndTaskCenterCentresThePartThroughThem) {
   const auto code = s.process->wait_exit(60s);
   ASSERT_TRUE(code);
   EXPECT_EQ(*code, 0) << slurp(dir_ / "serve-stderr.txt");
-  for (const char* node : {"stage", "vision", "operator"})  // no child left behind
+  for (const char* node : {"stage", "vision", "operator", "web"})  // no child left behind
     EXPECT_NE(kill(pid_t(s.endpoints[node].at("pid").get<int>()), 0), 0) << node;
 }
 
@@ -63,7 +72,7 @@ TEST_F(ServeTest, SaysSoWhenANodeDiesAndStopsTheOthers) {
   const std::string err = slurp(dir_ / "serve-stderr.txt");
   EXPECT_NE(err.find("the vision node"), std::string::npos) << err;
   EXPECT_NE(err.find("died"), std::string::npos) << err;
-  for (const char* node : {"stage", "operator"})
+  for (const char* node : {"stage", "operator", "web"})
     EXPECT_NE(kill(pid_t(s.endpoints[node].at("pid").get<int>()), 0), 0) << node << " still runs";
 }
 

@@ -10,7 +10,7 @@ foreach(suite stage views centre)
     COMMAND ${MULTISCOPE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
   set_tests_properties(test_web_e2e_${suite} PROPERTIES ENVIRONMENT "${MULTISCOPE_WEB_TEST_ENV}" TIMEOUT 300
     # Browser and nodes take most of the two cores.
-    RUN_SERIAL TRUE)
+    RUN_SERIAL TRUE LABELS threaded)
 endforeach()
 
-multiscope_test(test_web web_units_test.cpp LINK multiscope::web)
+multiscope_test(test_web web_units_test.cpp LINK multiscope::web THREADED)

@@ -43,7 +43,7 @@ test('clicking the IC in the low-zoom view centres it', async () => {
   const canvas = page.getByTestId(`view-${config.low_zoom_view}`);
   const box = await canvas.boundingBox();
   await page.screenshot({ path: join(artifactDir(), 'centre-before.png'), fullPage: true });
-  await canvas.click({ position: { x: (px[0] * box.width) / low.width_px, y: (px[1] * box.height) / low.height_px } });
+  await canvas.click({ position: { x: (px[0] * box.width) / low.size_px[0], y: (px[1] * box.height) / low.size_px[1] } });
 
   await page.locator('[data-testid=task][data-state]:not([data-state=running])').waitFor({ timeout: 120000 });
   assert.equal(await page.getByTestId('task').getAttribute('data-state'), 'succeeded', await page.getByTestId('task').textContent());

@@ -25,7 +25,7 @@ export class LiveView {
     this.frames = 0;
     this.seq = 0;
     const i = view.index;
-    this.canvas = el('canvas', { class: 'frame', 'data-testid': `view-${i}`, width: view.width_px, height: view.height_px });
+    this.canvas = el('canvas', { class: 'frame', 'data-testid': `view-${i}`, width: view.size_px[0], height: view.size_px[1] });
     this.black = el('input', { type: 'range', min: 0, max: 254, value: 0, 'data-testid': `black-${i}` });
     this.white = el('input', { type: 'range', min: 1, max: 255, value: 255, 'data-testid': `white-${i}` });
     this.blackValue = el('output', {}, '0');

@@ -14,7 +14,7 @@ export class TrackPlot {
       width: 300,
       height: 120,
       legend: { show: true },
-      scales: { x: { time: false }, y: { range: [0, Math.max(view.width_px, view.height_px)] } },
+      scales: { x: { time: false }, y: { range: [0, Math.max(view.size_px[0], view.size_px[1])] } },
       axes: [{ stroke: '#aaa', size: 24 }, { stroke: '#aaa', size: 36 }],
       series: [{ label: 's' }, { label: 'x px', stroke: '#69f0ae' }, { label: 'y px', stroke: '#ffab40' }],
     }, [[], [], []], element);

@@ -10,6 +10,8 @@
 #include "multiscope/common/error.h"
 #include "multiscope/common/z85_key.h"
 #include "multiscope/filter/pipeline.h"
+#include "multiscope/geometry/view_geometry_json.h"
+#include "multiscope/stage/stage_travel_json.h"
 
 namespace multiscope::rig {
 
@@ -96,43 +98,23 @@ CameraConfig camera_from_json(const json& j, const std::string& path) {
     throw InputError(r.key("pipeline") + ": " + e.what());
   }
   c.calibrated = r.flag_or("calibrated", false);
+  // The view's own shape (geometry/view_geometry_json.h), less what the
+  // camera says itself (name, zoom, size_px).
   Reader g(r.at("geometry"), r.key("geometry"));
-  const cv::Size sz{int(size[0]), int(size[1])};
-  if (g.has("affine")) {
-    g.allow({"affine", "um_per_px", "rotation_deg", "center_px"});
-    const json& a = g.at("affine");
-    if (!a.is_array() || a.size() != 2 || !a[0].is_array() || !a[1].is_array() || a[0].size() != 3 || a[1].size() != 3)
-      throw InputError(g.key("affine") + ": expected [[a, b, c], [d, e, f]] (pixel = A * um + t)");
-    cv::Matx23d m;
-    for (int i = 0; i < 2; ++i)
-      for (int k = 0; k < 3; ++k) {
-        if (!a[size_t(i)][size_t(k)].is_number()) throw InputError(g.key("affine") + ": expected numbers");
-        m(i, k) = a[size_t(i)][size_t(k)].get<double>();
-      }
-    if (!(std::abs(m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0)) > 1e-12))
-      throw InputError(g.key("affine") + ": singular (no scale)");
-    c.geometry.name = c.name, c.geometry.zoom = zoom, c.geometry.size_px = sz, c.geometry.px_from_um = m;
-  } else {
-    g.allow({"um_per_px", "rotation_deg", "center_px"});
-    const double upp = g.number("um_per_px");
-    if (!(upp > 0)) throw InputError(g.key("um_per_px") + ": must be positive");
-    const double rot = g.number_or("rotation_deg", 0.0);
-    const auto ctr = g.has("center_px") ? g.numbers("center_px", 2)
-                                        : std::vector<double>{(sz.width - 1) / 2.0, (sz.height - 1) / 2.0};
-    c.geometry = geometry::ViewGeometry::from_parameters(c.name, zoom, sz, upp, rot, {ctr[0], ctr[1]});
-  }
+  g.allow({"px_from_um", "affine", "um_per_px", "rotation_deg", "center_px"});
+  geometry::ViewGeometry nominal;
+  nominal.name = c.name, nominal.zoom = zoom, nominal.size_px = {int(size[0]), int(size[1])};
+  c.geometry = geometry::view_from_json(r.at("geometry"), r.key("geometry"), nominal);
   return c;
 }
 
 json camera_to_json(const CameraConfig& c) {
   const geometry::ViewGeometry& g = c.geometry;
-  json geometry = {{"um_per_px", g.um_per_px()},
-                   {"rotation_deg", g.rotation_deg()},
-                   {"center_px", {g.center_px().x, g.center_px().y}}};
-  if (c.calibrated) {
-    const auto& m = g.px_from_um;
-    geometry["affine"] = {{m(0, 0), m(0, 1), m(0, 2)}, {m(1, 0), m(1, 1), m(1, 2)}};
-  }
+  // A nominal view as parameters a person can edit; a calibrated one exactly.
+  const json view = geometry::view_to_json(g);
+  json geometry = {
+      {"um_per_px", view["um_per_px"]}, {"rotation_deg", view["rotation_deg"]}, {"center_px", view["center_px"]}};
+  if (c.calibrated) geometry["px_from_um"] = view["px_from_um"];
   json j = {{"name", c.name},
             {"source", c.source},
             {"zoom", g.zoom},
@@ -271,22 +253,7 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
   for (const auto& c : rig.cameras)
     if (c.source == "sim" && rig.simulator.empty())
       throw InputError(what + ".simulator: cameras with source 'sim' need an optics preset");
-  if (r.has("stage")) {
-    Reader s(r.at("stage"), r.key("stage"));
-    s.allow({"x_um", "y_um", "z_um", "max_speed_um_s"});
-    stage::StageTravel& t = rig.stage;
-    auto range = [&](const char* k, double& lo, double& hi) {
-      if (!s.has(k)) return;
-      const auto v = s.numbers(k, 2);
-      if (!(v[0] < v[1])) throw InputError(s.key(k) + ": expected [min, max] with min < max");
-      lo = v[0], hi = v[1];
-    };
-    range("x_um", t.x_min_um, t.x_max_um);
-    range("y_um", t.y_min_um, t.y_max_um);
-    range("z_um", t.z_min_um, t.z_max_um);
-    t.max_speed_um_s = s.number_or("max_speed_um_s", t.max_speed_um_s);
-    if (!(t.max_speed_um_s > 0)) throw InputError(s.key("max_speed_um_s") + ": must be positive");
-  }
+  if (r.has("stage")) rig.stage = stage::travel_from_json(r.at("stage"), r.key("stage"), rig.stage);
   rig.parts_db = r.text_or("parts_db", rig.parts_db);
   if (r.has("network")) rig.network = network_from_json(r.at("network"), r.key("network"));
   return rig;
@@ -295,19 +262,10 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
 std::string rig_to_json_text(const RigConfig& rig) {
   json cams = json::array();
   for (const auto& c : rig.cameras) cams.push_back(camera_to_json(c));
-  const stage::StageTravel& t = rig.stage;
-  json j = {{"format", kFormat},
-            {"version", kVersion},
-            {"name", rig.name},
-            {"simulator", rig.simulator},
-            {"cameras", cams},
-            {"stage",
-             {{"x_um", {t.x_min_um, t.x_max_um}},
-              {"y_um", {t.y_min_um, t.y_max_um}},
-              {"z_um", {t.z_min_um, t.z_max_um}},
-              {"max_speed_um_s", t.max_speed_um_s}}},
-            {"parts_db", rig.parts_db},
-            {"network", network_to_json(rig.network)}};
+  json j = {{"format", kFormat},        {"version", kVersion},
+            {"name", rig.name},         {"simulator", rig.simulator},
+            {"cameras", cams},          {"stage", stage::travel_to_json(rig.stage)},
+            {"parts_db", rig.parts_db}, {"network", network_to_json(rig.network)}};
   return j.dump(2) + "\n";
 }
 

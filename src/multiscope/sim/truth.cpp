@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "multiscope/common/error.h"
+#include "multiscope/geometry/view_geometry_json.h"
 #include "multiscope/sim/shapes.h"
 
 namespace multiscope::sim {
@@ -54,8 +55,8 @@ Visibility visibility(const ObjectShape& shape, const cv::Matx23d& px_from_local
   return any_overlap ? Visibility::partial : Visibility::none;
 }
 
-ObjectTruth object_truth(const std::vector<geometry::ViewGeometry>& views, const ObjectShape& shape, cv::Point2d world_um,
-                         double angle_deg) {
+ObjectTruth object_truth(const std::vector<geometry::ViewGeometry>& views, const ObjectShape& shape,
+                         cv::Point2d world_um, double angle_deg) {
   ObjectTruth o;
   o.world_um = world_um;
   o.angle_deg = wrap_deg(angle_deg);
@@ -150,16 +151,7 @@ FrameTruth frame_truth(const std::vector<geometry::ViewGeometry>& views, const S
 
 void to_json(json& j, const FrameTruth& t) {
   json views = json::array();
-  for (const geometry::ViewGeometry& v : t.views) {
-    const cv::Matx23d& m = v.px_from_um;
-    views.push_back({{"name", v.name},
-                     {"zoom", v.zoom},
-                     {"size_px", json::array({v.size_px.width, v.size_px.height})},
-                     {"um_per_px", v.um_per_px()},
-                     {"rotation_deg", v.rotation_deg()},
-                     {"center_px", xy(v.center_px())},
-                     {"px_from_um", json::array({m(0, 0), m(0, 1), m(0, 2), m(1, 0), m(1, 1), m(1, 2)})}});
-  }
+  for (const geometry::ViewGeometry& v : t.views) views.push_back(geometry::view_to_json(v));
   json objects = json::array();
   for (const ObjectTruth& o : t.objects) {
     json per_view = json::array();
@@ -197,19 +189,9 @@ void from_json(const json& j, FrameTruth& t) {
   if (!frame.is_number_unsigned()) throw InputError("truth JSON: 'frame' must be a non-negative integer");
   t.frame_index = frame.get<uint64_t>();
   t.stage_um = point(j, "stage_um");
-  for (const json& jv : array(j, "views")) {
-    geometry::ViewGeometry v;
-    v.name = text(jv, "name");
-    v.zoom = number(jv, "zoom");
-    const json& sz = array(jv, "size_px");
-    const json& m = array(jv, "px_from_um");
-    bool ok = sz.size() == 2 && m.size() == 6 && sz[0].is_number_integer() && sz[1].is_number_integer();
-    for (const json& e : m) ok = ok && e.is_number();
-    if (!ok) throw InputError("truth JSON: view '" + v.name + "': bad 'size_px' or 'px_from_um'");
-    v.size_px = {sz[0].get<int>(), sz[1].get<int>()};
-    for (int i = 0; i < 6; ++i) v.px_from_um.val[i] = m[size_t(i)].get<double>();
-    t.views.push_back(v);
-  }
+  const json& views = array(j, "views");
+  for (size_t i = 0; i < views.size(); ++i)
+    t.views.push_back(geometry::view_from_json(views[i], "truth JSON: views[" + std::to_string(i) + "]"));
   for (const json& jo : array(j, "objects")) {
     ObjectTruth o;
     o.kind = text(jo, "kind");

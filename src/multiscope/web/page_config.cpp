@@ -1,6 +1,7 @@
 #include "multiscope/web/page_config.h"
 
 #include "multiscope/common/error.h"
+#include "multiscope/geometry/view_geometry_json.h"
 
 namespace multiscope::web {
 
@@ -10,15 +11,10 @@ nlohmann::json page_config(const rig::RigConfig& rig) {
   int low = 0, high = 0;
   for (std::size_t i = 0; i < rig.cameras.size(); ++i) {
     const geometry::ViewGeometry& g = rig.cameras[i].geometry;
-    views.push_back({{"index", i},
-                     {"name", rig.cameras[i].name},
-                     {"zoom", g.zoom},
-                     {"width_px", g.size_px.width},
-                     {"height_px", g.size_px.height},
-                     {"um_per_px", g.um_per_px()},
-                     {"px_from_um",
-                      {{g.px_from_um(0, 0), g.px_from_um(0, 1), g.px_from_um(0, 2)},
-                       {g.px_from_um(1, 0), g.px_from_um(1, 1), g.px_from_um(1, 2)}}}});
+    nlohmann::json v = geometry::view_to_json(g);
+    v["index"] = i;
+    v["name"] = rig.cameras[i].name;
+    views.push_back(std::move(v));
     if (g.zoom < rig.cameras[std::size_t(low)].geometry.zoom) low = int(i);
     if (g.zoom > rig.cameras[std::size_t(high)].geometry.zoom) high = int(i);
   }

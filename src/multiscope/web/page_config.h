@@ -10,7 +10,7 @@
 
 namespace multiscope::web {
 
-// {rig, views: [{index, name, zoom, width_px, height_px, um_per_px}],
+// {rig, views: [{index, and the view's shape of geometry/view_geometry_json.h}],
 //  low_zoom_view, high_zoom_view,
 //  fields: [{in_view, of_view, name, corners_px: [[x, y] x 4]}]}
 nlohmann::json page_config(const rig::RigConfig& rig);

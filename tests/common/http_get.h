@@ -1,0 +1,51 @@
+#pragma once
+// A plain HTTP/1.0 GET to a server on this machine (the web node), for tests
+// that need no browser: the status code and the body.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <string>
+
+namespace multiscope::testing {
+
+struct HttpReply {
+  int status = 0;  // 0: no connection or no HTTP answer
+  std::string body;
+};
+
+// `url` is http://127.0.0.1:PORT/...; only loopback IPv4 addresses.
+inline HttpReply http_get(const std::string& url) {
+  HttpReply r;
+  const std::string prefix = "http://127.0.0.1:";
+  if (url.rfind(prefix, 0) != 0) return r;
+  const auto slash = url.find('/', prefix.size());
+  const int port = std::stoi(url.substr(prefix.size(), slash - prefix.size()));
+  const std::string path = slash == std::string::npos ? "/" : url.substr(slash);
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(uint16_t(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
+    ::close(fd);
+    return r;
+  }
+  const std::string req = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+  if (::send(fd, req.data(), req.size(), 0) != ssize_t(req.size())) {
+    ::close(fd);
+    return r;
+  }
+  std::string all;
+  char buf[4096];
+  for (ssize_t n; (n = ::recv(fd, buf, sizeof buf, 0)) > 0;) all.append(buf, size_t(n));
+  ::close(fd);
+  const auto sp = all.find(' '), end = all.find("\r\n\r\n");
+  if (all.rfind("HTTP/", 0) != 0 || sp == std::string::npos || end == std::string::npos) return r;
+  r.status = std::atoi(all.c_str() + sp + 1);
+  r.body = all.substr(end + 4);
+  return r;
+}
+
+}  // namespace multiscope::testing
