@@ -57,7 +57,8 @@ sim::PartSpec demo_part_spec();
 
 // Draws the tracker's targets (rotated box, name, score) on a copy of each
 // view, the high zoom's field outlined in the others.
-std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views, const std::vector<geometry::ViewGeometry>& geometry,
-                                    const track::TrackFrame& frame, const std::vector<track::TargetModel>& models);
+std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views,
+                                    const std::vector<geometry::ViewGeometry>& geometry, const track::TrackFrame& frame,
+                                    const std::vector<track::TargetModel>& models);
 
 }  // namespace multiscope::experiments

@@ -37,7 +37,8 @@ TEST(RigConfig, PaperPresetHasThePapersViews) {
 
 TEST(RigConfig, JsonRoundTripKeepsEverything) {
   RigConfig rig = rig_preset("realistic");
-  rig.cameras[0].geometry = geometry::ViewGeometry::from_parameters("low", 1.0, {640, 480}, 14.41, 0.37, {322.5, 236.75});
+  rig.cameras[0].geometry =
+      geometry::ViewGeometry::from_parameters("low", 1.0, {640, 480}, 14.41, 0.37, {322.5, 236.75});
   rig.cameras[0].calibrated = true;
   rig.parts_db = "lab/parts.sqlite";
   const RigConfig back = rig_from_json_text(rig_to_json_text(rig), "x");

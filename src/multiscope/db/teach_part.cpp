@@ -110,8 +110,8 @@ TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv:
 }
 
 TaughtModels teach_from_view(const std::string& name, const std::vector<cv::Mat>& frames,
-                             const std::vector<geometry::ViewGeometry>& views, int view, const cv::RotatedRect& region_px,
-                             cv::Size2d size_um) {
+                             const std::vector<geometry::ViewGeometry>& views, int view,
+                             const cv::RotatedRect& region_px, cv::Size2d size_um) {
   if (view < 0 || size_t(view) >= views.size())
     throw InputError("--view " + std::to_string(view) + ": the rig has views 0.." + std::to_string(views.size() - 1));
   const geometry::ViewGeometry& g = views[size_t(view)];

@@ -35,8 +35,8 @@ TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv:
 // The same from a region in view `view`'s pixels; InputError when the view
 // does not exist or the region does not lie inside that view's image.
 TaughtModels teach_from_view(const std::string& name, const std::vector<cv::Mat>& frames,
-                             const std::vector<geometry::ViewGeometry>& views, int view, const cv::RotatedRect& region_px,
-                             cv::Size2d size_um);
+                             const std::vector<geometry::ViewGeometry>& views, int view,
+                             const cv::RotatedRect& region_px, cv::Size2d size_um);
 
 // The tracker's target for a stored part on a rig: each view gets the stored
 // model of its magnification (views without one are not searched).

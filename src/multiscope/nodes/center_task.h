@@ -12,9 +12,9 @@
 #include <thread>
 
 #include "multiscope/control/selective_fov.h"
+#include "multiscope/net/protocol.h"
 #include "multiscope/net/request_client.h"
 #include "multiscope/nodes/frame_handoff.h"
-#include "multiscope/net/protocol.h"
 
 namespace multiscope::nodes {
 

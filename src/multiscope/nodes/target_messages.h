@@ -1,7 +1,7 @@
 #pragma once
 // The tracker's results as protobuf messages (telemetry and replies).
-#include "multiscope/track/multi_view_tracker.h"
 #include "multiscope/net/protocol.h"
+#include "multiscope/track/multi_view_tracker.h"
 
 namespace multiscope::nodes {
 

@@ -99,8 +99,8 @@ AffineFit fit_stage_affine(const std::vector<StagePoint>& points, double outlier
   return f;
 }
 
-std::vector<geometry::ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, const std::vector<geometry::ViewGeometry>& nominal,
-                                          int reference) {
+std::vector<geometry::ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits,
+                                                    const std::vector<geometry::ViewGeometry>& nominal, int reference) {
   CV_Assert(fits.size() == nominal.size() && reference >= 0 && reference < int(fits.size()));
   // p = A (P + s) + t = A s + c with c = A P + t. The reference's t is its
   // image centre by definition, which fixes the patch's plate position P.

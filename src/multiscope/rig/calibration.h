@@ -33,8 +33,8 @@ AffineFit fit_stage_affine(const std::vector<StagePoint>& points, double outlier
 
 // View geometries from per-view fits: linear parts as measured; the world
 // origin is the centre of the reference view's image.
-std::vector<geometry::ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits, const std::vector<geometry::ViewGeometry>& nominal,
-                                          int reference);
+std::vector<geometry::ViewGeometry> views_from_fits(const std::vector<AffineFit>& fits,
+                                                    const std::vector<geometry::ViewGeometry>& nominal, int reference);
 
 struct CalibrationPlan {
   std::vector<cv::Point2d> stage_um;  // the first is where the patches are cut

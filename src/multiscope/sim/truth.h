@@ -45,7 +45,7 @@ struct FrameTruth {
   uint64_t frame_index = 0;
   cv::Point2d stage_um;
   std::vector<geometry::ViewGeometry> views;  // the cameras' true geometry
-  std::vector<ObjectTruth> objects;      // parts in scene order, then the gripper
+  std::vector<ObjectTruth> objects;           // parts in scene order, then the gripper
 };
 
 // The truth of a scene seen by these views with the stage at stage_um.

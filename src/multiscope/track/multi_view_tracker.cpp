@@ -12,7 +12,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // True when the model's box, turned by angle_deg about p, lies inside the view.
-bool box_fits(const geometry::ViewGeometry& g, const match::NccModel& m, cv::Point2d p, double angle_deg, double margin) {
+bool box_fits(const geometry::ViewGeometry& g, const match::NccModel& m, cv::Point2d p, double angle_deg,
+              double margin) {
   const double a = angle_deg * kPi / 180, c = std::cos(a), s = std::sin(a);
   const double hw = m.width() / 2.0, hh = m.height() / 2.0;
   for (const double u : {-hw, hw})

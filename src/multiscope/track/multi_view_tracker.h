@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "multiscope/match/ncc_model.h"
 #include "multiscope/geometry/view_geometry.h"
+#include "multiscope/match/ncc_model.h"
 #include "multiscope/track/alpha_beta.h"
 
 namespace multiscope::track {
