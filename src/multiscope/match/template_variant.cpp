@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "multiscope/match/corr_kernel.h"
+
 namespace multiscope::match {
 
 namespace {
@@ -164,8 +166,10 @@ struct NccSums {
 };
 // One row of exact_ncc's sums; row sums in float are exact enough for
 // interpolated models (unresampled ones are scored by the integer kernel).
-__attribute__((target_clones("avx2", "default"))) void ncc_row(const float* t, const uchar* m, const uchar* p, int w,
-                                                               NccSums& s) {
+// Compiled twice, for AVX2 and for any x86-64, and chosen by the matcher's own
+// switch (use_avx2_fma): not target_clones, whose ifunc resolver runs before
+// a sanitizer's runtime exists and which MULTISCOPE_SIMD would not reach.
+[[gnu::always_inline]] inline void ncc_row_body(const float* t, const uchar* m, const uchar* p, int w, NccSums& s) {
   float st = 0, si = 0, stt = 0, sii = 0, sti = 0, n = 0;
 #pragma omp simd reduction(+ : st, si, stt, sii, sti, n)
   for (int x = 0; x < w; ++x) {
@@ -175,12 +179,24 @@ __attribute__((target_clones("avx2", "default"))) void ncc_row(const float* t, c
   }
   s.t += st, s.i += si, s.tt += stt, s.ii += sii, s.ti += sti, s.n += n;
 }
+
+void ncc_row_portable(const float* t, const uchar* m, const uchar* p, int w, NccSums& s) {
+  ncc_row_body(t, m, p, w, s);
+}
+#if defined(__x86_64__) || defined(__i386__)
+__attribute__((target("avx2"))) void ncc_row_avx2(const float* t, const uchar* m, const uchar* p, int w, NccSums& s) {
+  ncc_row_body(t, m, p, w, s);
+}
+#else
+void ncc_row_avx2(const float* t, const uchar* m, const uchar* p, int w, NccSums& s) { ncc_row_body(t, m, p, w, s); }
+#endif
 }  // namespace
 
 double exact_ncc(const RotatedModel& rm, const cv::Mat& img8, int left, int top) {
   NccSums s;
+  const auto row = use_avx2_fma() ? ncc_row_avx2 : ncc_row_portable;
   for (int y = 0; y < rm.values.rows; ++y)
-    ncc_row(rm.values.ptr<float>(y), rm.valid.ptr<uchar>(y), img8.ptr<uchar>(top + y) + left, rm.values.cols, s);
+    row(rm.values.ptr<float>(y), rm.valid.ptr<uchar>(y), img8.ptr<uchar>(top + y) + left, rm.values.cols, s);
   if (s.n == 0) return 0.0;
   const double vt = s.tt - s.t * s.t / s.n, vi = s.ii - s.i * s.i / s.n;
   if (vt <= 1e-6 * s.n || vi <= 1e-6 * s.n) return 0.0;
