@@ -17,6 +17,7 @@ packages=(
   libzmq3-dev cppzmq-dev # net: messaging between nodes
   protobuf-compiler libprotobuf-dev  # net: message definitions
   libcpp-httplib-dev chromium  # web: the web node's HTTP server; the browser of its end-to-end tests
+  libserialport-dev      # stage: serial ports of the stage controllers (PI GCS, Zaber)
 )
 
 # web: Node.js and npm build the page (Debian's, unless a Node.js is already installed).

@@ -44,7 +44,18 @@ multiscope_test(test_sim
 multiscope_test(test_rig rig/rig_config_test.cpp rig/calibration_test.cpp rig/calibration_sim_test.cpp
   rig/rig_cameras_test.cpp rig/cli_rig_test.cpp LINK multiscope::rig multiscope::sim)
 multiscope_test(test_camera camera/frame_source_test.cpp LINK multiscope::camera opencv_imgcodecs opencv_videoio)
-multiscope_test(test_stage stage/simulated_stage_test.cpp LINK multiscope::stage)
+# The stage drivers' emulators: PI GCS 2.0 and Zaber ASCII controllers as a
+# real process on a pty and TCP, with injectable faults (our own code, from
+# the public protocol descriptions; linked into nothing of the library).
+add_executable(stage-emulator stage/emulator/stage_emulator.cpp stage/emulator/emulated_axis.cpp
+  stage/emulator/pi_gcs_emulator.cpp stage/emulator/zaber_emulator.cpp)
+target_link_libraries(stage-emulator PRIVATE nlohmann_json::nlohmann_json util)
+set_target_properties(stage-emulator PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+multiscope_test(test_stage stage/simulated_stage_test.cpp stage/stage_uri_test.cpp stage/pi_gcs_reply_test.cpp
+  stage/zaber_reply_test.cpp stage/pi_gcs_stage_test.cpp stage/zaber_stage_test.cpp stage/device_stage_test.cpp
+  stage/cli_stage_test.cpp LINK multiscope::stage)
+target_compile_definitions(test_stage PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
+add_dependencies(test_stage stage-emulator)
 multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
 multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)
 multiscope_test(test_filter
@@ -71,6 +82,10 @@ multiscope_test(test_net net/protocol_test.cpp LINK multiscope::net)
 # The stage, vision and operator nodes, serve and task center (real processes on loopback).
 multiscope_test(test_nodes nodes/stage_node_test.cpp nodes/remote_stage_test.cpp nodes/vision_node_test.cpp
   nodes/operator_node_test.cpp nodes/serve_test.cpp LINK multiscope::nodes multiscope::sim)
+# The stage node on a real driver, against each stage emulator.
+multiscope_test(test_nodes_devices nodes/stage_node_device_test.cpp LINK multiscope::nodes multiscope::sim)
+target_compile_definitions(test_nodes_devices PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
+add_dependencies(test_nodes_devices stage-emulator)
 
 # The paper's experiments (experiments/), at full size, and their CLI.
 multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp LINK multiscope::experiments)

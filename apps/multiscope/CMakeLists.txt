@@ -16,3 +16,5 @@ target_link_libraries(multiscope PRIVATE multiscope::experiments)
 # The web node (docs/web.md).
 target_sources(multiscope PRIVATE cmd_web.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::web)
+# One stage driven directly, and what is attached (docs/devices.md).
+target_sources(multiscope PRIVATE cmd_stage.cpp cmd_devices.cpp)

@@ -42,6 +42,7 @@ void run_stage_node(const NodeArgs& a) {
   o.curve = true;
   o.security = sec;
   o.travel = r.stage;
+  o.stage_driver = r.stage_driver;
   o.watchdog_ms = r.network.stage_watchdog_ms;
   o.publish_hz = a.publish_hz;
   o.state_dir = a.state_dir;

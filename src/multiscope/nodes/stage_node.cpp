@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "multiscope/common/error.h"
+#include "multiscope/stage/open_stage.h"
 
 namespace multiscope::nodes {
 
@@ -69,9 +70,15 @@ StageNode::StageNode(StageNodeOptions options) : options_(std::move(options)), c
   po.curve = options_.security.authenticate_telemetry;
   po.server_keys = options_.security.server_keys;
   publisher_ = std::make_unique<net::Publisher>(context_, po);
-  stage_ = std::make_unique<stage::SimulatedStage>(options_.travel, stage::StageDynamics{},
-                                                   load_position(options_.state_dir, options_.travel));
-  last_advance_ = next_publish_ = Clock::now();
+  if (stage::parse_stage_uri(options_.stage_driver).driver == stage::StageDriver::simulated) {
+    auto sim = std::make_unique<stage::SimulatedStage>(options_.travel, stage::StageDynamics{},
+                                                       load_position(options_.state_dir, options_.travel));
+    sim_ = sim.get();
+    stage_ = std::move(sim);
+  } else {
+    stage_ = stage::open_stage(options_.stage_driver, options_.travel);  // keeps its own position
+  }
+  last_advance_ = next_publish_ = started_ = Clock::now();
 }
 
 StageNode::~StageNode() {
@@ -98,7 +105,7 @@ void StageNode::turn(std::chrono::milliseconds max_wait) {
         if (move_ && e.client() == controller_) last_heard_ = Clock::now();
       });
   const auto now = Clock::now();
-  stage_->advance(std::chrono::duration<double>(now - last_advance_).count());
+  if (sim_) sim_->advance(std::chrono::duration<double>(now - last_advance_).count());
   last_advance_ = now;
   collect_finished_move();
   check_watchdog(now);
@@ -121,7 +128,7 @@ pb::StagePosition StageNode::position_message() const {
   m.set_z_um(p.z_um);
   m.set_moving(stage_->moving());
   m.set_velocity_um_s(stage_->velocity());
-  m.set_clock_s(stage_->clock_s());
+  m.set_clock_s(sim_ ? sim_->clock_s() : std::chrono::duration<double>(Clock::now() - started_).count());
   return m;
 }
 
@@ -200,9 +207,8 @@ void StageNode::check_watchdog(Clock::time_point now) {
   publisher_->publish("stage.watchdog", t);
 }
 
-pb::Reply StageNode::start_move(const pb::Envelope& e, const stage::MoveRequest& request) {
-  // A new move supersedes the running one: the stage ends that one first.
-  std::future<stage::MoveResult> f = stage_->move_to(request);
+pb::Reply StageNode::start_move(const pb::Envelope& e, std::future<stage::MoveResult> f) {
+  // A new move supersedes the running one: the stage ended that one first.
   collect_finished_move();
   if (f.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
     const stage::MoveResult r = f.get();  // refused at once (limits), the reason passed on
@@ -238,7 +244,7 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
       r.target = {m.x_um(), m.y_um(), m.z_um()};
       r.speed_um_s = m.speed_um_s();
       r.timeout_s = m.timeout_s() > 0 ? m.timeout_s() : timeout_default;
-      return start_move(e, r);
+      return start_move(e, stage_->move_to(r));
     }
     case pb::Envelope::kMoveBy: {
       const pb::MoveBy& m = e.move_by();
@@ -247,13 +253,14 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
       r.target = {p.x_um + m.dx_um(), p.y_um + m.dy_um(), p.z_um + m.dz_um()};
       r.speed_um_s = m.speed_um_s();
       r.timeout_s = m.timeout_s() > 0 ? m.timeout_s() : timeout_default;
-      return start_move(e, r);
+      return start_move(e, stage_->move_to(r));
     }
     case pb::Envelope::kHome: {
+      if (!sim_) return start_move(e, stage_->home());  // a controller references its axes
       stage::MoveRequest r;
       r.target = {0, 0, options_.travel.z_min_um};
       r.timeout_s = timeout_default;
-      return start_move(e, r);
+      return start_move(e, stage_->move_to(r));
     }
     case pb::Envelope::kStop: {
       const std::string why = e.stop().reason().empty() ? "stop from client '" + e.client() + "'"

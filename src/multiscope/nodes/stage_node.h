@@ -1,15 +1,15 @@
 #pragma once
-// The stage node: owns a stage driver (the simulated stage, advanced by the
-// wall clock), answers stage commands on a CURVE-authenticated request socket,
-// publishes its position at a fixed rate and every move's end, and runs the
-// watchdog: during a move, when the client that started it sends nothing
-// (no command, no heartbeat) for `watchdog_ms`, it stops the stage and says
-// why in the move's status and on telemetry.
+// The stage node: owns a stage driver (the rig's stage.driver: the simulated
+// stage, advanced by the wall clock, or a PI GCS / Zaber controller), answers stage commands on a CURVE-authenticated
+// request socket, publishes its position at a fixed rate and every move's end, and runs the watchdog: during a move,
+// when the client that started it sends nothing (no command, no heartbeat) for `watchdog_ms`, it stops the stage and
+// says why in the move's status and on telemetry.
 //
 // Its state folder keeps the recent replies (a retried command id is answered,
 // not executed twice, also after a restart) and the stage position (a real
 // stage keeps its position through a restart of the software; the simulated
-// one is given it back).
+// one is given it back). Home is the driver's: the simulated stage goes to
+// (0, 0, z_min); a controller references its axes.
 #include <atomic>
 #include <chrono>
 #include <deque>
@@ -27,6 +27,7 @@
 #include "multiscope/nodes/node_security.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/stage/simulated_stage.h"
+#include "multiscope/stage/stage.h"
 
 namespace multiscope::nodes {
 
@@ -36,6 +37,7 @@ struct StageNodeOptions {
   bool curve = true;  // commands on CURVE with a ZAP handler; off only in in-process tests
   ServerSecurity security;
   stage::StageTravel travel;
+  std::string stage_driver = "sim";  // a stage URI (stage/stage_uri.h)
   double watchdog_ms = 200;
   double publish_hz = 50;
   double default_move_timeout_s = 30;
@@ -66,7 +68,7 @@ class StageNode {
   };
 
   net::pb::Reply handle(const net::pb::Envelope& e);
-  net::pb::Reply start_move(const net::pb::Envelope& e, const stage::MoveRequest& request);
+  net::pb::Reply start_move(const net::pb::Envelope& e, std::future<stage::MoveResult> f);
   void collect_finished_move();
   void check_watchdog(Clock::time_point now);
   void publish_position();
@@ -80,7 +82,9 @@ class StageNode {
   std::unique_ptr<net::ZapHandler> zap_;
   std::unique_ptr<net::RequestServer> server_;
   std::unique_ptr<net::Publisher> publisher_;
-  std::unique_ptr<stage::SimulatedStage> stage_;
+  std::unique_ptr<stage::Stage> stage_;
+  stage::SimulatedStage* sim_ = nullptr;  // stage_ when it is the simulated one (the node advances its clock)
+  Clock::time_point started_{};
   std::optional<ActiveMove> move_;
   std::map<std::string, net::pb::MoveCompletion> completions_;
   std::deque<std::string> completion_order_;

@@ -9,6 +9,7 @@
 
 #include "multiscope/common/error.h"
 #include "multiscope/filter/pipeline.h"
+#include "multiscope/stage/stage_uri.h"
 
 namespace multiscope::rig {
 
@@ -244,8 +245,8 @@ RigConfig rig_preset(const std::string& name) {
     CameraConfig cc;
     cc.name = c.name;
     cc.source = "sim";
-    cc.geometry =
-        geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0, {319.5, 239.5});
+    cc.geometry = geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom,
+                                                          0.0, {319.5, 239.5});
     // The paper rig's cameras are ideal and alike: nothing to correct. The
     // realistic rig's differ in brightness as the paper's did (its optics
     // are set so that the paper's references fit) and add periodic and
@@ -279,7 +280,13 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
       throw InputError(what + ".simulator: cameras with source 'sim' need an optics preset");
   if (r.has("stage")) {
     Reader s(r.at("stage"), r.key("stage"));
-    s.allow({"x_um", "y_um", "z_um", "max_speed_um_s"});
+    s.allow({"driver", "x_um", "y_um", "z_um", "max_speed_um_s"});
+    rig.stage_driver = s.text_or("driver", rig.stage_driver);
+    try {
+      stage::parse_stage_uri(rig.stage_driver);
+    } catch (const InputError& e) {
+      throw InputError(s.key("driver") + ": " + e.what());
+    }
     stage::StageTravel& t = rig.stage;
     auto range = [&](const char* k, double& lo, double& hi) {
       if (!s.has(k)) return;
@@ -308,7 +315,8 @@ std::string rig_to_json_text(const RigConfig& rig) {
             {"simulator", rig.simulator},
             {"cameras", cams},
             {"stage",
-             {{"x_um", {t.x_min_um, t.x_max_um}},
+             {{"driver", rig.stage_driver},
+              {"x_um", {t.x_min_um, t.x_max_um}},
               {"y_um", {t.y_min_um, t.y_max_um}},
               {"z_um", {t.z_min_um, t.z_max_um}},
               {"max_speed_um_s", t.max_speed_um_s}}},

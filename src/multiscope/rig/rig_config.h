@@ -1,6 +1,6 @@
 #pragma once
 // The rig configuration: cameras (source, magnification, geometry, filter
-// pipeline), stage travel, parts database, network endpoints. Stored as JSON
+// pipeline), stage travel and driver, parts database, network endpoints. Stored as JSON
 // (nlohmann-json); the presets `paper` and `realistic` are built in and can be
 // written out as files. Unknown keys and bad values are errors naming the key.
 #include <string>
@@ -53,6 +53,9 @@ struct RigConfig {
   std::string simulator;  // optics preset the "sim" sources render ("paper", "realistic")
   std::vector<CameraConfig> cameras;
   stage::StageTravel stage;
+  // The stage's driver, a stage URI (stage/stage_uri.h): "sim", or a PI GCS
+  // or Zaber controller; its travel is `stage`, within the controller's.
+  std::string stage_driver = "sim";
   std::string parts_db = "parts.sqlite";
   NetworkEndpoints network;
 
