@@ -206,6 +206,19 @@ TEST_P(DeviceStageTest, ADisconnectMidMoveReconnectsAndTheMoveCompletes) {
   EXPECT_NO_THROW(s.read_position());
 }
 
+TEST_P(DeviceStageTest, AControllerThatGoesAwayMidMoveEndsTheMoveWithTheConnectionsError) {
+  stage::DeviceStage& s = open({"--referenced"}, "margin_s=1");
+  auto f = s.move_to(to(-1500, 0));
+  std::this_thread::sleep_for(200ms);
+  emulator_.reset();  // the controller is gone (and does not come back)
+  const stage::MoveResult r = get(f);
+  EXPECT_EQ(r.status, MoveStatus::timed_out);
+  EXPECT_TRUE(contains(r.reason, "did not settle")) << r.reason;
+  EXPECT_TRUE(contains(r.reason, "last error: ")) << r.reason;
+  EXPECT_TRUE(contains(r.reason, GetParam().transport == "tcp" ? "tcp://127.0.0.1" : "serial://")) << r.reason;
+  EXPECT_THROW(s.read_position(), RuntimeFailure);
+}
+
 TEST_P(DeviceStageTest, TwoThreadsOnOnePortNeverMixUpReplies) {
   stage::DeviceStage& s = open();
   auto f = s.move_to(to(-500, 500));

@@ -166,13 +166,14 @@ std::string ZaberController::move_refusal(const std::array<bool, 3>& axes) {
 std::string ZaberController::describe_move(const StagePosition& target, const std::array<bool, 3>& axes) const {
   const double um[] = {target.x_um, target.y_um, target.z_um};
   std::string out;
-  for (int i = 0; i < 3; ++i)
-    if (axes[size_t(i)] && mapped(i))
-      out +=
-          (out.empty() ? "" : "; ") + format_zaber_command(axes_[size_t(i)].zaber_device, axes_[size_t(i)].zaber_axis,
-                                                           -1, "move abs " + std::to_string(to_steps(i, um[i])));
-  std::replace(out.begin(), out.end(), '\n', ' ');
-  while (!out.empty() && out.back() == ' ') out.pop_back();
+  for (int i = 0; i < 3; ++i) {
+    if (!axes[size_t(i)] || !mapped(i)) continue;
+    std::string c = format_zaber_command(axes_[size_t(i)].zaber_device, axes_[size_t(i)].zaber_axis, -1,
+                                         "move abs " + std::to_string(to_steps(i, um[i])));
+    c.pop_back();  // the line end
+    if (!out.empty()) out += "; ";
+    out += c;
+  }
   return out;
 }
 

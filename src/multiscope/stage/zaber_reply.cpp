@@ -137,7 +137,7 @@ std::string zaber_rejection_text(const std::string& reason) {
       {"BADDATA", "the data is out of range or not a number"},
       {"BADMESSAGEID", "the message id is not a number 0..99"},
       {"DEVICEONLY", "the command needs axis 0"},
-      {"DRIVERDISABLED", "the driver is disabled (a fault, or the driver was turned off)"},
+      {"DRIVERDISABLED", "the driver is disabled: a fault, or it was turned off"},
       {"FULL", "the device's buffer is full"},
       {"INACTIVE", "the axis has no active peripheral"},
       {"LOCKSTEP", "the axis is in a lockstep group"},

@@ -327,5 +327,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   Server(o, std::move(emu)).serve();
+  // The link goes with the pty: a client must not reopen a dead pty's
+  // number, which the kernel may give to another program's pty.
+  if (!o.link.empty()) unlink(o.link.c_str());
   return 0;
 }
