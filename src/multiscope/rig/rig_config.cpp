@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "multiscope/common/error.h"
+#include "multiscope/common/z85_key.h"
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/stage/stage_uri.h"
 
@@ -149,13 +150,6 @@ std::string endpoint_at(const Reader& r, const char* k, const std::string& d) {
   if (!tcp && !(e.rfind("ipc://", 0) == 0 && e.size() > 6) && !(e.rfind("inproc://", 0) == 0 && e.size() > 9))
     throw InputError(r.key(k) + ": '" + e + "' is not tcp://HOST:PORT, ipc://PATH or inproc://NAME");
   return e;
-}
-
-// 40 characters of the Z85 alphabet (a CURVE key as text).
-bool is_z85_key(const std::string& k) {
-  static constexpr const char* kZ85 =
-      "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.-:+=^!/*?&<>()[]{}@%$#";
-  return k.size() == 40 && k.find_first_not_of(kZ85) == std::string::npos;
 }
 
 NetworkSecurity security_from_json(const json& j, const std::string& path) {
@@ -345,7 +339,7 @@ void save_rig(const RigConfig& rig, const std::string& path) {
   std::ofstream f(path, std::ios::binary);
   if (!f) throw InputError(path + ": cannot open for writing");
   f << rig_to_json_text(rig);
-  if (!f) throw InputError(path + ": write failed");
+  if (!f) throw RuntimeFailure(path + ": write failed");
 }
 
 }  // namespace multiscope::rig
