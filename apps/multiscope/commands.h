@@ -24,5 +24,7 @@ void add_keys_command(CLI::App& app);
 void add_web_command(CLI::App& app);
 void add_task_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
+void add_stage_command(CLI::App& app);
+void add_devices_command(CLI::App& app);
 
 }  // namespace multiscope::cli

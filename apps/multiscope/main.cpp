@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   multiscope::cli::add_task_command(app);
   multiscope::cli::add_serve_command(app);
   multiscope::cli::add_web_command(app);
+  multiscope::cli::add_stage_command(app);
+  multiscope::cli::add_devices_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

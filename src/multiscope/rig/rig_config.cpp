@@ -12,6 +12,7 @@
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/geometry/view_geometry_json.h"
 #include "multiscope/stage/stage_travel_json.h"
+#include "multiscope/stage/stage_uri.h"
 
 namespace multiscope::rig {
 
@@ -253,7 +254,16 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
   for (const auto& c : rig.cameras)
     if (c.source == "sim" && rig.simulator.empty())
       throw InputError(what + ".simulator: cameras with source 'sim' need an optics preset");
-  if (r.has("stage")) rig.stage = stage::travel_from_json(r.at("stage"), r.key("stage"), rig.stage);
+  if (r.has("stage")) {
+    Reader s(r.at("stage"), r.key("stage"));
+    rig.stage = stage::travel_from_json(r.at("stage"), r.key("stage"), rig.stage, {"driver"});
+    rig.stage_driver = s.text_or("driver", rig.stage_driver);
+    try {
+      stage::parse_stage_uri(rig.stage_driver);
+    } catch (const InputError& e) {
+      throw InputError(s.key("driver") + ": " + e.what());
+    }
+  }
   rig.parts_db = r.text_or("parts_db", rig.parts_db);
   if (r.has("network")) rig.network = network_from_json(r.at("network"), r.key("network"));
   return rig;
@@ -262,9 +272,11 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
 std::string rig_to_json_text(const RigConfig& rig) {
   json cams = json::array();
   for (const auto& c : rig.cameras) cams.push_back(camera_to_json(c));
+  json stage = stage::travel_to_json(rig.stage);
+  stage["driver"] = rig.stage_driver;
   json j = {{"format", kFormat},        {"version", kVersion},
             {"name", rig.name},         {"simulator", rig.simulator},
-            {"cameras", cams},          {"stage", stage::travel_to_json(rig.stage)},
+            {"cameras", cams},          {"stage", stage},
             {"parts_db", rig.parts_db}, {"network", network_to_json(rig.network)}};
   return j.dump(2) + "\n";
 }
