@@ -17,6 +17,8 @@ packages=(
   libzmq3-dev cppzmq-dev # net: messaging between nodes
   protobuf-compiler libprotobuf-dev  # net: message definitions
   libcpp-httplib-dev chromium  # web: the web node's HTTP server; the browser of its end-to-end tests
+  libaravis-dev aravis-tools  # camera: GenICam cameras (Aravis 0.8); its fake GigE Vision camera for the tests
+  libusb-1.0-0-dev       # camera: aravis-0.8.pc requires it, but libaravis-dev does not pull it in
 )
 
 # web: Node.js and npm build the page (Debian's, unless a Node.js is already installed).

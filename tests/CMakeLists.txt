@@ -4,11 +4,12 @@ include(GoogleTest)
 # (`make testdata`); tests that need them skip with a message when absent.
 set(MULTISCOPE_TESTDATA_DIR "${PROJECT_BINARY_DIR}/testdata" CACHE PATH "Unpacked test images")
 
-# multiscope_test(NAME SOURCES... [LINK targets...]): one test binary, linked to
-# the modules it tests (the simulator is every test's ground truth, so tests
-# may use any module; the library itself may not, scripts/check_layers.py).
+# multiscope_test(NAME SOURCES... [LINK targets...] [PROPERTIES ctest properties...]):
+# one test binary, linked to the modules it tests (the simulator is every
+# test's ground truth, so tests may use any module; the library itself may
+# not, scripts/check_layers.py).
 function(multiscope_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 T "" "" "LINK")
+  cmake_parse_arguments(PARSE_ARGV 1 T "" "" "LINK;PROPERTIES")
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${T_LINK} GTest::gtest_main nlohmann_json::nlohmann_json)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
@@ -16,7 +17,11 @@ function(multiscope_test name)
     MULTISCOPE_BIN="$<TARGET_FILE:multiscope>"
     MULTISCOPE_TESTDATA_DEFAULT="${MULTISCOPE_TESTDATA_DIR}")
   add_dependencies(${name} multiscope)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(T_PROPERTIES)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${T_PROPERTIES})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 multiscope_test(test_geometry geometry/view_geometry_test.cpp LINK multiscope::geometry)
@@ -43,7 +48,8 @@ multiscope_test(test_sim
 )
 multiscope_test(test_rig rig/rig_config_test.cpp rig/calibration_test.cpp rig/calibration_sim_test.cpp
   rig/rig_cameras_test.cpp rig/cli_rig_test.cpp LINK multiscope::rig multiscope::sim)
-multiscope_test(test_camera camera/frame_source_test.cpp LINK multiscope::camera opencv_imgcodecs opencv_videoio)
+multiscope_test(test_camera camera/frame_source_test.cpp camera/pixel_format_test.cpp camera/aravis_uri_test.cpp
+  camera/aravis_fake_test.cpp camera/camera_set_reconnect_test.cpp LINK multiscope::camera PkgConfig::ARAVIS opencv_imgcodecs opencv_imgproc opencv_videoio)
 multiscope_test(test_stage stage/simulated_stage_test.cpp LINK multiscope::stage)
 multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
 multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)

@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "multiscope/camera/aravis_source.h"
 #include "multiscope/common/error.h"
 #include "multiscope/image/grey.h"
 
@@ -132,7 +133,11 @@ std::unique_ptr<FrameSource> open_source(const std::string& spec, double fps) {
     if (!cap.isOpened()) throw InputError(spec + ": the device exists but cannot be opened");
     return std::make_unique<Capture>(spec, std::move(cap), true);
   }
-  throw InputError(spec + ": unknown source (use file:PATTERN, video:PATH or device:N; sim is built from the rig)");
+  if (spec.rfind("aravis:", 0) == 0) return open_aravis_source(spec);
+  throw InputError(
+      spec +
+      ": unknown source (use file:PATTERN, video:PATH, device:N or aravis:DEVICE_ID; sim is built from the "
+      "rig)");
 }
 
 }  // namespace multiscope::camera

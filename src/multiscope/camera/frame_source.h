@@ -23,11 +23,13 @@ struct Frame {
 
 // What a source can say about itself; fields it does not know stay empty.
 struct SourceInfo {
-  std::string kind;          // "file", "video", "device", "memory", "sim", ...
-  std::string id;            // path, device id or name
-  cv::Size size_px;          // 0x0 until known
-  std::string pixel_format;  // as delivered before conversion to grey ("Mono8", "BGR8", ...)
-  double frame_rate_hz = 0;  // 0 when unknown
+  std::string kind;                         // "file", "video", "device", "memory", "sim", "aravis", ...
+  std::string id;                           // path, device id or name
+  std::string model;                        // a camera's vendor and model, when it says
+  cv::Size size_px;                         // 0x0 until known
+  std::string pixel_format;                 // as delivered before conversion to grey ("Mono8", "BGR8", ...)
+  double frame_rate_hz = 0;                 // 0 when unknown
+  std::optional<double> exposure_us, gain;  // as set now
   std::optional<std::pair<double, double>> exposure_us_range, gain_range;
 };
 
@@ -49,8 +51,10 @@ class FrameSource {
 };
 
 // Opens "file:PATTERN" (a printf-style pattern such as frames/low_%04d.png,
-// read from index 0 on, or one image file), "video:PATH" or "device:N".
-// Throws InputError for a missing file or device, or an unknown kind.
+// read from index 0 on, or one image file), "video:PATH", "device:N" (V4L2)
+// or "aravis:DEVICE_ID[?options]" (a GenICam camera, aravis_source.h).
+// Throws InputError for a missing file or device, a bad option or an
+// unknown kind; RuntimeFailure when a device is there but fails.
 std::unique_ptr<FrameSource> open_source(const std::string& spec, double frames_per_s = 30.0);
 
 }  // namespace multiscope::camera
