@@ -50,6 +50,12 @@ multiscope_test(test_rig rig/rig_config_test.cpp rig/calibration_test.cpp rig/ca
   rig/rig_cameras_test.cpp rig/cli_rig_test.cpp LINK multiscope::rig multiscope::sim)
 multiscope_test(test_camera camera/frame_source_test.cpp camera/pixel_format_test.cpp camera/aravis_uri_test.cpp
   camera/aravis_fake_test.cpp camera/camera_set_reconnect_test.cpp LINK multiscope::camera PkgConfig::ARAVIS opencv_imgcodecs opencv_imgproc opencv_videoio)
+# Real GigE Vision on loopback: each test runs arv-fake-gv-camera-0.8 on
+# 127.0.0.1:3956, which only one process can hold at a time.
+multiscope_test(test_camera_gige camera/aravis_gige_test.cpp LINK multiscope::camera PkgConfig::ARAVIS
+  PROPERTIES RESOURCE_LOCK gige_loopback_camera)
+multiscope_test(test_camera_cli camera/cli_camera_test.cpp LINK multiscope::image opencv_imgcodecs
+  PROPERTIES RESOURCE_LOCK gige_loopback_camera)
 multiscope_test(test_stage stage/simulated_stage_test.cpp LINK multiscope::stage)
 multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
 multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)

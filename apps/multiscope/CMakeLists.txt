@@ -16,3 +16,5 @@ target_link_libraries(multiscope PRIVATE multiscope::experiments)
 # The web node (docs/web.md).
 target_sources(multiscope PRIVATE cmd_web.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::web)
+# Cameras: list, info, grab (docs/camera.md).
+target_sources(multiscope PRIVATE cmd_camera.cpp)

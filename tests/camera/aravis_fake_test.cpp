@@ -7,6 +7,7 @@
 #include <chrono>
 #include <thread>
 
+#include "camera/fake_pattern.h"
 #include "multiscope/camera/aravis_source.h"
 #include "multiscope/camera/frame_source.h"
 #include "multiscope/common/error.h"
@@ -23,23 +24,7 @@ class AravisEnvironment : public ::testing::Environment {
 };
 const auto* const kEnvironment = ::testing::AddGlobalTestEnvironment(new AravisEnvironment);
 
-// The fake draws a diagonal ramp that moves with its frame id:
-// value(x, y) = ((x + y + id) % 255) * scale, clamped, with
-// scale = 1 + gain + log10(exposure_us / 10000); Mono16 draws 256 times that
-// modulo 65535. Returns the frame id that explains `img` everywhere, or -1.
-int fake_frame_id(const cv::Mat& img, double scale, bool mono16) {
-  auto expected = [&](int x, int y, int id) {
-    if (mono16) return int(std::clamp(double(256L * (x + y + id) % 65535) * scale, 0.0, 65535.0)) >> 8;
-    return int(std::clamp(double((x + y + id) % 255) * scale, 0.0, 255.0));
-  };
-  for (int id = 1; id <= 65535; ++id) {
-    bool all = true;
-    for (int y = 0; y < img.rows && all; ++y)
-      for (int x = 0; x < img.cols && all; ++x) all = img.at<uint8_t>(y, x) == expected(x, y, id);
-    if (all) return id;
-  }
-  return -1;
-}
+using testing::fake_frame_id;
 
 std::string input_error_of(const std::string& uri) {
   try {

@@ -37,7 +37,8 @@ TEST(RigConfig, PaperPresetHasThePapersViews) {
 
 TEST(RigConfig, JsonRoundTripKeepsEverything) {
   RigConfig rig = rig_preset("realistic");
-  rig.cameras[0].geometry = geometry::ViewGeometry::from_parameters("low", 1.0, {640, 480}, 14.41, 0.37, {322.5, 236.75});
+  rig.cameras[0].geometry =
+      geometry::ViewGeometry::from_parameters("low", 1.0, {640, 480}, 14.41, 0.37, {322.5, 236.75});
   rig.cameras[0].calibrated = true;
   rig.parts_db = "lab/parts.sqlite";
   const RigConfig back = rig_from_json_text(rig_to_json_text(rig), "x");
@@ -72,6 +73,16 @@ TEST(RigConfig, UnknownKeysAndBadValuesNameTheKey) {
   EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k["cameras"][0]["pipeline"] = "levels:blak=3"; }).find("cameras[0].pipeline"),
             std::string::npos);
+}
+
+TEST(RigConfig, CamerasMayBeGenICamCamerasWithTheirOptionsChecked) {
+  nlohmann::json j = nlohmann::json::parse(rig_to_json_text(rig_preset("paper")));
+  j["cameras"][2]["source"] = "aravis:Aravis-Fake-GV01?width=640&height=480&pixel_format=Mono8";
+  EXPECT_EQ(rig_from_json_text(j.dump(), "rig.json").cameras[2].source, j["cameras"][2]["source"]);
+  j["cameras"][2]["source"] = "aravis:Aravis-Fake-GV01?colour=red";
+  const std::string m = error_of(j.dump());
+  EXPECT_NE(m.find("cameras[2].source: aravis:Aravis-Fake-GV01?colour=red: unknown option 'colour'"), std::string::npos)
+      << m;
 }
 
 TEST(RigConfig, UnknownPresetOrMissingFileIsAnError) {

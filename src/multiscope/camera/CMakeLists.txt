@@ -1,5 +1,5 @@
 add_library(multiscope_camera frame_source.cpp memory_source.cpp camera_set.cpp pixel_format.cpp aravis_uri.cpp
-  aravis_device.cpp aravis_source.cpp)
+  aravis_device.cpp aravis_source.cpp camera_list.cpp)
 add_library(multiscope::camera ALIAS multiscope_camera)
 target_link_libraries(multiscope_camera PUBLIC multiscope::filter opencv_core PRIVATE opencv_imgcodecs opencv_imgproc
   opencv_videoio)

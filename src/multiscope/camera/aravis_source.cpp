@@ -1,5 +1,6 @@
 #include "multiscope/camera/aravis_source.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +19,7 @@ using Clock = std::chrono::steady_clock;
 // control access, bit 0 exclusive access (GigE Vision 2.0, table 28-1).
 constexpr guint64 kGvControlPrivilege = 0x0A00;
 constexpr guint32 kGvControlBits = 0x3;
+constexpr guint kMinSocketBufferBytes = 256 * 1024;
 
 // The flag the device's "control-lost" signal raises, from Aravis's
 // heartbeat thread; the handler owns a reference so that a late emission
@@ -85,11 +87,16 @@ void AravisSource::start_stream(int buffers) {
   stream_.reset(arv_camera_create_stream(c, nullptr, nullptr, &e));
   aravis::throw_if(e, who_ + ": creating the stream");
   if (!stream_) throw RuntimeFailure(who_ + ": creating the stream failed");
-  // A socket buffer sized to the frame: with the fixed default, large frames
-  // overflow it and arrive incomplete.
-  if (gige_) g_object_set(stream_.get(), "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_AUTO, nullptr);
   const guint payload = arv_camera_get_payload(c, &e);
   aravis::throw_if(e, who_ + ": payload size");
+  // A socket buffer that holds a whole frame: with the system's default
+  // (about 200 KiB) larger frames overflow it and arrive incomplete. Aravis's
+  // "auto" size is the frame's, which for frames of a few KiB is too small
+  // for their packets' kernel overhead, so that nearly all arrive incomplete:
+  // the frame's size, but never below the floor.
+  if (gige_)
+    g_object_set(stream_.get(), "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
+                 gint(std::max<guint>(payload, kMinSocketBufferBytes)), nullptr);
   for (int i = 0; i < buffers; ++i) arv_stream_push_buffer(stream_.get(), arv_buffer_new(payload, nullptr));
   arv_camera_start_acquisition(c, &e);
   aravis::throw_if(e, who_ + ": starting the acquisition");

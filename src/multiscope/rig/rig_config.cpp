@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "multiscope/camera/aravis_uri.h"
 #include "multiscope/common/error.h"
 #include "multiscope/filter/pipeline.h"
 
@@ -79,9 +80,18 @@ CameraConfig camera_from_json(const json& j, const std::string& path) {
   c.name = r.text("name");
   c.source = r.text_or("source", "sim");
   const bool known = c.source == "sim" || c.source.rfind("file:", 0) == 0 || c.source.rfind("video:", 0) == 0 ||
-                     c.source.rfind("device:", 0) == 0;
+                     c.source.rfind("device:", 0) == 0 || c.source.rfind("aravis:", 0) == 0;
   if (!known)
-    throw InputError(r.key("source") + ": '" + c.source + "' is not sim, file:PATTERN, video:PATH or device:N");
+    throw InputError(r.key("source") + ": '" + c.source +
+                     "' is not sim, file:PATTERN, video:PATH, device:N or aravis:DEVICE_ID[?options]");
+  // A GenICam source's options are checked here, before any camera is asked.
+  if (c.source.rfind("aravis:", 0) == 0) {
+    try {
+      camera::parse_aravis_uri(c.source);
+    } catch (const InputError& e) {
+      throw InputError(r.key("source") + ": " + e.what());
+    }
+  }
   const double zoom = r.number("zoom");
   if (!(zoom > 0)) throw InputError(r.key("zoom") + ": must be positive");
   const auto size = r.numbers("size_px", 2);
@@ -244,8 +254,8 @@ RigConfig rig_preset(const std::string& name) {
     CameraConfig cc;
     cc.name = c.name;
     cc.source = "sim";
-    cc.geometry =
-        geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0, {319.5, 239.5});
+    cc.geometry = geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom,
+                                                          0.0, {319.5, 239.5});
     // The paper rig's cameras are ideal and alike: nothing to correct. The
     // realistic rig's differ in brightness as the paper's did (its optics
     // are set so that the paper's references fit) and add periodic and
