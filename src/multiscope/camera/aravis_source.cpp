@@ -59,6 +59,7 @@ class AravisSource final : public FrameSource {
   LostFlag control_lost_ = std::make_shared<std::atomic<bool>>(false);
   gulong lost_handler_ = 0;
   bool triggered_ = false;  // a software trigger is out, its frame not yet read
+  bool gone_ = false;       // the camera stopped answering: nothing more to tell it
   uint64_t delivered_ = 0, gaps_ = 0, underruns_ = 0, incomplete_ = 0;
   std::optional<uint64_t> last_frame_id_;
 };
@@ -105,7 +106,7 @@ void AravisSource::start_stream(int buffers) {
 AravisSource::~AravisSource() {
   // A camera that is gone answers none of this; Aravis gives up after its
   // own timeouts. Errors here have nowhere to go.
-  if (camera_) arv_camera_stop_acquisition(camera_.get(), nullptr);
+  if (camera_ && !gone_) arv_camera_stop_acquisition(camera_.get(), nullptr);
   stream_.reset();
   if (lost_handler_) g_signal_handler_disconnect(arv_camera_get_device(camera_.get()), lost_handler_);
 }
@@ -197,6 +198,7 @@ void AravisSource::no_frame() {
   if (e) {
     const std::string why = e->message ? e->message : "no reply";
     g_error_free(e);
+    gone_ = true;
     throw RuntimeFailure(who_ + ": the camera does not answer (" + why + ")");
   }
   if ((privilege & kGvControlBits) == 0)
