@@ -204,7 +204,9 @@ void set_levels(ArvDevice* d, const AravisOptions& o, const std::string& who) {
       set_enum(d, who, l.auto_feature, "Off");
     if (l.rate)
       for (const char* enable : {"AcquisitionFrameRateEnable", "AcquisitionFrameRateEnabled"})
-        if (feature(d, enable) && ARV_IS_GC_BOOLEAN(feature(d, enable))) set_feature(d, who, enable, "true");
+        if (feature(d, enable) && ARV_IS_GC_BOOLEAN(feature(d, enable)) &&
+            arv_device_is_feature_available(d, enable, nullptr))
+          set_feature(d, who, enable, "true");
     set_number(d, who, l.feature, *l.value);
   }
 }
