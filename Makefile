@@ -7,7 +7,7 @@ ASAN := build/asan
 TSAN := build/tsan
 BIN := $(BUILD)/bin/multiscope
 # The tests of the threaded code (ctest label "threaded"): what ThreadSanitizer runs.
-TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_web test_stage test_track test_camera
+TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_web test_stage test_track test_camera test_camera_gige
 FORMATTED := $(shell git ls-files '*.cpp' '*.h' 2>/dev/null)
 
 .PHONY: run test build bench deps testdata test-asan test-tsan format check-format clean docs-figures

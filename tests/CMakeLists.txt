@@ -4,12 +4,14 @@ include(GoogleTest)
 # (`make testdata`); tests that need them skip with a message when absent.
 set(MULTISCOPE_TESTDATA_DIR "${PROJECT_BINARY_DIR}/testdata" CACHE PATH "Unpacked test images")
 
-# multiscope_test(NAME SOURCES... [LINK targets...] [THREADED]): one test binary,
-# linked to the modules it tests (the simulator is every test's ground truth, so
-# tests may use any module; the library itself may not, scripts/check_layers.py).
+# multiscope_test(NAME SOURCES... [LINK targets...] [THREADED] [PROPERTIES ctest properties...]):
+# one test binary, linked to the modules it tests (the simulator is every
+# test's ground truth, so tests may use any module; the library itself may
+# not, scripts/check_layers.py).
 # THREADED: its tests get the ctest label "threaded", which make test-tsan runs.
+# PROPERTIES: more ctest properties for each of its tests (a RESOURCE_LOCK).
 function(multiscope_test name)
-  cmake_parse_arguments(PARSE_ARGV 1 T "THREADED" "" "LINK")
+  cmake_parse_arguments(PARSE_ARGV 1 T "THREADED" "" "LINK;PROPERTIES")
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${T_LINK} GTest::gtest_main nlohmann_json::nlohmann_json)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
@@ -17,8 +19,12 @@ function(multiscope_test name)
     MULTISCOPE_BIN="$<TARGET_FILE:multiscope>"
     MULTISCOPE_TESTDATA_DEFAULT="${MULTISCOPE_TESTDATA_DIR}")
   add_dependencies(${name} multiscope)
+  set(props ${T_PROPERTIES})
   if(T_THREADED)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS threaded)
+    list(APPEND props LABELS threaded)
+  endif()
+  if(props)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${props})
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120)
   endif()
@@ -48,7 +54,15 @@ multiscope_test(test_sim
 )
 multiscope_test(test_rig rig/rig_config_test.cpp rig/calibration_test.cpp rig/calibration_sim_test.cpp
   rig/rig_cameras_test.cpp rig/cli_rig_test.cpp LINK multiscope::rig multiscope::sim)
-multiscope_test(test_camera camera/frame_source_test.cpp LINK multiscope::camera opencv_imgcodecs opencv_videoio THREADED)
+multiscope_test(test_camera camera/frame_source_test.cpp camera/pixel_format_test.cpp camera/aravis_uri_test.cpp
+  camera/aravis_fake_test.cpp camera/camera_set_reconnect_test.cpp LINK multiscope::camera PkgConfig::ARAVIS
+  opencv_imgcodecs opencv_imgproc opencv_videoio THREADED)
+# Real GigE Vision on loopback: each test runs arv-fake-gv-camera-0.8 on
+# 127.0.0.1:3956, which only one process can hold at a time.
+multiscope_test(test_camera_gige camera/aravis_gige_test.cpp LINK multiscope::camera PkgConfig::ARAVIS THREADED
+  PROPERTIES RESOURCE_LOCK gige_loopback_camera)
+multiscope_test(test_camera_cli camera/cli_camera_test.cpp LINK multiscope::image opencv_imgcodecs
+  PROPERTIES RESOURCE_LOCK gige_loopback_camera)
 # The stage drivers' emulators: PI GCS 2.0 and Zaber ASCII controllers as a
 # real process on a pty and TCP, with injectable faults (our own code, from
 # the public protocol descriptions; linked into nothing of the library).

@@ -18,3 +18,5 @@ target_sources(multiscope PRIVATE cmd_web.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::web)
 # One stage driven directly, and what is attached (docs/devices.md).
 target_sources(multiscope PRIVATE cmd_stage.cpp cmd_devices.cpp)
+# Cameras: list, info, grab (docs/camera.md).
+target_sources(multiscope PRIVATE cmd_camera.cpp)

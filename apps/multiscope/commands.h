@@ -26,5 +26,6 @@ void add_task_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
 void add_stage_command(CLI::App& app);
 void add_devices_command(CLI::App& app);
+void add_camera_command(CLI::App& app);
 
 }  // namespace multiscope::cli

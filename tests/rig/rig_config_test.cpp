@@ -75,6 +75,16 @@ TEST(RigConfig, UnknownKeysAndBadValuesNameTheKey) {
             std::string::npos);
 }
 
+TEST(RigConfig, CamerasMayBeGenICamCamerasWithTheirOptionsChecked) {
+  nlohmann::json j = nlohmann::json::parse(rig_to_json_text(rig_preset("paper")));
+  j["cameras"][2]["source"] = "aravis:Aravis-Fake-GV01?width=640&height=480&pixel_format=Mono8";
+  EXPECT_EQ(rig_from_json_text(j.dump(), "rig.json").cameras[2].source, j["cameras"][2]["source"]);
+  j["cameras"][2]["source"] = "aravis:Aravis-Fake-GV01?colour=red";
+  const std::string m = error_of(j.dump());
+  EXPECT_NE(m.find("cameras[2].source: aravis:Aravis-Fake-GV01?colour=red: unknown option 'colour'"), std::string::npos)
+      << m;
+}
+
 TEST(RigConfig, UnknownPresetOrMissingFileIsAnError) {
   EXPECT_THROW(rig_preset("fancy"), InputError);
   EXPECT_THROW(load_rig("/no/such/rig.json"), InputError);
