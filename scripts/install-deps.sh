@@ -17,6 +17,8 @@ packages=(
   libzmq3-dev cppzmq-dev # net: messaging between nodes
   protobuf-compiler libprotobuf-dev  # net: message definitions
   libcpp-httplib-dev chromium  # web: the web node's HTTP server; the browser of its end-to-end tests
+  libtiff-dev            # record: OME-TIFF recordings
+  python3-tifffile       # record: tests read recordings back with a reader we did not write
 )
 
 # web: Node.js and npm build the page (Debian's, unless a Node.js is already installed).

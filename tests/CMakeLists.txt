@@ -45,6 +45,22 @@ multiscope_test(test_rig rig/rig_config_test.cpp rig/calibration_test.cpp rig/ca
   rig/rig_cameras_test.cpp rig/cli_rig_test.cpp LINK multiscope::rig multiscope::sim)
 multiscope_test(test_camera camera/frame_source_test.cpp LINK multiscope::camera opencv_imgcodecs opencv_videoio)
 multiscope_test(test_stage stage/simulated_stage_test.cpp LINK multiscope::stage)
+# Recordings: OME-TIFF through libtiff, events, replay; read back by tifffile
+# (Debian's python3-tifffile) too, with a python3 that has it.
+set(MULTISCOPE_TIFFFILE_PYTHON "" CACHE FILEPATH "A python3 that imports tifffile (found when empty)")
+if(NOT MULTISCOPE_TIFFFILE_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter)
+  foreach(py ${Python3_EXECUTABLE} /usr/bin/python3)
+    execute_process(COMMAND ${py} -c "import tifffile" RESULT_VARIABLE tifffile_missing OUTPUT_QUIET ERROR_QUIET)
+    if(tifffile_missing EQUAL 0)
+      set(MULTISCOPE_TIFFFILE_PYTHON ${py} CACHE FILEPATH "A python3 that imports tifffile (found when empty)" FORCE)
+      break()
+    endif()
+  endforeach()
+endif()
+multiscope_test(test_record record/ome_tiff_test.cpp record/recorder_test.cpp LINK multiscope::record)
+target_compile_definitions(test_record PRIVATE MULTISCOPE_TIFFFILE_PYTHON="${MULTISCOPE_TIFFFILE_PYTHON}"
+  MULTISCOPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
 multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)
 multiscope_test(test_filter

@@ -9,6 +9,7 @@ add_subdirectory(camera)    # frame sources (files, video, V4L2) and a rig's set
 add_subdirectory(stage)     # the stage interface, its travel, the simulated stage
 add_subdirectory(sim)       # the microscope simulator (a frame source fed the stage position)
 add_subdirectory(track)     # targets across frames and views
+add_subdirectory(record)    # recordings: OME-TIFF per camera, events, replay as a frame source
 add_subdirectory(control)   # selective field of view
 add_subdirectory(rig)       # the rig: config, calibration, cameras opened from it (top of the library)
 add_subdirectory(db)        # the parts database (SQLite)
@@ -19,5 +20,5 @@ add_subdirectory(web)       # the web node: the operator page over HTTP
 # The whole library, for the apps, experiments and benchmarks that use most of it.
 add_library(multiscope_library INTERFACE)
 add_library(multiscope::library ALIAS multiscope_library)
-target_link_libraries(multiscope_library INTERFACE multiscope::rig multiscope::control multiscope::track multiscope::match
+target_link_libraries(multiscope_library INTERFACE multiscope::rig multiscope::record multiscope::control multiscope::track multiscope::match
   multiscope::filter multiscope::sim multiscope::camera multiscope::stage multiscope::geometry multiscope::image)

@@ -19,11 +19,12 @@ struct Frame {
   // Where the stage was (x, y, z um) when the frame was taken, when the
   // source itself knows: the simulator, a replayed recording.
   std::optional<cv::Point3d> stage_um;
+  std::optional<double> exposure_s;  // when the source knows it (a replayed recording)
 };
 
 // What a source can say about itself; fields it does not know stay empty.
 struct SourceInfo {
-  std::string kind;          // "file", "video", "device", "memory", "sim", ...
+  std::string kind;          // "file", "video", "device", "memory", "sim", "replay", ...
   std::string id;            // path, device id or name
   cv::Size size_px;          // 0x0 until known
   std::string pixel_format;  // as delivered before conversion to grey ("Mono8", "BGR8", ...)

@@ -1,6 +1,9 @@
 #include "multiscope/rig/rig_cameras.h"
 
+#include <filesystem>
+
 #include "multiscope/common/error.h"
+#include "multiscope/record/replay_source.h"
 
 namespace multiscope::rig {
 
@@ -13,6 +16,11 @@ filter::Pipeline camera_pipeline(const CameraConfig& c) {
   }
 }
 }  // namespace
+
+std::unique_ptr<camera::FrameSource> open_camera_source(const std::string& uri, const std::string& camera_name) {
+  if (record::is_replay_uri(uri)) return record::open_replay(uri, camera_name);
+  return camera::open_source(uri);
+}
 
 camera::CameraSet rig_cameras(const RigConfig& rig, std::vector<std::unique_ptr<camera::FrameSource>> sources) {
   if (rig.cameras.empty()) throw InputError("rig " + rig.name + ": no cameras");
@@ -31,7 +39,7 @@ camera::CameraSet open_rig_cameras(const RigConfig& rig, const SimSourceFn& sim)
   for (const CameraConfig& c : rig.cameras) {
     try {
       if (c.source != "sim") {
-        sources.push_back(camera::open_source(c.source));
+        sources.push_back(open_camera_source(c.source, c.name));
         continue;
       }
       if (!sim)
@@ -43,6 +51,39 @@ camera::CameraSet open_rig_cameras(const RigConfig& rig, const SimSourceFn& sim)
     }
   }
   return rig_cameras(rig, std::move(sources));
+}
+
+RigConfig replay_rig(const std::string& dir, bool recorded_speed) {
+  const std::string file = (std::filesystem::path(dir) / "rig.json").string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError("replay:" + dir + ": not a recording (no rig.json in it)");
+  RigConfig rig = load_rig(file);
+  for (CameraConfig& c : rig.cameras) {
+    c.source =
+        record::replay_uri({dir, c.name, recorded_speed ? record::ReplaySpeed::recorded : record::ReplaySpeed::fast});
+    record::ReplaySource probe(dir, c.name);  // InputError now rather than at the first frame
+  }
+  return rig;
+}
+
+record::RecorderOptions recording_options(const RigConfig& rig, const std::string& dir) {
+  record::RecorderOptions o;
+  o.dir = dir;
+  o.rig_json = rig_to_json_text(rig);
+  for (const CameraConfig& c : rig.cameras) {
+    // One pixel's width and height in um: the columns of the affine's inverse.
+    const cv::Matx22d a(c.geometry.px_from_um(0, 0), c.geometry.px_from_um(0, 1), c.geometry.px_from_um(1, 0),
+                        c.geometry.px_from_um(1, 1));
+    const cv::Matx22d inv = a.inv();
+    record::RecordedCamera r;
+    r.name = c.name;
+    r.size_px = c.geometry.size_px;
+    r.um_per_px_x = std::hypot(inv(0, 0), inv(1, 0));
+    r.um_per_px_y = std::hypot(inv(0, 1), inv(1, 1));
+    o.cameras.push_back(r);
+  }
+  return o;
 }
 
 }  // namespace multiscope::rig

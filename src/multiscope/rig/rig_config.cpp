@@ -79,9 +79,10 @@ CameraConfig camera_from_json(const json& j, const std::string& path) {
   c.name = r.text("name");
   c.source = r.text_or("source", "sim");
   const bool known = c.source == "sim" || c.source.rfind("file:", 0) == 0 || c.source.rfind("video:", 0) == 0 ||
-                     c.source.rfind("device:", 0) == 0;
+                     c.source.rfind("device:", 0) == 0 || c.source.rfind("replay:", 0) == 0;
   if (!known)
-    throw InputError(r.key("source") + ": '" + c.source + "' is not sim, file:PATTERN, video:PATH or device:N");
+    throw InputError(r.key("source") + ": '" + c.source +
+                     "' is not sim, file:PATTERN, video:PATH, device:N or replay:DIR[#CAMERA]");
   const double zoom = r.number("zoom");
   if (!(zoom > 0)) throw InputError(r.key("zoom") + ": must be positive");
   const auto size = r.numbers("size_px", 2);
@@ -244,8 +245,8 @@ RigConfig rig_preset(const std::string& name) {
     CameraConfig cc;
     cc.name = c.name;
     cc.source = "sim";
-    cc.geometry =
-        geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom, 0.0, {319.5, 239.5});
+    cc.geometry = geometry::ViewGeometry::from_parameters(c.name, c.zoom, {640, 480}, kPaperUmPerPxAtZoom1 / c.zoom,
+                                                          0.0, {319.5, 239.5});
     // The paper rig's cameras are ideal and alike: nothing to correct. The
     // realistic rig's differ in brightness as the paper's did (its optics
     // are set so that the paper's references fit) and add periodic and

@@ -14,7 +14,8 @@ namespace multiscope::rig {
 struct CameraConfig {
   std::string name;
   // "sim" (camera i of the built-in simulator), "file:PATTERN" (image
-  // sequence, printf-style or a single file), "video:PATH", "device:N" (V4L2).
+  // sequence, printf-style or a single file), "video:PATH", "device:N" (V4L2),
+  // "replay:DIR[#CAMERA][@recorded]" (a recording, record/replay_source.h).
   std::string source = "sim";
   geometry::ViewGeometry geometry;
   bool calibrated = false;  // geometry measured by `multiscope calibrate`
