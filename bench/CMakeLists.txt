@@ -10,3 +10,8 @@ target_sources(multiscope_bench PRIVATE bench_nodes.cpp)
 # bench_track.cpp: filters + tracking per frame triple (experiments/ builds the scene).
 target_sources(multiscope_bench PRIVATE bench_track.cpp)
 target_link_libraries(multiscope_bench PRIVATE multiscope::experiments)
+# bench_sequence_track.cpp: one target through footage made from real photographs
+# (tests/track/photo_sequence.h, the photographs from scripts/fetch-test-data.sh).
+target_sources(multiscope_bench PRIVATE bench_sequence_track.cpp)
+target_include_directories(multiscope_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(multiscope_bench PRIVATE MULTISCOPE_TESTDATA_DEFAULT="${PROJECT_BINARY_DIR}/testdata")

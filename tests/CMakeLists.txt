@@ -63,7 +63,7 @@ target_compile_definitions(test_record PRIVATE MULTISCOPE_TIFFFILE_PYTHON="${MUL
   MULTISCOPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # A simulated run recorded while tracked, replayed through the same tracker.
 multiscope_test(test_replay record/replay_tracking_test.cpp LINK multiscope::experiments)
-multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
+multiscope_test(test_track track/multi_view_tracker_test.cpp track/sequence_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
 multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)
 multiscope_test(test_filter
   filter/fft_test.cpp
