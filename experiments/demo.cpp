@@ -42,6 +42,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   io.capture = [&] {
     camera::CameraCapture c = cams.capture();
     frame = c.raw[0].sequence;
+    if (o.on_capture) o.on_capture(c);
     return c.filtered;
   };
   io.wait = [&](double dt) { st.advance(dt); };
@@ -103,6 +104,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
     const stage::StagePosition s = st.position();
     camera::CameraCapture c = cams.capture();
     frame = c.raw[0].sequence;
+    if (o.on_capture) o.on_capture(c);
     const std::vector<cv::Mat>& views = c.filtered;
     const track::TrackFrame f = tracker.update(views, t0 + t);
     wall_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();

@@ -29,6 +29,9 @@ struct DemoOptions {
   std::optional<track::TargetModel> part_model;
   // Called once per frame of the tracking run, and with the views at chosen moments.
   std::function<void(const track::TrackFrame&, const sim::FrameTruth&)> on_frame;
+  // Called with every capture of both runs (raw frames with their stage
+  // positions, and filtered), before it is tracked: a recorder's feed.
+  std::function<void(const camera::CameraCapture&)> on_capture;
   std::function<void(const std::string& moment, const std::vector<cv::Mat>& views, const track::TrackFrame&)>
       on_snapshot;
 };
@@ -57,7 +60,8 @@ sim::PartSpec demo_part_spec();
 
 // Draws the tracker's targets (rotated box, name, score) on a copy of each
 // view, the high zoom's field outlined in the others.
-std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views, const std::vector<geometry::ViewGeometry>& geometry,
-                                    const track::TrackFrame& frame, const std::vector<track::TargetModel>& models);
+std::vector<cv::Mat> annotate_views(const std::vector<cv::Mat>& views,
+                                    const std::vector<geometry::ViewGeometry>& geometry, const track::TrackFrame& frame,
+                                    const std::vector<track::TargetModel>& models);
 
 }  // namespace multiscope::experiments

@@ -9,6 +9,8 @@ target_sources(multiscope PRIVATE cmd_serve.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::nodes)
 # The parts database (docs/db.md).
 target_sources(multiscope PRIVATE cmd_parts.cpp)
+# One target through any footage (docs/track.md), and recordings (docs/record.md).
+target_sources(multiscope PRIVATE cmd_track.cpp cmd_record.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::db)
 # The paper's experiments and the demo (experiments/).
 target_sources(multiscope PRIVATE cmd_experiment.cpp cmd_demo.cpp)

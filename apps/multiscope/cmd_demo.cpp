@@ -20,6 +20,8 @@
 #include "multiscope/common/error.h"
 #include "multiscope/db/parts_db.h"
 #include "multiscope/db/teach_part.h"
+#include "multiscope/record/recorder.h"
+#include "multiscope/rig/rig_cameras.h"
 
 namespace multiscope::cli {
 
@@ -27,7 +29,7 @@ namespace {
 namespace ex = multiscope::experiments;
 
 struct DemoArgs {
-  std::string rig = "realistic", calibrate = "auto", out = "out/demo", db;
+  std::string rig = "realistic", calibrate = "auto", out = "out/demo", db, record;
   uint64_t seed = 1;
   int cycles = 3;
   bool json = false;
@@ -71,6 +73,18 @@ void run_demo_command(const DemoArgs& a) {
   }
   ex::DemoOptions o;
   o.sweep_cycles = a.cycles;
+  // --record: every capture with its stage position, the tracking run's results, the task's outcome.
+  std::unique_ptr<record::Recorder> recorder;
+  std::optional<uint64_t> plane;
+  if (!a.record.empty()) {
+    rig::RigConfig recorded = rig.rig;
+    for (size_t v = 0; v < recorded.cameras.size(); ++v) {
+      recorded.cameras[v].geometry = rig.views[v];  // what the vision uses: calibrated when measured
+      recorded.cameras[v].calibrated = recorded.cameras[v].calibrated || rig.calibrated;
+    }
+    recorder = std::make_unique<record::Recorder>(rig::recording_options(recorded, a.record));
+    o.on_capture = [&](const camera::CameraCapture& c) { plane = recorder->add_capture(c.raw); };
+  }
   // The part comes from the parts database; a fresh set-up teaches it there
   // first (through the geometry the vision uses: calibrated when measured).
   {
@@ -99,6 +113,7 @@ void run_demo_command(const DemoArgs& a) {
   bool header = false;
   const size_t nv = rig.views.size();
   o.on_frame = [&](const track::TrackFrame& f, const sim::FrameTruth& truth) {
+    if (recorder) recorder->add_track(plane, f);
     const auto& ic = f.targets[0];
     int seen = 0;
     for (size_t v = 0; v < nv; ++v) seen += ic.views[v].found ? 1 : 0;
@@ -150,6 +165,16 @@ void run_demo_command(const DemoArgs& a) {
     written.push_back(path);
   };
   const ex::DemoResult r = ex::run_demo(rig, o);
+  nlohmann::json recording;
+  if (recorder) {
+    recorder->add_event("task", {{"task", "center IC"}, {"servo", ex::to_json(r.servo)}});
+    const record::RecorderStats s = recorder->close();
+    recording = {{"dir", a.record},
+                 {"frames", s.captures - s.captures_dropped},
+                 {"dropped", s.captures_dropped},
+                 {"bytes", s.bytes},
+                 {"events", s.events}};
+  }
 
   if (!r.servo.path_um.empty()) {
     std::ostringstream s;
@@ -197,6 +222,7 @@ void run_demo_command(const DemoArgs& a) {
     written.push_back(path);
   }
   j["written"] = written;
+  if (recorder) j["recording"] = recording;
   if (a.json) {
     std::cout << j.dump() << "\n";
   } else {
@@ -220,6 +246,12 @@ void run_demo_command(const DemoArgs& a) {
     std::printf("written:");
     for (const auto& w : written) std::printf(" %s", w.c_str());
     std::printf("\n");
+    if (recorder)
+      std::printf("recorded %llu frame sets (%llu dropped), %llu events, %.1f MB into %s\n",
+                  (unsigned long long)recording["frames"].get<uint64_t>(),
+                  (unsigned long long)recording["dropped"].get<uint64_t>(),
+                  (unsigned long long)recording["events"].get<uint64_t>(), recording["bytes"].get<uint64_t>() / 1e6,
+                  a.record.c_str());
   }
   if (!r.servo.succeeded) throw InputError("demo: selective field of view failed: " + r.servo.reason);
 }
@@ -234,6 +266,8 @@ void add_demo_command(CLI::App& app) {
   c->add_option("--seed", a->seed, "Plate and noise seed (default 1)");
   c->add_option("--db", a->db, "Parts database (default: the rig's parts_db); IC is taught into it when missing");
   c->add_option("--cycles", a->cycles, "Sweep cycles of the tracking run, 10 s each (default 3)");
+  c->add_option("--record", a->record,
+                "Record the cameras, tracking and the task into this directory (docs/record.md)");
   c->add_flag("--json", a->json, "Print one JSON object (the summary; the per-frame log is in demo.json)");
   c->callback([a] { run_demo_command(*a); });
 }

@@ -82,7 +82,7 @@ void run_stage_node(const NodeArgs& a) {
 
 struct VisionArgs {
   std::string rig = "paper", state_dir = ".multiscope/vision", stage_state = ".multiscope/stage";
-  std::string stage, stage_telemetry, db;
+  std::string stage, stage_telemetry, db, record;
   std::vector<std::string> place{"700,450,15"};
   double fps = 30;
   uint64_t seed = 1;
@@ -145,7 +145,7 @@ nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a
 }
 
 void run_vision_node(const VisionArgs& a) {
-  const rig::RigConfig r = rig::load_rig(a.rig);
+  const rig::RigConfig r = rig::load_rig_or_replay(a.rig);
   // Clients' keys first: with the presets they exist once the stage node has started.
   const nodes::ClientSecurity keys = nodes::client_security(r.network.security, a.stage_state);
   const nodes::ServerSecurity sec = nodes::server_security(r.network.security, a.stage_state);
@@ -166,6 +166,10 @@ void run_vision_node(const VisionArgs& a) {
   o.frame_rate_hz = a.fps;
   o.state_dir = a.state_dir;
   o.log = [](const std::string& line) { std::fprintf(stderr, "vision node: %s\n", line.c_str()); };
+  if (!a.record.empty()) {
+    std::signal(SIGXFSZ, SIG_IGN);  // a file-size limit is a failure the node reports, not a signal that kills it
+    o.recorder = std::make_shared<record::Recorder>(rig::recording_options(r, a.record));
+  }
   const std::atomic<bool>& stop = install_stop_signals();
   nodes::VisionNode node(o);
   if (a.json) {
@@ -193,6 +197,12 @@ void run_vision_node(const VisionArgs& a) {
   }
   node.run(stop);
   std::fprintf(stderr, "vision node: stopped by a signal\n");
+  if (o.recorder) {
+    const record::RecorderStats s = o.recorder->close();  // RuntimeFailure (exit 1) when recording failed
+    std::fprintf(stderr, "vision node: recorded %llu frame sets (%llu dropped), %llu events, %.1f MB into %s\n",
+                 (unsigned long long)(s.captures - s.captures_dropped), (unsigned long long)s.captures_dropped,
+                 (unsigned long long)s.events, s.bytes / 1e6, a.record.c_str());
+  }
 }
 
 struct OperatorArgs {
@@ -289,7 +299,7 @@ void add_node_command(CLI::App& app) {
 
   auto v = std::make_shared<VisionArgs>();
   CLI::App* vc = c->add_subcommand("vision", "The vision node: cameras, pipelines, tracking, frames, selective FOV");
-  vc->add_option("--rig", v->rig, "paper, realistic or a rig JSON file (default paper)");
+  vc->add_option("--rig", v->rig, "paper, realistic, a rig JSON file or replay:DIR[@recorded] (default paper)");
   vc->add_option("--state", v->state_dir, "Folder for the node's recent replies (default .multiscope/vision)");
   vc->add_option("--stage-state", v->stage_state,
                  "The stage node's state folder, where a rig without keys finds them (default .multiscope/stage)");
@@ -299,6 +309,7 @@ void add_node_command(CLI::App& app) {
   vc->add_option("--fps", v->fps, "Camera rate (default 30)")->check(CLI::Range(0.1, 1000.0));
   vc->add_option("--place", v->place, "Simulator: an IC at x,y,angle on the plate (repeatable; default 700,450,15)");
   vc->add_option("--seed", v->seed, "Simulator: plate, noise and IC marking seed (default 1)");
+  vc->add_option("--record", v->record, "Record the cameras, tracking and events into this directory (docs/record.md)");
   vc->add_flag("--json", v->json, "Print the endpoints as one JSON object");
   vc->callback([v] { run_vision_node(*v); });
 

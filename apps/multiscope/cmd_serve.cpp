@@ -30,7 +30,7 @@ namespace multiscope::cli {
 namespace {
 
 struct ServeArgs {
-  std::string rig = "paper", state_dir = ".multiscope", master = "idle", db;
+  std::string rig = "paper", state_dir = ".multiscope", master = "idle", db, record;
   std::vector<std::string> place;
   double fps = 30;
   bool json = false;
@@ -165,6 +165,7 @@ void run_serve(const ServeArgs& a) {
                                     std::to_string(a.fps),
                                     "--json"};
   if (!a.db.empty()) vargs.insert(vargs.end(), {"--db", a.db});
+  if (!a.record.empty()) vargs.insert(vargs.end(), {"--record", a.record});
   for (const auto& p : a.place) vargs.insert(vargs.end(), {"--place", p});
   const nlohmann::json vision = start_node(children, "vision", vargs, stop);
   const nlohmann::json op = start_node(children, "operator",
@@ -230,6 +231,7 @@ void add_serve_command(CLI::App& app) {
   c->add_option("--db", a->db, "Parts database (default: the rig's parts_db)");
   c->add_option("--place", a->place, "Simulator: an IC at x,y,angle on the plate (repeatable; default 700,450,15)");
   c->add_option("--fps", a->fps, "Camera rate (default 30)")->check(CLI::Range(0.1, 1000.0));
+  c->add_option("--record", a->record, "The vision node records into this directory (docs/record.md)");
   c->add_flag("--json", a->json, "Print the endpoints as one JSON object");
   c->callback([a] { run_serve(*a); });
 }

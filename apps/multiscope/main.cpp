@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   multiscope::cli::add_task_command(app);
   multiscope::cli::add_serve_command(app);
   multiscope::cli::add_web_command(app);
+  multiscope::cli::add_track_command(app);
+  multiscope::cli::add_record_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -39,6 +41,9 @@ int main(int argc, char** argv) {
   } catch (const multiscope::InputError& e) {
     std::cerr << "multiscope: " << e.what() << "\n";
     return 2;
+  } catch (const multiscope::RuntimeFailure& e) {
+    std::cerr << "multiscope: " << e.what() << "\n";
+    return multiscope::kExitRuntimeFailure;
   } catch (const cv::Exception& e) {
     std::cerr << "multiscope: " << e.err << "\n";
     return 2;

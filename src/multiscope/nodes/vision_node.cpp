@@ -1,5 +1,7 @@
 #include "multiscope/nodes/vision_node.h"
 
+#include <google/protobuf/util/json_util.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -16,6 +18,19 @@ namespace {
 double seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
 std::chrono::steady_clock::duration period_of(double hz) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / hz));
+}
+// The requests that change the node: remembered against retries, and recorded.
+bool changes_node(const pb::Envelope& e) {
+  return e.has_add_target() || e.has_remove_target() || e.has_set_pipeline() || e.has_center_target() ||
+         e.has_cancel_task() || e.has_take_over() || e.has_hand_back();
+}
+nlohmann::json message_json(const google::protobuf::Message& m) {
+  std::string text;
+  google::protobuf::util::JsonPrintOptions o;
+  o.preserve_proto_field_names = true;
+  if (!google::protobuf::util::MessageToJsonString(m, &text, o).ok()) return nlohmann::json::object();
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  return j.is_object() ? j : nlohmann::json::object();
 }
 }  // namespace
 
@@ -39,10 +54,7 @@ VisionNode::VisionNode(VisionNodeOptions options) : options_(std::move(options))
   if (!options_.state_dir.empty())
     so.reply_journal = (std::filesystem::path(options_.state_dir) / "vision-replies.journal").string();
   // Requests that change the node are remembered; reads (and frames, which are large) are not.
-  so.remembered = [](const pb::Envelope& e) {
-    return e.has_add_target() || e.has_remove_target() || e.has_set_pipeline() || e.has_center_target() ||
-           e.has_cancel_task() || e.has_take_over() || e.has_hand_back();
-  };
+  so.remembered = changes_node;
   so.log = options_.log;
   server_ = std::make_unique<net::RequestServer>(context_, so);
   net::PublisherOptions po;
@@ -92,8 +104,16 @@ void VisionNode::run(const std::atomic<bool>& stop) {
       if (next_frame_ < now) next_frame_ = now + period;  // fell behind: skip, do not burst
     }
     finish_task_if_done();
+    if (options_.recorder && last_task_ && last_task_->SerializeAsString() != recorded_task_) {
+      recorded_task_ = last_task_->SerializeAsString();
+      record([&](record::Recorder& r) { r.add_event("task", message_json(*last_task_)); });
+    }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_frame_ - Clock::now());
-    server_->serve_for(std::clamp(left, 0ms, 5ms), [this](const pb::Envelope& e) { return handle(e); });
+    server_->serve_for(std::clamp(left, 0ms, 5ms), [this](const pb::Envelope& e) {
+      pb::Reply r = handle(e);
+      if (options_.recorder && changes_node(e)) record_command(e, r);
+      return r;
+    });
   }
 }
 
@@ -103,17 +123,50 @@ void VisionNode::read_stage_telemetry() {
     if (m->message.has_stage_position()) {
       stage_ = m->message.stage_position();
       stage_known_ = true;
+      if (options_.recorder) record([&](record::Recorder& r) { r.add_event("stage", message_json(stage_)); });
     }
   }
 }
 
 stage::StagePosition VisionNode::telemetry_stage() const { return {stage_.x_um(), stage_.y_um(), stage_.z_um()}; }
 
+void VisionNode::record(const std::function<void(record::Recorder&)>& what) {
+  if (!options_.recorder) return;
+  try {
+    what(*options_.recorder);
+  } catch (const RuntimeFailure& e) {
+    log(std::string("recording stopped: ") + e.what());
+    options_.recorder.reset();  // the owner's close() reports it again
+  }
+}
+
+void VisionNode::record_command(const pb::Envelope& e, const pb::Reply& r) {
+  pb::Envelope request = e;
+  request.clear_version();
+  pb::Reply outcome = r;
+  outcome.clear_result();  // the outcome, not the data (frames, target lists)
+  record([&](record::Recorder& rec) {
+    rec.add_event("command",
+                  {{"id", e.command_id()}, {"request", message_json(request)}, {"reply", message_json(outcome)}});
+    if (e.has_set_pipeline() && r.ok()) {
+      const int c = e.set_pipeline().camera();
+      rec.add_event("pipeline",
+                    {{"camera", options_.rig.cameras[size_t(c)].name}, {"pipeline", cameras_->pipeline(c)}});
+    }
+  });
+}
+
 void VisionNode::process_frame() {
   const auto t0 = Clock::now();
   latest_ = cameras_->capture();
   ++frame_;
   const std::int64_t captured_ns = net::unix_time_ns();
+  std::optional<uint64_t> plane;  // of the recording: the frames with the stage as the telemetry says
+  record([&](record::Recorder& r) {
+    const stage::StagePosition at = telemetry_stage();
+    plane =
+        r.add_capture(latest_.raw, stage_known_ ? std::optional(cv::Point3d(at.x_um, at.y_um, at.z_um)) : std::nullopt);
+  });
   if (task_) {
     // Where the stage was for these frames: the source's own record (the
     // simulator's), or else the telemetry's latest word.
@@ -122,6 +175,7 @@ void VisionNode::process_frame() {
                          seen ? stage::StagePosition{seen->x, seen->y, seen->z} : telemetry_stage());
   }
   const track::TrackFrame f = tracker_->update(latest_.filtered, seconds(t0 - start_));
+  record([&](record::Recorder& r) { r.add_track(plane, f); });
   publish_frame(f, captured_ns, t0);
   if (stream_) publish_stream();
   if (task_) publish_task_progress();

@@ -31,6 +31,7 @@
 #include "multiscope/nodes/center_task.h"
 #include "multiscope/nodes/frame_handoff.h"
 #include "multiscope/nodes/node_security.h"
+#include "multiscope/record/recorder.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/stage/stage.h"
 #include "multiscope/track/multi_view_tracker.h"
@@ -55,6 +56,12 @@ struct VisionNodeOptions {
   double frame_rate_hz = 30;
   std::string state_dir;  // recent replies; "" = in memory
   net::LogFn log;
+  // Records the loop's streams (docs/record.md): each frame set with the
+  // stage position, tracker results, stage telemetry, the commands that
+  // change the node with their outcomes, pipeline changes and finished
+  // tasks. The owner closes it after run(); the node stops recording (and
+  // says so) when it fails.
+  std::shared_ptr<record::Recorder> recorder;
 };
 
 class VisionNode {
@@ -88,6 +95,9 @@ class VisionNode {
   void publish_frame(const track::TrackFrame& f, std::int64_t captured_ns, Clock::time_point t0);
   void publish_stream();
   void read_stage_telemetry();
+  // Hands the recorder one thing to record; a failure ends the recording.
+  void record(const std::function<void(record::Recorder&)>& what);
+  void record_command(const net::pb::Envelope& e, const net::pb::Reply& r);
   stage::StagePosition telemetry_stage() const;
   net::pb::FrameImages images(const std::vector<int>& views, int quality, bool raw) const;
   void log(const std::string& line) const;
@@ -145,6 +155,7 @@ class VisionNode {
   net::pb::StagePosition stage_;
   bool stage_known_ = false;
   std::optional<Stream> stream_;
+  std::string recorded_task_;  // the last finished task recorded (serialised)
 
   // The task, and what the operator's take-over interrupted.
   FrameHandoff task_frames_;

@@ -67,6 +67,13 @@ RigConfig replay_rig(const std::string& dir, bool recorded_speed) {
   return rig;
 }
 
+RigConfig load_rig_or_replay(const std::string& spec) {
+  if (!record::is_replay_uri(spec)) return load_rig(spec);
+  const record::ReplayUri u = record::parse_replay_uri(spec);
+  if (!u.camera.empty()) throw InputError("rig " + spec + ": a replayed rig replays all its cameras (no #CAMERA)");
+  return replay_rig(u.dir, u.speed == record::ReplaySpeed::recorded);
+}
+
 record::RecorderOptions recording_options(const RigConfig& rig, const std::string& dir) {
   record::RecorderOptions o;
   o.dir = dir;

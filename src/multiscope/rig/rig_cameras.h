@@ -34,6 +34,8 @@ camera::CameraSet rig_cameras(const RigConfig& rig, std::vector<std::unique_ptr<
 // own frames: source replay:DIR#NAME (@recorded at the recorded pace).
 // InputError when DIR holds no rig.json or a camera has no frames there.
 RigConfig replay_rig(const std::string& dir, bool recorded_speed = false);
+// A preset or rig file (load_rig), or "replay:DIR[@recorded]" (replay_rig).
+RigConfig load_rig_or_replay(const std::string& spec);
 
 // What a Recorder needs to record the rig's cameras into `dir`: their names,
 // frame sizes and pixel sizes (from each camera's geometry, calibrated when
