@@ -63,6 +63,7 @@ target_compile_definitions(test_record PRIVATE MULTISCOPE_TIFFFILE_PYTHON="${MUL
   MULTISCOPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # multiscope track and record through the binary.
 multiscope_test(test_track_cli track/cli_track_test.cpp LINK multiscope::db opencv_imgcodecs)
+multiscope_test(test_record_cli record/cli_record_test.cpp record/node_record_test.cpp LINK multiscope::nodes)
 # A simulated run recorded while tracked, replayed through the same tracker.
 multiscope_test(test_replay record/replay_tracking_test.cpp LINK multiscope::experiments)
 multiscope_test(test_track track/multi_view_tracker_test.cpp track/sequence_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
