@@ -106,7 +106,7 @@ void VisionNode::run(const std::atomic<bool>& stop) {
     finish_task_if_done();
     if (options_.recorder && last_task_ && last_task_->SerializeAsString() != recorded_task_) {
       recorded_task_ = last_task_->SerializeAsString();
-      record([&](record::Recorder& r) { r.add_event("task", message_json(*last_task_)); });
+      with_recorder([&](record::Recorder& r) { r.add_event("task", message_json(*last_task_)); });
     }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_frame_ - Clock::now());
     server_->serve_for(std::clamp(left, 0ms, 5ms), [this](const pb::Envelope& e) {
@@ -123,14 +123,14 @@ void VisionNode::read_stage_telemetry() {
     if (m->message.has_stage_position()) {
       stage_ = m->message.stage_position();
       stage_known_ = true;
-      if (options_.recorder) record([&](record::Recorder& r) { r.add_event("stage", message_json(stage_)); });
+      if (options_.recorder) with_recorder([&](record::Recorder& r) { r.add_event("stage", message_json(stage_)); });
     }
   }
 }
 
 stage::StagePosition VisionNode::telemetry_stage() const { return {stage_.x_um(), stage_.y_um(), stage_.z_um()}; }
 
-void VisionNode::record(const std::function<void(record::Recorder&)>& what) {
+void VisionNode::with_recorder(const std::function<void(record::Recorder&)>& what) {
   if (!options_.recorder) return;
   try {
     what(*options_.recorder);
@@ -145,7 +145,7 @@ void VisionNode::record_command(const pb::Envelope& e, const pb::Reply& r) {
   request.clear_version();
   pb::Reply outcome = r;
   outcome.clear_result();  // the outcome, not the data (frames, target lists)
-  record([&](record::Recorder& rec) {
+  with_recorder([&](record::Recorder& rec) {
     rec.add_event("command",
                   {{"id", e.command_id()}, {"request", message_json(request)}, {"reply", message_json(outcome)}});
     if (e.has_set_pipeline() && r.ok()) {
@@ -162,7 +162,7 @@ void VisionNode::process_frame() {
   ++frame_;
   const std::int64_t captured_ns = net::unix_time_ns();
   std::optional<uint64_t> plane;  // of the recording: the frames with the stage as the telemetry says
-  record([&](record::Recorder& r) {
+  with_recorder([&](record::Recorder& r) {
     const stage::StagePosition at = telemetry_stage();
     plane =
         r.add_capture(latest_.raw, stage_known_ ? std::optional(cv::Point3d(at.x_um, at.y_um, at.z_um)) : std::nullopt);
@@ -175,7 +175,7 @@ void VisionNode::process_frame() {
                          seen ? stage::StagePosition{seen->x, seen->y, seen->z} : telemetry_stage());
   }
   const track::TrackFrame f = tracker_->update(latest_.filtered, seconds(t0 - start_));
-  record([&](record::Recorder& r) { r.add_track(plane, f); });
+  with_recorder([&](record::Recorder& r) { r.add_track(plane, f); });
   publish_frame(f, captured_ns, t0);
   if (stream_) publish_stream();
   if (task_) publish_task_progress();

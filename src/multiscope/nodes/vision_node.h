@@ -96,7 +96,7 @@ class VisionNode {
   void publish_stream();
   void read_stage_telemetry();
   // Hands the recorder one thing to record; a failure ends the recording.
-  void record(const std::function<void(record::Recorder&)>& what);
+  void with_recorder(const std::function<void(record::Recorder&)>& what);
   void record_command(const net::pb::Envelope& e, const net::pb::Reply& r);
   stage::StagePosition telemetry_stage() const;
   net::pb::FrameImages images(const std::vector<int>& views, int quality, bool raw) const;
