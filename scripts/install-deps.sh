@@ -21,6 +21,8 @@ packages=(
   libserialport-dev      # stage: serial ports of the stage controllers (PI GCS, Zaber)
   libaravis-dev aravis-tools  # camera: GenICam cameras (Aravis 0.8); its fake GigE Vision camera for the tests
   libusb-1.0-0-dev       # camera: aravis-0.8.pc requires it, but libaravis-dev does not pull it in
+  libtiff-dev            # record: OME-TIFF recordings
+  python3-tifffile       # record: tests read recordings back with a reader we did not write
 )
 
 # web: Node.js and npm build the page (Debian's, unless a Node.js is already installed).

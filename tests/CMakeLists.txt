@@ -75,7 +75,28 @@ multiscope_test(test_stage stage/simulated_stage_test.cpp stage/stage_uri_test.c
   stage/cli_stage_test.cpp LINK multiscope::stage THREADED)
 target_compile_definitions(test_stage PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
 add_dependencies(test_stage stage-emulator)
-multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim THREADED)
+multiscope_test(test_track track/multi_view_tracker_test.cpp track/sequence_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim THREADED)
+# Recordings: OME-TIFF through libtiff, events, replay; read back by tifffile
+# (Debian's python3-tifffile) too, with a python3 that has it.
+set(MULTISCOPE_TIFFFILE_PYTHON "" CACHE FILEPATH "A python3 that imports tifffile (found when empty)")
+if(NOT MULTISCOPE_TIFFFILE_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter)
+  foreach(py ${Python3_EXECUTABLE} /usr/bin/python3)
+    execute_process(COMMAND ${py} -c "import tifffile" RESULT_VARIABLE tifffile_missing OUTPUT_QUIET ERROR_QUIET)
+    if(tifffile_missing EQUAL 0)
+      set(MULTISCOPE_TIFFFILE_PYTHON ${py} CACHE FILEPATH "A python3 that imports tifffile (found when empty)" FORCE)
+      break()
+    endif()
+  endforeach()
+endif()
+multiscope_test(test_record record/ome_tiff_test.cpp record/recorder_test.cpp LINK multiscope::record THREADED)
+target_compile_definitions(test_record PRIVATE MULTISCOPE_TIFFFILE_PYTHON="${MULTISCOPE_TIFFFILE_PYTHON}"
+  MULTISCOPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# multiscope track and record through the binary.
+multiscope_test(test_track_cli track/cli_track_test.cpp LINK multiscope::db opencv_imgcodecs)
+multiscope_test(test_record_cli record/cli_record_test.cpp record/node_record_test.cpp LINK multiscope::nodes)
+# A simulated run recorded while tracked, replayed through the same tracker.
+multiscope_test(test_replay record/replay_tracking_test.cpp LINK multiscope::experiments)
 multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)
 multiscope_test(test_filter
   filter/fft_test.cpp

@@ -31,7 +31,7 @@ namespace multiscope::cli {
 namespace {
 
 struct ServeArgs {
-  std::string rig = "paper", state_dir = ".multiscope", master = "idle", db, web_bind = "127.0.0.1:8080";
+  std::string rig = "paper", state_dir = ".multiscope", master = "idle", db, web_bind = "127.0.0.1:8080", record;
   std::vector<std::string> place;
   double fps = 30;
   bool json = false, no_web = false;
@@ -189,6 +189,7 @@ void run_serve(const ServeArgs& a) {
                                     std::to_string(a.fps),
                                     "--json"};
   if (!a.db.empty()) vargs.insert(vargs.end(), {"--db", a.db});
+  if (!a.record.empty()) vargs.insert(vargs.end(), {"--record", a.record});
   for (const auto& p : a.place) vargs.insert(vargs.end(), {"--place", p});
   const nlohmann::json vision = start_node(children, "vision", vargs, stop);
   const nlohmann::json op = start_node(children, "operator",
@@ -262,6 +263,7 @@ void add_serve_command(CLI::App& app) {
   c->add_option("--fps", a->fps, "Camera rate (default 30)")->check(CLI::Range(0.1, 1000.0));
   c->add_option("--web-bind", a->web_bind, "HOST:PORT of the operator page (default 127.0.0.1:8080; port 0: any free)");
   c->add_flag("--no-web", a->no_web, "Do not start the web node");
+  c->add_option("--record", a->record, "The vision node records into this directory (docs/record.md)");
   c->add_flag("--json", a->json, "Print the endpoints as one JSON object");
   c->callback([a] { run_serve(*a); });
 }

@@ -27,5 +27,7 @@ void add_serve_command(CLI::App& app);
 void add_stage_command(CLI::App& app);
 void add_devices_command(CLI::App& app);
 void add_camera_command(CLI::App& app);
+void add_track_command(CLI::App& app);
+void add_record_command(CLI::App& app);
 
 }  // namespace multiscope::cli

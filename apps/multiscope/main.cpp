@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   multiscope::cli::add_stage_command(app);
   multiscope::cli::add_devices_command(app);
   multiscope::cli::add_camera_command(app);
+  multiscope::cli::add_track_command(app);
+  multiscope::cli::add_record_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
