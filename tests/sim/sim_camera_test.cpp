@@ -19,8 +19,11 @@ TEST(SimCameraSource, RendersWhereTheProviderSaysWithConsecutiveFrameIndices) {
     const auto a = low->read(), b = high->read();
     ASSERT_TRUE(a && b);
     EXPECT_EQ(a->sequence, 7 + i);
-    EXPECT_EQ(cv::norm(a->image, sim.render_view(0, {at.x_um, at.y_um}, 7 + i), cv::NORM_INF), 0);
-    EXPECT_EQ(cv::norm(b->image, sim.render_view(2, {at.x_um, at.y_um}, 7 + i), cv::NORM_INF), 0);
+    // The stage's z counts: the plate is 15 um lower than at z = 0.
+    const cv::Point3d stage_um(at.x_um, at.y_um, at.z_um);
+    EXPECT_EQ(cv::norm(a->image, sim.render_view(0, stage_um, 7 + i), cv::NORM_INF), 0);
+    EXPECT_EQ(cv::norm(b->image, sim.render_view(2, stage_um, 7 + i), cv::NORM_INF), 0);
+    EXPECT_GT(cv::norm(b->image, sim.render_view(2, {at.x_um, at.y_um}, 7 + i), cv::NORM_INF), 0);
     ASSERT_TRUE(a->stage_um);
     EXPECT_EQ(*a->stage_um, cv::Point3d(at.x_um, at.y_um, at.z_um));
     at.x_um += 50;  // the stage moved between frames

@@ -4,6 +4,7 @@ add_library(multiscope_sim
   scene.cpp
   shapes.cpp
   coverage.cpp
+  defocus.cpp
   compositor.cpp
   plate.cpp
   sensor.cpp
@@ -14,4 +15,5 @@ add_library(multiscope_sim
 add_library(multiscope::sim ALIAS multiscope_sim)
 target_link_libraries(multiscope_sim PUBLIC multiscope::camera multiscope::stage multiscope::geometry multiscope::image opencv_core
   nlohmann_json::nlohmann_json PRIVATE opencv_imgproc)
-target_compile_options(multiscope_sim PRIVATE -fopenmp-simd)
+# -fno-math-errno: sqrt vectorises (errno is never read here).
+target_compile_options(multiscope_sim PRIVATE -fopenmp-simd -fno-math-errno)

@@ -1,10 +1,10 @@
 #include "multiscope/sim/microscope.h"
 
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 
 #include "multiscope/common/error.h"
 #include "multiscope/sim/compositor.h"
+#include "multiscope/sim/defocus.h"
 #include "multiscope/sim/plate.h"
 #include "multiscope/sim/random.h"
 #include "multiscope/sim/sensor.h"
@@ -60,35 +60,40 @@ MicroscopeSimulator MicroscopeSimulator::with_objects(std::vector<PlacedPart> pa
   return MicroscopeSimulator(std::shared_ptr<const Impl>(std::move(impl)));
 }
 
-cv::Mat MicroscopeSimulator::render_ideal(int camera, cv::Point2d stage_um, bool defocus) const {
+cv::Mat MicroscopeSimulator::render_ideal(int camera, cv::Point3d stage_um, bool defocus) const {
   const Impl& s = *impl_;
   s.check_camera(camera);
-  if (!std::isfinite(stage_um.x) || !std::isfinite(stage_um.y))
+  if (!std::isfinite(stage_um.x) || !std::isfinite(stage_um.y) || !std::isfinite(stage_um.z))
     throw InputError("simulator: stage position is not finite");
   const CameraOptics& cam = s.optics.cameras[size_t(camera)];
+  // World heights: the plate at -z, what lies on it above that, the gripper where it hangs.
+  const double plate_z_um = -stage_um.z;
   cv::Mat image;
-  s.plate->render(camera, stage_um, image);
-  if (defocus) {
-    const double sigma = cam.defocus_sigma_px(0.0);  // the plate lies at z = 0
-    if (sigma >= 0.05) cv::GaussianBlur(image, image, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
-  }
+  s.plate->render(camera, {stage_um.x, stage_um.y}, image);
+  if (defocus) defocus_blur(image, cam.defocus_sigma_px(plate_z_um), cv::BORDER_REFLECT);
   CoverageRaster raster;
+  std::vector<double> blur;
+  auto surface_blur = [&](const ObjectShape& shape, double base_z_um) -> const std::vector<double>& {
+    blur.clear();
+    for (const Surface& f : shape.surfaces) blur.push_back(defocus ? cam.defocus_sigma_px(base_z_um + f.z_um) : 0.0);
+    return blur;
+  };
   const cv::Matx23d& px_from_um = cam.truth.px_from_um;
   for (size_t i = 0; i < s.parts.size(); ++i) {
     const PlacedPart& p = s.scene.parts[i];
     const cv::Matx23d m =
         compose(px_from_um, world_from_local({p.x_um + stage_um.x, p.y_um + stage_um.y}, p.angle_deg));
-    draw_object(s.parts[i], m, defocus ? cam.defocus_sigma_px(s.parts[i].z_um) : 0.0, image, raster);
+    draw_object(s.parts[i], m, surface_blur(s.parts[i], plate_z_um + p.z_um), image, raster);
   }
   if (s.gripper) {  // on the manipulator, above the parts: drawn last, not moved by the stage
     const Gripper& g = *s.scene.gripper;
     const cv::Matx23d m = compose(px_from_um, world_from_local({g.x_um, g.y_um}, g.angle_deg));
-    draw_object(*s.gripper, m, defocus ? cam.defocus_sigma_px(s.gripper->z_um) : 0.0, image, raster);
+    draw_object(*s.gripper, m, surface_blur(*s.gripper, g.z_um), image, raster);
   }
   return image;
 }
 
-cv::Mat MicroscopeSimulator::render_view(int camera, cv::Point2d stage_um, uint64_t frame_index,
+cv::Mat MicroscopeSimulator::render_view(int camera, cv::Point3d stage_um, uint64_t frame_index,
                                          const RenderOptions& opt) const {
   const cv::Mat radiance = render_ideal(camera, stage_um, opt.defocus);
   cv::Mat frame;
@@ -97,15 +102,15 @@ cv::Mat MicroscopeSimulator::render_view(int camera, cv::Point2d stage_um, uint6
   return frame;
 }
 
-std::vector<cv::Mat> MicroscopeSimulator::render(cv::Point2d stage_um, uint64_t frame_index,
+std::vector<cv::Mat> MicroscopeSimulator::render(cv::Point3d stage_um, uint64_t frame_index,
                                                  const RenderOptions& opt) const {
   std::vector<cv::Mat> frames;
   for (int c = 0; c < camera_count(); ++c) frames.push_back(render_view(c, stage_um, frame_index, opt));
   return frames;
 }
 
-FrameTruth MicroscopeSimulator::truth(cv::Point2d stage_um, uint64_t frame_index) const {
-  return frame_truth(impl_->views, impl_->scene, stage_um, frame_index);
+FrameTruth MicroscopeSimulator::truth(cv::Point3d stage_um, uint64_t frame_index) const {
+  return frame_truth(impl_->optics, impl_->scene, stage_um, frame_index);
 }
 
 const OpticsPreset& MicroscopeSimulator::optics() const { return impl_->optics; }

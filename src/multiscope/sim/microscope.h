@@ -5,7 +5,12 @@
 //   sim::MicroscopeSimulator sim(sim::optics_preset("realistic"), scene);
 //   std::vector<cv::Mat> frames = sim.render({250, -100}, frame_index);  // CV_8UC1 each
 //   sim::FrameTruth truth = sim.truth({250, -100}, frame_index);
+//   frames = sim.render({250, -100, 300}, frame_index);  // stage z 300 um: the plate 300 um lower
 //
+// The stage's x, y move the plate under the optics; its z moves the plate
+// (+z down, away from the objectives) under focal planes fixed to the optics,
+// so every surface on the plate is blurred by its own distance to each
+// view's focal plane. A position without z is z = 0.
 // Construction does the slow work once (the plate texture, a per-camera cache
 // of it, the sensor maps); rendering is const, keeps no state and may run
 // from several threads at once. Noise is seeded from (scene seed, frame index,
@@ -41,14 +46,27 @@ class MicroscopeSimulator {
   // The same optics and plate with other parts and gripper (validated).
   MicroscopeSimulator with_objects(std::vector<PlacedPart> parts, std::optional<Gripper> gripper) const;
 
-  // One CV_8UC1 frame per camera, in camera order.
-  std::vector<cv::Mat> render(cv::Point2d stage_um, uint64_t frame_index, const RenderOptions& opt = {}) const;
-  cv::Mat render_view(int camera, cv::Point2d stage_um, uint64_t frame_index, const RenderOptions& opt = {}) const;
+  // One CV_8UC1 frame per camera, in camera order; stage_um is (x, y, z).
+  std::vector<cv::Mat> render(cv::Point3d stage_um, uint64_t frame_index, const RenderOptions& opt = {}) const;
+  cv::Mat render_view(int camera, cv::Point3d stage_um, uint64_t frame_index, const RenderOptions& opt = {}) const;
   // The radiance the camera's optics deliver (CV_32FC1, grey levels, not
   // quantised): plate, parts, gripper and defocus, without photometry or noise.
-  cv::Mat render_ideal(int camera, cv::Point2d stage_um, bool defocus = true) const;
+  cv::Mat render_ideal(int camera, cv::Point3d stage_um, bool defocus = true) const;
+  FrameTruth truth(cv::Point3d stage_um, uint64_t frame_index = 0) const;
 
-  FrameTruth truth(cv::Point2d stage_um, uint64_t frame_index = 0) const;
+  // The same with the stage's z at 0.
+  std::vector<cv::Mat> render(cv::Point2d stage_um, uint64_t frame_index, const RenderOptions& opt = {}) const {
+    return render(cv::Point3d(stage_um.x, stage_um.y, 0), frame_index, opt);
+  }
+  cv::Mat render_view(int camera, cv::Point2d stage_um, uint64_t frame_index, const RenderOptions& opt = {}) const {
+    return render_view(camera, cv::Point3d(stage_um.x, stage_um.y, 0), frame_index, opt);
+  }
+  cv::Mat render_ideal(int camera, cv::Point2d stage_um, bool defocus = true) const {
+    return render_ideal(camera, cv::Point3d(stage_um.x, stage_um.y, 0), defocus);
+  }
+  FrameTruth truth(cv::Point2d stage_um, uint64_t frame_index = 0) const {
+    return truth(cv::Point3d(stage_um.x, stage_um.y, 0), frame_index);
+  }
 
   const OpticsPreset& optics() const;
   const Scene& scene() const;

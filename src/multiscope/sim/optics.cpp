@@ -17,8 +17,8 @@ const cv::Point2d kImageCentre{(640 - 1) / 2.0, (480 - 1) / 2.0};
 CameraOptics ideal_camera(const char* name, double nominal_zoom, double actual_zoom, double rotation_deg,
                           cv::Point2d centre_px) {
   CameraOptics c;
-  c.truth = geometry::ViewGeometry::from_parameters(name, nominal_zoom, kSensor, kUmPerPxAtZoom1 / actual_zoom, rotation_deg,
-                                               centre_px);
+  c.truth = geometry::ViewGeometry::from_parameters(name, nominal_zoom, kSensor, kUmPerPxAtZoom1 / actual_zoom,
+                                                    rotation_deg, centre_px);
   return c;
 }
 

@@ -30,13 +30,15 @@ struct CameraOptics {
   std::vector<Grating> periodic;
   double read_noise_sigma = 0.0;  // grey levels, Gaussian
   double shot_noise = 0.0;        // noise variance per grey level of signal (Poisson-like)
-  // Defocus: a surface at height z (um above the stage plate) is blurred by a
-  // Gaussian of sigma = 2 |z - focus_z_um| / depth_of_field_um pixels, i.e. the
-  // depth of field is the height range over which the blur stays within 1 px.
+  // Defocus: a surface at world height z is blurred by a Gaussian of
+  // sigma = 2 |z - focus_z_um| / depth_of_field_um pixels, i.e. the depth of
+  // field is the height range over which the blur stays within 1 px. The
+  // focal plane is fixed to the optics (world z: 0 is the plate with the
+  // stage's z at 0, up is towards the objectives; scene.h).
   double depth_of_field_um = std::numeric_limits<double>::infinity();
   double focus_z_um = 0.0;
 
-  // Blur sigma in this view's pixels for a surface at height z_um (at most 40).
+  // Blur sigma in this view's pixels for a surface at world height z_um (at most 40).
   double defocus_sigma_px(double z_um) const;
 };
 

@@ -32,11 +32,12 @@ void validate(const Scene& scene) {
     check(positive(s.width_um), who, "width_um must be positive");
     check(positive(s.length_um), who, "length_um must be positive");
     check(s.width_um <= 1e5 && s.length_um <= 1e5, who, "sizes above 100 mm");
-    check(finite(s.height_um) && s.height_um >= 0, who, "height_um must be >= 0");
+    check(finite(s.height_um) && s.height_um >= 0 && s.height_um <= 1e5, who, "height_um must be in [0, 100 mm]");
+    check(s.lead_height_fraction >= 0 && s.lead_height_fraction <= 1, who, "lead_height_fraction must be in [0, 1]");
     check(finite(s.lead_length_um) && s.lead_length_um >= 0, who, "lead_length_um must be >= 0");
     check(positive(s.lead_width_um), who, "lead_width_um must be positive");
     check(finite(s.lead_pitch_um) && s.lead_pitch_um > s.lead_width_um, who, "lead_pitch_um must exceed lead_width_um");
-    check(finite(p.x_um) && finite(p.y_um) && finite(p.angle_deg), who, "pose must be finite");
+    check(finite(p.x_um) && finite(p.y_um) && finite(p.angle_deg) && finite(p.z_um), who, "pose must be finite");
   }
   if (scene.gripper) {
     const Gripper& g = *scene.gripper;

@@ -6,6 +6,9 @@
 // Frames: a part's pose is in PLATE coordinates; at stage position s it is at
 // world = plate + s. The gripper's pose is in WORLD coordinates. Angles are
 // degrees counter-clockwise on screen (y down), as cv::getRotationMatrix2D.
+// Heights: world z points up, towards the objectives, 0 where the plate is
+// with the stage's z at 0; the stage's +z lowers the plate, so a surface h um
+// above the plate is at world z = h - stage z (docs/sim.md).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -21,7 +24,10 @@ struct PartSpec {
   std::string name = "IC";
   double width_um = 600;
   double length_um = 1200;
-  double height_um = 300;      // top face above the plate: what defocuses it
+  double height_um = 300;  // top face above the part's base (the plate, unless lifted)
+  // The leads' upper surface, as a share of height_um: gull-wing leads leave
+  // the body part-way up and bend down to the plate (100 um on the default IC).
+  double lead_height_fraction = 1.0 / 3;
   double lead_length_um = 80;  // beyond the body, on each long side
   double lead_width_um = 60;
   double lead_pitch_um = 150;  // leads per side = as many as fit the length
@@ -33,6 +39,7 @@ struct PlacedPart {
   PartSpec spec;
   double x_um = 0, y_um = 0;  // plate coordinates of the body centre
   double angle_deg = 0;
+  double z_um = 0;  // the part's base above the plate (0: lying on it; > 0: lifted)
 };
 
 // Two parallel jaws. (x_um, y_um) is the midpoint between the jaw tips, in
@@ -45,7 +52,9 @@ struct Gripper {
   double jaw_length_um = 1800;  // visible length of each jaw, back from its tip
   double jaw_width_um = 220;    // at the base; the outer edge tapers to tip_width_um
   double tip_width_um = 90;
-  double z_um = 150;  // height of the jaws above the plate (for defocus)
+  // World height of the jaws (above the plate while the stage's z is 0): the
+  // gripper hangs from the manipulator, so the stage's z does not move it.
+  double z_um = 150;
 };
 
 // The stage plate: a band-limited random texture with detail at every zoom

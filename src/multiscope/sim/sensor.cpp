@@ -48,37 +48,49 @@ SensorModel::SensorModel(const CameraOptics& cam)
 void SensorModel::expose(const cv::Mat& radiance, uint64_t noise_seed, bool photometry, bool sensor,
                          cv::Mat& frame8) const {
   CV_Assert(radiance.type() == CV_32F && radiance.size() == gain_map_.size());
-  frame8.create(radiance.size(), CV_8U);
   const bool noisy = sensor && (read_variance_ > 0 || shot_noise_ > 0);
+  if (!photometry && !noisy) {
+    radiance.convertTo(frame8, CV_8U);  // rounds and saturates as saturate_cast<uchar>
+    return;
+  }
   const float* table = normal_quantiles().data();
   const int W = radiance.cols;
+  // The grey levels in float, then one rounding and saturating pass over the
+  // whole frame (as saturate_cast<uchar> per pixel, but vectorised).
+  cv::Mat grey(radiance.size(), CV_32F);
+  std::vector<float> normal(size_t(W) + 3);
+  const float rv = read_variance_, sn = shot_noise_;
   for (int y = 0; y < radiance.rows; ++y) {
     const float* r = radiance.ptr<float>(y);
     const float* g = gain_map_.ptr<float>(y);
     const float* o = offset_map_.ptr<float>(y);
-    uchar* out = frame8.ptr<uchar>(y);
-    if (!photometry && !noisy) {
-      for (int x = 0; x < W; ++x) out[x] = cv::saturate_cast<uchar>(r[x]);
-      continue;
-    }
+    float* v = grey.ptr<float>(y);
     if (!noisy) {
-      for (int x = 0; x < W; ++x) out[x] = cv::saturate_cast<uchar>(r[x] * g[x] + o[x]);
+#pragma omp simd
+      for (int x = 0; x < W; ++x) v[x] = r[x] * g[x] + o[x];
       continue;
     }
     // One stream per row: rows (and cameras, frames) are independent of
     // the order they are drawn in. 64 random bits give four samples.
     Rng rng(stream_seed(noise_seed, uint64_t(y)));
+    float* n = normal.data();
     for (int x0 = 0; x0 < W; x0 += 4) {
       uint64_t bits = rng.next();
-      for (int x = x0; x < std::min(x0 + 4, W); ++x, bits >>= 16) {
+      for (int k = 0; k < 4; ++k, bits >>= 16) n[x0 + k] = table[bits & 0xFFFF];
+    }
+    if (photometry) {
+#pragma omp simd
+      for (int x = 0; x < W; ++x) {
         // Shot noise grows with the collected light, not with the offset.
-        const float light = photometry ? r[x] * g[x] : r[x];
-        const float variance = read_variance_ + shot_noise_ * std::max(light, 0.f);
-        const float signal = photometry ? light + o[x] : light;
-        out[x] = cv::saturate_cast<uchar>(signal + std::sqrt(variance) * table[bits & 0xFFFF]);
+        const float light = r[x] * g[x];
+        v[x] = (light + o[x]) + std::sqrt(rv + sn * std::max(light, 0.f)) * n[x];
       }
+    } else {
+#pragma omp simd
+      for (int x = 0; x < W; ++x) v[x] = r[x] + std::sqrt(rv + sn * std::max(r[x], 0.f)) * n[x];
     }
   }
+  grey.convertTo(frame8, CV_8U);
 }
 
 }  // namespace multiscope::sim

@@ -69,11 +69,14 @@ ObjectShape part_shape(const PartSpec& s) {
   shape.z_um = s.height_um;
   shape.size_um = {s.length_um, s.width_um};
   shape.silhouette.push_back(rect(-hl, -hw, hl, hw));
+  // Surface 0 the top (rim, top, marking, dimple), 1 the leads.
+  shape.surfaces.push_back({"top", s.height_um});
 
   // Leads along both long sides, centred, as many as the pitch allows; they
   // start under the body so no seam shows.
-  Layer leads{kLead, {}};
+  Layer leads{kLead, {}, 1};
   if (s.lead_length_um > 0) {
+    shape.surfaces.push_back({"leads", s.lead_height_fraction * s.height_um});
     const int n = std::max(1, int(std::floor((s.length_um - 2 * s.lead_width_um) / s.lead_pitch_um)) + 1);
     const double under = std::min(0.1 * s.width_um, 20.0);
     for (int i = 0; i < n; ++i) {
@@ -110,6 +113,7 @@ ObjectShape gripper_shape(const Gripper& g) {
   // straight (the opening is parallel), its outer face tapers to the tip.
   ObjectShape shape;
   shape.z_um = g.z_um;
+  shape.surfaces.push_back({"jaws", 0.0});  // at the gripper's own z
   shape.size_um = {g.jaw_length_um, g.opening_um + 2 * g.jaw_width_um};
   const double o = g.opening_um / 2, L = g.jaw_length_um;
   Layer jaws{kJaw, {}}, highlight{kJawHighlight, {}};

@@ -19,7 +19,7 @@ SimCameraSource::SimCameraSource(SceneFn scene, int camera, stage::StagePosition
 std::optional<camera::Frame> SimCameraSource::read() {
   const stage::StagePosition at = stage_();
   camera::Frame f;
-  f.image = scene_().render_view(camera_, {at.x_um, at.y_um}, next_);
+  f.image = scene_().render_view(camera_, cv::Point3d(at.x_um, at.y_um, at.z_um), next_);
   f.sequence = next_;
   f.timestamp_s = double(next_) / fps_;
   f.stage_um = cv::Point3d(at.x_um, at.y_um, at.z_um);

@@ -2,8 +2,9 @@
 // The simulator's cameras as frame sources: camera i renders the scene where
 // a provider says the stage is, at frame indices first_frame, first_frame+1,
 // ... (one per read: cameras read together stay on the same index, so a
-// frame is the same bytes as MicroscopeSimulator::render gives). Each frame
-// records the stage position it was rendered at.
+// frame is the same bytes as MicroscopeSimulator::render gives). The stage's
+// x, y and z all count (z focuses); each frame records the stage position it
+// was rendered at.
 #include <functional>
 
 #include "multiscope/camera/camera_set.h"

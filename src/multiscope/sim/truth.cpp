@@ -1,6 +1,7 @@
 #include "multiscope/sim/truth.h"
 
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "multiscope/common/error.h"
@@ -54,8 +55,8 @@ Visibility visibility(const ObjectShape& shape, const cv::Matx23d& px_from_local
   return any_overlap ? Visibility::partial : Visibility::none;
 }
 
-ObjectTruth object_truth(const std::vector<geometry::ViewGeometry>& views, const ObjectShape& shape, cv::Point2d world_um,
-                         double angle_deg) {
+ObjectTruth object_truth(const std::vector<geometry::ViewGeometry>& views, const ObjectShape& shape,
+                         cv::Point2d world_um, double angle_deg) {
   ObjectTruth o;
   o.world_um = world_um;
   o.angle_deg = wrap_deg(angle_deg);
@@ -125,24 +126,52 @@ Visibility visibility_from_string(const std::string& s) {
   throw InputError("truth JSON: visibility '" + s + "' (expected full, partial or none)");
 }
 
-FrameTruth frame_truth(const std::vector<geometry::ViewGeometry>& views, const Scene& scene, cv::Point2d stage_um,
-                       uint64_t frame_index) {
+namespace {
+// The object's surfaces: base_z_um is the world height its surfaces' z are
+// counted from, plate_z_um the plate's.
+std::vector<SurfaceTruth> surfaces_truth(const OpticsPreset& optics, const ObjectShape& shape, double base_z_um,
+                                         double plate_z_um) {
+  std::vector<SurfaceTruth> out;
+  for (const Surface& f : shape.surfaces) {
+    SurfaceTruth st;
+    st.name = f.name;
+    st.z_um = base_z_um + f.z_um;
+    st.height_um = st.z_um - plate_z_um;
+    for (const CameraOptics& c : optics.cameras) st.blur_px.push_back(c.defocus_sigma_px(st.z_um));
+    out.push_back(std::move(st));
+  }
+  return out;
+}
+}  // namespace
+
+FrameTruth frame_truth(const OpticsPreset& optics, const Scene& scene, cv::Point3d stage_um, uint64_t frame_index) {
   FrameTruth t;
   t.frame_index = frame_index;
-  t.stage_um = stage_um;
-  t.views = views;
+  t.stage_um = {stage_um.x, stage_um.y};
+  t.stage_z_um = stage_um.z;
+  t.plate_z_um = -stage_um.z;
+  for (const CameraOptics& c : optics.cameras) {
+    t.views.push_back(c.truth);
+    t.focus_z_um.push_back(c.focus_z_um);
+    t.depth_of_field_um.push_back(c.depth_of_field_um);
+  }
+  const std::vector<geometry::ViewGeometry>& views = t.views;
   for (size_t i = 0; i < scene.parts.size(); ++i) {
     const PlacedPart& p = scene.parts[i];
     const cv::Point2d plate(p.x_um, p.y_um);
-    ObjectTruth o = object_truth(views, part_shape(p.spec), plate + stage_um, p.angle_deg);
+    const ObjectShape shape = part_shape(p.spec);
+    ObjectTruth o = object_truth(views, shape, plate + t.stage_um, p.angle_deg);
     o.kind = "part", o.name = p.spec.name, o.index = int(i), o.plate_um = plate;
+    o.surfaces = surfaces_truth(optics, shape, t.plate_z_um + p.z_um, t.plate_z_um);
     t.objects.push_back(std::move(o));
   }
   if (scene.gripper) {
     const Gripper& g = *scene.gripper;
-    ObjectTruth o = object_truth(views, gripper_shape(g), {g.x_um, g.y_um}, g.angle_deg);
+    const ObjectShape shape = gripper_shape(g);
+    ObjectTruth o = object_truth(views, shape, {g.x_um, g.y_um}, g.angle_deg);
     o.kind = "gripper", o.name = "gripper", o.index = 0, o.plate_um = o.world_um, o.opening_um = g.opening_um;
     for (size_t v = 0; v < views.size(); ++v) o.views[v].opening_px = g.opening_um / views[v].um_per_px();
+    o.surfaces = surfaces_truth(optics, shape, g.z_um, t.plate_z_um);
     t.objects.push_back(std::move(o));
   }
   return t;
@@ -182,10 +211,19 @@ void to_json(json& j, const FrameTruth& t) {
                {"height_um", o.height_um},
                {"views", std::move(per_view)}};
     if (o.kind == "gripper") jo["opening_um"] = o.opening_um;
+    json surfaces = json::array();
+    for (const SurfaceTruth& f : o.surfaces)
+      surfaces.push_back({{"name", f.name}, {"height_um", f.height_um}, {"z_um", f.z_um}, {"blur_px", f.blur_px}});
+    jo["surfaces"] = std::move(surfaces);
     objects.push_back(std::move(jo));
   }
+  // An infinite depth of field (no defocus) is null.
+  json dof = json::array();
+  for (double d : t.depth_of_field_um) dof.push_back(std::isfinite(d) ? json(d) : json(nullptr));
   j = {{"format", "multiscope-sim-truth"}, {"version", 1},
        {"frame", t.frame_index},           {"stage_um", xy(t.stage_um)},
+       {"stage_z_um", t.stage_z_um},       {"plate_z_um", t.plate_z_um},
+       {"focus_z_um", t.focus_z_um},       {"depth_of_field_um", std::move(dof)},
        {"views", std::move(views)},        {"objects", std::move(objects)}};
 }
 
@@ -197,6 +235,19 @@ void from_json(const json& j, FrameTruth& t) {
   if (!frame.is_number_unsigned()) throw InputError("truth JSON: 'frame' must be a non-negative integer");
   t.frame_index = frame.get<uint64_t>();
   t.stage_um = point(j, "stage_um");
+  // Focus fields came with the simulator in z; a truth without them was at z = 0.
+  if (j.contains("stage_z_um")) t.stage_z_um = number(j, "stage_z_um");
+  t.plate_z_um = j.contains("plate_z_um") ? number(j, "plate_z_um") : -t.stage_z_um;
+  if (j.contains("focus_z_um"))
+    for (const json& f : array(j, "focus_z_um")) {
+      if (!f.is_number()) throw InputError("truth JSON: 'focus_z_um' must hold numbers");
+      t.focus_z_um.push_back(f.get<double>());
+    }
+  if (j.contains("depth_of_field_um"))
+    for (const json& f : array(j, "depth_of_field_um")) {
+      if (!f.is_number() && !f.is_null()) throw InputError("truth JSON: 'depth_of_field_um' must hold numbers or null");
+      t.depth_of_field_um.push_back(f.is_null() ? std::numeric_limits<double>::infinity() : f.get<double>());
+    }
   for (const json& jv : array(j, "views")) {
     geometry::ViewGeometry v;
     v.name = text(jv, "name");
@@ -233,6 +284,18 @@ void from_json(const json& j, FrameTruth& t) {
       v.visibility = visibility_from_string(text(jv, "visibility"));
       o.views.push_back(v);
     }
+    if (jo.contains("surfaces"))
+      for (const json& jf : array(jo, "surfaces")) {
+        SurfaceTruth f;
+        f.name = text(jf, "name");
+        f.height_um = number(jf, "height_um");
+        f.z_um = number(jf, "z_um");
+        for (const json& b : array(jf, "blur_px")) {
+          if (!b.is_number()) throw InputError("truth JSON: surface '" + f.name + "': 'blur_px' must hold numbers");
+          f.blur_px.push_back(b.get<double>());
+        }
+        o.surfaces.push_back(std::move(f));
+      }
     t.objects.push_back(std::move(o));
   }
 }

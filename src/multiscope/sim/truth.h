@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "multiscope/geometry/view_geometry.h"
+#include "multiscope/sim/optics.h"
 #include "multiscope/sim/scene.h"
 
 namespace multiscope::sim {
@@ -28,6 +29,15 @@ struct ViewTruth {
   Visibility visibility = Visibility::none;
 };
 
+// One surface of an object (a part's top and leads, the gripper's jaws):
+// how high it is and how blurred each view sees it.
+struct SurfaceTruth {
+  std::string name;             // "top", "leads", "jaws"
+  double height_um = 0;         // above the plate
+  double z_um = 0;              // world height (0: the plate with the stage's z at 0; up: towards the optics)
+  std::vector<double> blur_px;  // defocus sigma per view, in camera order
+};
+
 struct ObjectTruth {
   std::string kind;              // "part" or "gripper"
   std::string name;              // the part's spec name, or "gripper"
@@ -39,18 +49,24 @@ struct ObjectTruth {
   double height_um = 0;          // part top / gripper jaws above the plate
   double opening_um = 0;         // gripper only
   std::vector<ViewTruth> views;  // one per camera, in camera order
+  std::vector<SurfaceTruth> surfaces;
 };
 
 struct FrameTruth {
   uint64_t frame_index = 0;
   cv::Point2d stage_um;
+  double stage_z_um = 0;
+  double plate_z_um = 0;                      // the plate's world height: -stage_z_um
   std::vector<geometry::ViewGeometry> views;  // the cameras' true geometry
-  std::vector<ObjectTruth> objects;      // parts in scene order, then the gripper
+  // Per view, in camera order: the focal plane's world height and the depth
+  // of field (infinite: no defocus). A surface on the plate h um above it is
+  // in focus in view v with the stage's z at h - focus_z_um[v].
+  std::vector<double> focus_z_um, depth_of_field_um;
+  std::vector<ObjectTruth> objects;  // parts in scene order, then the gripper
 };
 
-// The truth of a scene seen by these views with the stage at stage_um.
-FrameTruth frame_truth(const std::vector<geometry::ViewGeometry>& views, const Scene& scene, cv::Point2d stage_um,
-                       uint64_t frame_index = 0);
+// The truth of a scene seen through these optics with the stage at stage_um (x, y, z).
+FrameTruth frame_truth(const OpticsPreset& optics, const Scene& scene, cv::Point3d stage_um, uint64_t frame_index = 0);
 
 void to_json(nlohmann::json& j, const FrameTruth& t);
 void from_json(const nlohmann::json& j, FrameTruth& t);  // InputError on missing or bad fields
