@@ -1,4 +1,4 @@
-add_executable(multiscope_bench bench_match.cpp bench_sim.cpp bench_filter.cpp)
+add_executable(multiscope_bench bench_match.cpp bench_sim.cpp bench_filter.cpp bench_focus.cpp)
 target_link_libraries(multiscope_bench PRIVATE multiscope::library benchmark::benchmark ${OpenCV_LIBS})
 # bench_filter.cpp times FFTW against cv::dft directly.
 target_link_libraries(multiscope_bench PRIVATE PkgConfig::FFTW3F)

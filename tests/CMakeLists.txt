@@ -39,7 +39,8 @@ multiscope_test(test_sim
   sim/realistic_test.cpp
   sim/truth_test.cpp
   sim/sim_camera_test.cpp
-  LINK multiscope::sim
+  sim/depth_test.cpp
+  LINK multiscope::sim opencv_imgproc
 )
 multiscope_test(test_rig rig/rig_config_test.cpp rig/calibration_test.cpp rig/calibration_sim_test.cpp
   rig/rig_cameras_test.cpp rig/cli_rig_test.cpp LINK multiscope::rig multiscope::sim)
@@ -47,6 +48,19 @@ multiscope_test(test_camera camera/frame_source_test.cpp LINK multiscope::camera
 multiscope_test(test_stage stage/simulated_stage_test.cpp LINK multiscope::stage)
 multiscope_test(test_track track/multi_view_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim)
 multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)
+# Focus: measures, peak fits, autofocus on the simulated stage, keeping focus, depth from focus.
+multiscope_test(test_focus
+  focus/measures_test.cpp
+  focus/peak_test.cpp
+  focus/autofocus_test.cpp
+  focus/keeper_test.cpp
+  focus/depth_from_focus_test.cpp
+  LINK multiscope::focus multiscope::rig multiscope::sim opencv_imgproc
+)
+# The measures again on the portable loops, as an x86-64 without AVX2 runs them.
+add_test(NAME test_focus_portable_simd COMMAND test_focus --gtest_filter=FocusMeasures.*)
+set_tests_properties(test_focus_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE_SIMD=sse2")
+multiscope_test(test_focus_cli focus/cli_focus_test.cpp LINK multiscope::image opencv_imgproc opencv_imgcodecs)
 multiscope_test(test_filter
   filter/fft_test.cpp
   filter/histogram_levels_test.cpp

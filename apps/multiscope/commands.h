@@ -25,6 +25,7 @@ void add_keys_command(CLI::App& app);
 void add_web_command(CLI::App& app);
 void add_task_command(CLI::App& app);
 void add_serve_command(CLI::App& app);
+void add_focus_command(CLI::App& app);
 
 // A view's geometry as JSON (shared by rig show and calibrate).
 nlohmann::json view_json(const geometry::ViewGeometry& g);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   multiscope::cli::add_filter_command(app);
   multiscope::cli::add_histogram_command(app);
   multiscope::cli::add_spectrum_command(app);
+  multiscope::cli::add_focus_command(app);
   multiscope::cli::add_experiment_command(app);
   multiscope::cli::add_demo_command(app);
   multiscope::cli::add_parts_command(app);

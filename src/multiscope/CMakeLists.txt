@@ -10,6 +10,7 @@ add_subdirectory(stage)     # the stage interface, its travel, the simulated sta
 add_subdirectory(sim)       # the microscope simulator (a frame source fed the stage position)
 add_subdirectory(track)     # targets across frames and views
 add_subdirectory(control)   # selective field of view
+add_subdirectory(focus)     # focus measures, autofocus on the stage's z, depth from focus
 add_subdirectory(rig)       # the rig: config, calibration, cameras opened from it (top of the library)
 add_subdirectory(db)        # the parts database (SQLite)
 add_subdirectory(net)       # messages (protobuf) and ZeroMQ plumbing
@@ -19,5 +20,5 @@ add_subdirectory(web)       # the web node: the operator page over HTTP
 # The whole library, for the apps, experiments and benchmarks that use most of it.
 add_library(multiscope_library INTERFACE)
 add_library(multiscope::library ALIAS multiscope_library)
-target_link_libraries(multiscope_library INTERFACE multiscope::rig multiscope::control multiscope::track multiscope::match
+target_link_libraries(multiscope_library INTERFACE multiscope::rig multiscope::control multiscope::focus multiscope::track multiscope::match
   multiscope::filter multiscope::sim multiscope::camera multiscope::stage multiscope::geometry multiscope::image)

@@ -1,0 +1,14 @@
+add_library(multiscope_focus
+  measures.cpp
+  peak.cpp
+  target_region.cpp
+  focus_io.cpp
+  autofocus.cpp
+  focus_keeper.cpp
+  depth_from_focus.cpp
+)
+add_library(multiscope::focus ALIAS multiscope_focus)
+target_link_libraries(multiscope_focus PUBLIC multiscope::camera multiscope::stage multiscope::track opencv_core
+  PRIVATE opencv_imgproc)
+# Vectorisation hints (#pragma omp simd) only; no OpenMP runtime.
+target_compile_options(multiscope_focus PRIVATE -fopenmp-simd)
