@@ -136,4 +136,68 @@ nlohmann::json to_json(const ServoRunsResult& r, bool with_paths) {
           {"list", list}};
 }
 
+namespace {
+// A view of Table 2 in focus beside the same at z = 0.
+nlohmann::json table2_focus_json(const FocusExperimentResult& r) {
+  nlohmann::json views = nlohmann::json::array();
+  for (size_t v = 0; v < r.table2_in_focus.views.size(); ++v) {
+    const Table2View& f = r.table2_in_focus.views[v];
+    const Table2View& z = r.table2_at_zero.views.at(v);
+    views.push_back({{"name", f.name},
+                     {"frames", f.frames},
+                     {"distance_px", num(f.frames ? f.distance_px : NAN)},
+                     {"ratio", num(f.frames ? f.ratio : NAN)},
+                     {"expected_ratio", num(f.expected_ratio)},
+                     {"ratio_error_pct", num(f.ratio_error_pct)},
+                     {"ratio_error_pct_at_z0", num(z.ratio_error_pct)}});
+  }
+  const double high = r.table2_in_focus.views.empty() ? NAN : r.table2_in_focus.views.back().ratio_error_pct;
+  const double high0 = r.table2_at_zero.views.empty() ? NAN : r.table2_at_zero.views.back().ratio_error_pct;
+  return {{"stage_z_um", r.table2_z_um},
+          {"high_ratio_error_pct", num(high)},
+          {"high_ratio_error_pct_at_z0", num(high0)},
+          {"distance_um", r.table2_in_focus.measured_distance_um},
+          {"true_distance_um", r.table2_in_focus.true_distance_um},
+          {"views", views}};
+}
+}  // namespace
+
+nlohmann::json to_json(const FocusExperimentResult& r) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const FocusRunResult& x : r.runs) {
+    nlohmann::json j = {{"start_z_um", x.start_z_um}, {"succeeded", x.succeeded}, {"z_um", x.z_um},
+                        {"error_um", x.error_um},     {"frames", x.frames},       {"time_s", x.time_s}};
+    if (!x.succeeded) j["reason"] = x.reason;
+    list.push_back(j);
+  }
+  nlohmann::json heights = nlohmann::json::array();
+  for (const FocusHeight& h : r.heights)
+    heights.push_back({{"surface", h.surface},
+                       {"view", h.view},
+                       {"measured_um", num(h.measured_um)},
+                       {"truth_um", h.truth_um},
+                       {"error_um", num(h.error_um)},
+                       {"map_median_um", num(h.map_median_um)}});
+  nlohmann::json j = {{"rig", r.rig},
+                      {"autofocus",
+                       {{"runs", int(r.runs.size())},
+                        {"succeeded", r.succeeded},
+                        {"truth_z_um", r.truth_z_um},
+                        {"max_error_um", r.max_error_um},
+                        {"median_error_um", num(r.median_error_um)},
+                        {"median_frames", r.median_frames},
+                        {"max_frames", r.max_frames},
+                        {"median_time_s", r.median_time_s},
+                        {"max_time_s", r.max_time_s},
+                        {"list", list}}},
+                      {"heights", heights},
+                      {"sweep",
+                       {{"z_um", r.sweep_z_um},
+                        {"time_s", r.sweep_time_s},
+                        {"valid_fraction", r.valid_fraction},
+                        {"single_frame_z_um", r.single_frame_z_um}}}};
+  if (r.table2_run) j["table2_in_focus"] = table2_focus_json(r);
+  return j;
+}
+
 }  // namespace multiscope::experiments

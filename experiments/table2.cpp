@@ -9,12 +9,14 @@ namespace multiscope::experiments {
 
 Table2Result run_table2(const ExperimentRig& rig, const Table2Options& o) {
   if (o.frames < 1) throw InputError("table2: frames must be at least 1");
+  if (!std::isfinite(o.stage_z_um)) throw InputError("table2: the stage's z must be finite");
   const sim::PartSpec spec = ic_part(7, {0, 0}, 0).spec;  // two identical ICs
-  const track::TargetModel model = teach_part(rig, spec);
+  const track::TargetModel model = teach_part(rig, spec, 4, o.stage_z_um);
   const std::vector<sim::PlacedPart> parts = {ic_part(7, {o.part_a.x, o.part_a.y}, o.part_a.z),
                                               ic_part(7, {o.part_b.x, o.part_b.y}, o.part_b.z)};
   const sim::MicroscopeSimulator scene = simulator_with(rig, parts);
-  camera::CameraSet cams = sim_cameras(rig, scene, [] { return stage::StagePosition{}; });
+  const stage::StagePosition at{0, 0, o.stage_z_um};
+  camera::CameraSet cams = sim_cameras(rig, scene, [at] { return at; });
   const size_t nv = rig.views.size();
   const sim::FrameTruth truth = scene.truth({0, 0}, 0);
   for (size_t v = 0; v < nv; ++v)

@@ -16,6 +16,10 @@ struct Table2Options {
   cv::Point3d part_a{-900, 280, 90};
   cv::Point3d part_b{860, -230, 75};
   int frames = 10;  // frames averaged (each with its own sensor noise)
+  // The stage's z, for the table and for teaching the parts' models: 0 is
+  // the plate in focus; the parts' top is in focus at its height (300 um,
+  // experiment focus measures the table there).
+  double stage_z_um = 0;
 };
 
 struct Table2View {

@@ -96,13 +96,14 @@ namespace {
 // first_frame, first_frame + 1, ...): sensor noise, and what moves between
 // the positions, average out of a taught model.
 std::vector<cv::Mat> mean_frames(const ExperimentRig& rig, const sim::MicroscopeSimulator& scene,
-                                 const std::vector<cv::Point2d>& stage_um, uint64_t first_frame) {
+                                 const std::vector<cv::Point2d>& stage_um, uint64_t first_frame,
+                                 double stage_z_um = 0) {
   stage::StagePosition at;
   camera::CameraSet cams = sim_cameras(
       rig, scene, [&at] { return at; }, first_frame);
   std::vector<cv::Mat> sum;
   for (size_t i = 0; i < stage_um.size(); ++i) {
-    at = {stage_um[i].x, stage_um[i].y, 0};
+    at = {stage_um[i].x, stage_um[i].y, stage_z_um};
     const auto f = capture_views(cams);
     if (sum.empty())
       for (const auto& m : f) sum.push_back(cv::Mat::zeros(m.size(), CV_32F));
@@ -118,12 +119,12 @@ std::vector<cv::Mat> mean_frames(const ExperimentRig& rig, const sim::Microscope
 }
 }  // namespace
 
-track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spec, int exposures) {
+track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spec, int exposures, double stage_z_um) {
   sim::PlacedPart p;
   p.spec = spec;
   const std::vector<cv::Mat> frames =
       mean_frames(rig, simulator_with(rig, {p}),
-                  std::vector<cv::Point2d>(size_t(std::max(1, exposures)), cv::Point2d(0, 0)), 1u << 24);
+                  std::vector<cv::Point2d>(size_t(std::max(1, exposures)), cv::Point2d(0, 0)), 1u << 24, stage_z_um);
   return track::teach_target(spec.name, frames, rig.views, part_region_um(spec, {0, 0}, 0),
                              {spec.length_um, spec.width_um});
 }

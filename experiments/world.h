@@ -68,9 +68,11 @@ sim::Scene scene_with(const ExperimentRig& rig, std::vector<sim::PlacedPart> par
                       std::optional<sim::Gripper> gripper = std::nullopt);
 
 // Teaches a part's models in every view: the part alone at the plate origin,
-// angle 0, stage at the origin; `exposures` frames averaged (less noise in
+// angle 0, stage at the origin (its z at stage_z_um: where the part will be
+// looked at, in focus or not); `exposures` frames averaged (less noise in
 // the model, as a lab would grab several).
-track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spec, int exposures = 4);
+track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spec, int exposures = 4,
+                              double stage_z_um = 0);
 
 // Teaches the gripper's model: the last 700 um of both jaws and a thin band
 // of plate along their edges, but not the gap between them (the plate moves

@@ -60,7 +60,8 @@ multiscope_test(test_focus
 # The measures again on the portable loops, as an x86-64 without AVX2 runs them.
 add_test(NAME test_focus_portable_simd COMMAND test_focus --gtest_filter=FocusMeasures.*)
 set_tests_properties(test_focus_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE_SIMD=sse2")
-multiscope_test(test_focus_cli focus/cli_focus_test.cpp LINK multiscope::image opencv_imgproc opencv_imgcodecs)
+multiscope_test(test_focus_cli focus/cli_focus_test.cpp focus/cli_experiment_focus_test.cpp
+  LINK multiscope::image opencv_imgproc opencv_imgcodecs)
 multiscope_test(test_filter
   filter/fft_test.cpp
   filter/histogram_levels_test.cpp

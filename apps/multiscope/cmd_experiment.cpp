@@ -1,6 +1,7 @@
 // multiscope experiment: the paper's Table 2, Table 3, recognition-against-
 // rotation figure and selective field of view, re-run on the simulator,
-// printed beside the paper's numbers and plotted (gnuplot) into --out.
+// printed beside the paper's numbers and plotted (gnuplot) into --out; and
+// focus (autofocus, depth from focus, Table 2 in focus), pictured as PNGs.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "experiments/focus_figures.h"
 #include "experiments/paper_figures.h"
 #include "experiments/results_json.h"
 #include "gnuplot.h"
@@ -202,12 +204,48 @@ void plot_servo(const ex::ServoRunsResult& r, const std::filesystem::path& out) 
   run_gnuplot(s.str(), "servo plot");
 }
 
+// ---- Focus ----
+void print_focus(const ex::FocusExperimentResult& r) {
+  std::printf(
+      "Focus (%s rig): autofocus on an IC's top (in focus at z %.1f um), %zu runs from starts within +-500 um\n",
+      r.rig.c_str(), r.truth_z_um, r.runs.size());
+  std::printf("  %-10s %9s %9s %7s %7s  %s\n", "start um", "z um", "error um", "frames", "time s", "result");
+  for (const auto& x : r.runs)
+    std::printf("  %10.1f %9.2f %+9.2f %7d %7.2f  %s\n", x.start_z_um, x.z_um, x.error_um, x.frames, x.time_s,
+                x.succeeded ? "focused" : ("FAILED: " + x.reason).c_str());
+  std::printf(
+      "  %d/%zu focused; error at most %.2f um (median %.2f); frames median %.0f, at most %.0f; stage time median "
+      "%.2f s, at most %.2f s\n",
+      r.succeeded, r.runs.size(), r.max_error_um, r.median_error_um, r.median_frames, r.max_frames, r.median_time_s,
+      r.max_time_s);
+  std::printf("Depth from focus: %zu frames from z %.0f to %.0f um (%.1f s)\n", r.sweep_z_um.size(),
+              r.sweep_z_um.front(), r.sweep_z_um.back(), r.sweep_time_s);
+  for (const auto& h : r.heights)
+    std::printf("  %-7s (%s) %8s um, truth %7.1f um, error %s um (height map median %s um)\n", h.surface.c_str(),
+                h.view.c_str(), fmt("%.2f", h.measured_um).c_str(), h.truth_um, fmt("%+.2f", h.error_um).c_str(),
+                fmt("%.2f", h.map_median_um).c_str());
+  if (r.table2_run && !r.table2_in_focus.views.empty())
+    std::printf("Table 2 in focus (stage z %.2f um): high zoom ratio error %s %% (at z 0: %s %%)\n", r.table2_z_um,
+                fmt("%+.4f", r.table2_in_focus.views.back().ratio_error_pct).c_str(),
+                fmt("%+.4f", r.table2_at_zero.views.back().ratio_error_pct).c_str());
+}
+
+std::vector<std::string> picture_focus(const ex::FocusExperimentResult& r, const std::filesystem::path& out) {
+  const std::string map = (out / "focus_height_map.png").string(), aif = (out / "focus_all_in_focus.png").string();
+  const double lo = r.sweep_z_um.front(), hi = r.sweep_z_um.back();
+  ex::write_png(map, ex::height_map_picture(r.map, lo, hi, "height (in-focus z), high zoom, " + r.rig + " rig"));
+  ex::write_png(aif, ex::all_in_focus_picture(r.map.all_in_focus, r.single_frame,
+                                              "one frame, z " + fmt("%.0f", r.single_frame_z_um) + " um"));
+  return {map, aif};
+}
+
 void run_experiment(const ExperimentArgs& a) {
-  static const char* kNames[] = {"table2", "table3", "recognition", "servo", "all"};
+  static const char* kNames[] = {"table2", "table3", "recognition", "servo", "focus", "all"};
   bool known = false;
   for (const char* n : kNames) known = known || a.name == n;
   if (!known)
-    throw InputError("experiment: unknown experiment '" + a.name + "' (table2, table3, recognition, servo, all)");
+    throw InputError("experiment: unknown experiment '" + a.name +
+                     "' (table2, table3, recognition, servo, focus, all)");
   if (a.frames < 1 || a.cycles < 1 || a.runs < 1 || a.random_angles < 0 || a.sweep_step < 0 || a.sweep_step > 360)
     throw InputError(
         "experiment: --frames, --cycles and --runs must be at least 1; --random-angles at least 0; "
@@ -269,6 +307,16 @@ void run_experiment(const ExperimentArgs& a) {
     if (!a.json) print_servo(r);
     if (plots) plot_servo(r, out), written.push_back((out / "servo.png").string());
   }
+  if (all || a.name == "focus") {
+    ex::FocusExperimentOptions o;
+    o.runs = a.runs;
+    o.progress = progress_printer("focus runs", !a.quiet);
+    const auto r = ex::run_focus(rig, o);
+    section("focus", ex::to_json(r));
+    if (!a.json) print_focus(r);
+    if (plots)
+      for (const auto& w : picture_focus(r, out)) written.push_back(w);
+  }
   if (plots) {
     write_text(out / (a.name + ".json"), j.dump(2) + "\n");
     written.push_back((out / (a.name + ".json")).string());
@@ -287,14 +335,14 @@ void run_experiment(const ExperimentArgs& a) {
 void add_experiment_command(CLI::App& app) {
   auto a = std::make_shared<ExperimentArgs>();
   CLI::App* c = app.add_subcommand("experiment", "Re-run the paper's experiments on the simulator");
-  c->add_option("NAME", a->name, "table2, table3, recognition, servo or all")->required();
+  c->add_option("NAME", a->name, "table2, table3, recognition, servo, focus or all")->required();
   c->add_option("--rig", a->rig, "realistic (default), paper or a rig JSON file with \"sim\" cameras");
   c->add_option("--calibrate", a->calibrate, "auto (default: unless the rig is paper or already calibrated), yes, no");
   c->add_option("--out", a->out, "Directory for the plots and the results JSON (default out/experiments)");
   c->add_option("--seed", a->seed, "Plate, noise and random poses seed (default 1)");
   c->add_option("--frames", a->frames, "table2: frames averaged (default 10)");
   c->add_option("--cycles", a->cycles, "table3: sine cycles (default 10)");
-  c->add_option("--runs", a->runs, "servo: runs from random starts (default 20)");
+  c->add_option("--runs", a->runs, "servo, focus: runs from random starts (default 20)");
   c->add_option("--random-angles", a->random_angles, "recognition: seeded random poses (default 20)");
   c->add_option("--sweep-step", a->sweep_step, "recognition: sweep 0..359 in these degree steps, 0 = none (default 1)");
   c->add_flag("--no-plots", a->no_plots, "Write nothing into --out");

@@ -149,7 +149,7 @@ FrameTruth frame_truth(const OpticsPreset& optics, const Scene& scene, cv::Point
   t.frame_index = frame_index;
   t.stage_um = {stage_um.x, stage_um.y};
   t.stage_z_um = stage_um.z;
-  t.plate_z_um = -stage_um.z;
+  t.plate_z_um = 0.0 - stage_um.z;  // (not -z: no -0 for z = 0)
   for (const CameraOptics& c : optics.cameras) {
     t.views.push_back(c.truth);
     t.focus_z_um.push_back(c.focus_z_um);
