@@ -1,7 +1,9 @@
 // Simulator benchmarks, single thread: a triple of 640x480 views of the
 // `paper` and `realistic` rigs with two ICs and the gripper, the stage
-// following the paper's Table 3 sine (1000 um). Target: <= 10 ms per triple,
-// so the simulator can feed a GUI at 30 fps or more. Reports the median.
+// following the paper's Table 3 sine (1000 um) at z = 0, and the same with
+// the stage's z at the ICs' top (300 um: the plate and the gripper out of
+// focus, blurred whole). Target: <= 10 ms per triple, so the simulator can
+// feed a GUI at 30 fps or more. Reports the median.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -52,6 +54,22 @@ void BM_Sim_render_triple(benchmark::State& st) {
   st.SetLabel(kPresets[st.range(0)]);
 }
 
+// The stage's z at the ICs' top: every view blurs its whole plate as well.
+void BM_Sim_render_triple_focused_on_top(benchmark::State& st) {
+  cv::setNumThreads(1);
+  const sim::MicroscopeSimulator simulator(sim::optics_preset("realistic"), two_ics_and_gripper());
+  std::vector<double> t;
+  uint64_t frame = 0;
+  for (auto _ : st) {
+    const cv::Point3d stage(500.0 * std::sin(0.05 * double(frame)), 0.0, 300.0);
+    const auto t0 = Clock::now();
+    auto views = simulator.render(stage, frame++);
+    t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    benchmark::DoNotOptimize(views);
+  }
+  st.counters["median_ms"] = median_of(t);
+}
+
 // The stage beyond the cached travel: the plate is warped directly.
 void BM_Sim_render_triple_uncached(benchmark::State& st) {
   cv::setNumThreads(1);
@@ -83,5 +101,6 @@ void BM_Sim_construct(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_Sim_render_triple)->ArgName("realistic")->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Sim_render_triple_focused_on_top)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Sim_render_triple_uncached)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Sim_construct)->ArgName("realistic")->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
