@@ -29,5 +29,6 @@ void add_devices_command(CLI::App& app);
 void add_camera_command(CLI::App& app);
 void add_track_command(CLI::App& app);
 void add_record_command(CLI::App& app);
+void add_focus_command(CLI::App& app);
 
 }  // namespace multiscope::cli
