@@ -10,3 +10,11 @@ target_sources(multiscope_bench PRIVATE bench_nodes.cpp)
 # bench_track.cpp: filters + tracking per frame triple (experiments/ builds the scene).
 target_sources(multiscope_bench PRIVATE bench_track.cpp)
 target_link_libraries(multiscope_bench PRIVATE multiscope::experiments)
+# bench_match_photos.cpp: the matcher on real photographs (the test images of
+# `make testdata`); bench_match_rig.cpp: the IC in the realistic rig's low zoom.
+target_sources(multiscope_bench PRIVATE bench_match_photos.cpp bench_match_rig.cpp)
+if(NOT DEFINED MULTISCOPE_TESTDATA_DIR)
+  set(MULTISCOPE_TESTDATA_DIR "${PROJECT_BINARY_DIR}/testdata")
+endif()
+target_include_directories(multiscope_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(multiscope_bench PRIVATE MULTISCOPE_TESTDATA_DEFAULT="${MULTISCOPE_TESTDATA_DIR}")
