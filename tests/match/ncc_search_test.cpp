@@ -162,12 +162,13 @@ Outcome check_against_brute_force(const RandomCase& c, bool subpixel) {
   so.min_score = c.min_score;
   so.region = c.region;
   so.subpixel = subpixel;
-  const auto found = find_matches(model, c.image, so);
   if (!bf.found) {
-    // No placement has its centre pixel in the region.
-    EXPECT_TRUE(found.empty()) << "reported " << found[0].x << "," << found[0].y << " score " << found[0].score;
+    // No placement has its centre pixel in the region: bad input, said so
+    // (it used to be a silent empty answer).
+    EXPECT_THROW(find_matches(model, c.image, so), InputError);
     return Outcome::kNoFeasiblePlacement;
   }
+  const auto found = find_matches(model, c.image, so);
   const double bf_score = score_of(bf.r);
   if (bf_score < c.min_score - 1e-9) {
     // Nothing passes the minimum anywhere: nothing may be reported.

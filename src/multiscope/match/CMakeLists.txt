@@ -1,10 +1,15 @@
 add_library(multiscope_match
   angle_range.cpp
+  scale_range.cpp
   corr_kernel.cpp
   template_variant.cpp
   rotated_score.cpp
   pose_refiner.cpp
+  variant_cache.cpp
   ncc_model.cpp
+  level_search.cpp
+  candidates.cpp
+  final_pose.cpp
   ncc_search.cpp
   overlap.cpp
   placement_scan.cpp

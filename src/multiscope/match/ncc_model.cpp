@@ -16,7 +16,9 @@ namespace multiscope::match {
 
 namespace {
 constexpr const char* kFormat = "multiscope-model";
-constexpr int kVersion = 1;
+// Version 2 adds the scale range; a model without one is written as version 1,
+// byte for byte what earlier builds wrote and read.
+constexpr int kVersion = 2;
 // The paper's level 4 for 128x128 and Euresys' "minimum reduced area".
 constexpr int kMinTopPixels = 64;
 // A level whose contrast fell below this share of level 0's carries too little
@@ -25,6 +27,9 @@ constexpr double kMinTopContrast = 0.2;
 // Level 0 keeps precomputed rotations only for narrow ranges; wide ranges
 // rotate the model on demand at the one angle the coarser levels found.
 constexpr int kMaxPrecomputedLevel0Angles = 64;
+// Bytes of variants a model keeps made (beyond its top level's); past this
+// they are made for the search that needs them and dropped after it.
+constexpr int64_t kVariantBudgetBytes = 24 << 20;
 constexpr double kPi = 3.14159265358979323846;
 
 struct Stats {
@@ -55,6 +60,17 @@ std::vector<double> level_angles(const AngleRange& r, double step, bool& wraps) 
   for (int i = 0; i < n; ++i) out.push_back(r.min_deg + (r.max_deg - r.min_deg) * i / (n - 1));
   return out;
 }
+
+// Scales at the centres of equal steps (in log scale) of at most `step`:
+// every scale of the range lies within half a step of one. {1} for 1:1.
+std::vector<double> level_scales(const ScaleRange& r, double step) {
+  if (r.single()) return {r.min};
+  const double span = std::log(r.max / r.min);
+  const int n = std::max(1, int(std::ceil(span / step - 1e-9)));
+  std::vector<double> out;
+  for (int i = 0; i < n; ++i) out.push_back(r.min * std::exp(span * (i + 0.5) / n));
+  return out;
+}
 }  // namespace
 
 int ModelLevel::nearest_angle(double a) const {
@@ -67,6 +83,22 @@ int ModelLevel::nearest_angle(double a) const {
   int k = int(std::lround(rel / step));
   if (wraps) return ((k % n) + n) % n;
   return std::clamp(k, 0, n - 1);
+}
+
+int ModelLevel::nearest_scale(double sc) const {
+  const int n = int(scales.size());
+  if (n == 1) return 0;
+  const double step = std::log(scales[1] / scales[0]);
+  return std::clamp(int(std::lround(std::log(sc / scales[0]) / step)), 0, n - 1);
+}
+
+std::shared_ptr<const TemplateVariant> ModelLevel::variant(int k, int j, bool scan_form) const {
+  const size_t i = size_t(k) + angles_deg.size() * size_t(j);
+  if (!variants.empty()) return std::shared_ptr<const TemplateVariant>(std::shared_ptr<void>(), &variants.at(i));
+  const double a = angles_deg.at(size_t(k)), sc = scales.at(size_t(j));
+  auto make = [&] { return make_variant(rotate_model(values, mask, center_x, center_y, a, sc), a, sc, scan_form); };
+  if (scan_form) return std::make_shared<const TemplateVariant>(make());  // another top level than the model's
+  return cache->get(i, make);
 }
 
 struct NccModel::Data {
@@ -92,6 +124,7 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
     cv::threshold(m, d->mask, 0, 255, cv::THRESH_BINARY);
   }
   validate(options.angles, "model angles");
+  validate(options.scales, "model scales");
   d->options = options;
 
   cv::Mat v0;
@@ -121,7 +154,7 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
   d->top = options.max_level >= 0 ? options.max_level : auto_top;
 
   const double cx0 = (d->image.cols - 1) / 2.0, cy0 = (d->image.rows - 1) / 2.0;
-  const bool rotating = !(options.angles.min_deg == options.angles.max_deg);
+  auto budget = std::make_shared<std::atomic<int64_t>>(kVariantBudgetBytes);
   d->levels.reserve(size_t(d->top) + 1);  // ModelLevel moves may copy (cv::Mat's move is not noexcept)
   for (int l = 0; l <= d->top; ++l) {
     ModelLevel lv;
@@ -130,13 +163,24 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
     lv.mask = masks[l];
     lv.center_x = image::from_level0(cx0, l);
     lv.center_y = image::from_level0(cy0, l);
-    // One step turns the model's far edge by about 2 px at this level.
-    lv.angle_step_deg = std::atan(2.0 / std::max(lv.values.cols, lv.values.rows)) * 180.0 / kPi;
+    // One step moves the model's far edge by about 2 px at this level (at
+    // the largest scale searched), turning or scaling.
+    const double reach = std::max(lv.values.cols, lv.values.rows) * options.scales.max;
+    lv.angle_step_deg = std::atan(2.0 / reach) * 180.0 / kPi;
     lv.angles_deg = level_angles(options.angles, lv.angle_step_deg, lv.wraps);
-    const bool on_demand = rotating && l == 0 && int(lv.angles_deg.size()) > kMaxPrecomputedLevel0Angles;
-    if (!on_demand)
-      for (double a : lv.angles_deg)
-        lv.variants.push_back(make_variant(rotate_model(lv.values, lv.mask, lv.center_x, lv.center_y, a), a));
+    lv.scale_step = 2.0 / reach;
+    lv.scales = level_scales(options.scales, lv.scale_step);
+    const size_t n = lv.angles_deg.size() * lv.scales.size();
+    lv.on_demand = l == 0 && l<d->top&& int(n)> kMaxPrecomputedLevel0Angles;
+    if (l == d->top) {
+      // The top level is searched exhaustively: every variant, in both forms.
+      for (double sc : lv.scales)
+        for (double a : lv.angles_deg)
+          lv.variants.push_back(
+              make_variant(rotate_model(lv.values, lv.mask, lv.center_x, lv.center_y, a, sc), a, sc, true));
+    } else {
+      lv.cache = std::make_shared<const VariantCache>(n, budget);
+    }
     d->levels.push_back(std::move(lv));
   }
   d->refiner = PoseRefiner(v0, d->mask, cx0, cy0);
@@ -161,15 +205,19 @@ std::string NccModel::serialize() const {
     const cv::Mat c = m.isContinuous() ? m : m.clone();
     return base64_encode(std::string(reinterpret_cast<const char*>(c.data), c.total()));
   };
-  const nlohmann::json j = {{"format", kFormat},
-                            {"version", kVersion},
-                            {"width", width()},
-                            {"height", height()},
-                            {"angle_min_deg", d_->options.angles.min_deg},
-                            {"angle_max_deg", d_->options.angles.max_deg},
-                            {"max_level", d_->options.max_level},
-                            {"image", pixels(d_->image)},
-                            {"mask", pixels(d_->mask)}};
+  nlohmann::json j = {{"format", kFormat},
+                      {"version", d_->options.scales.is_one() ? 1 : kVersion},
+                      {"width", width()},
+                      {"height", height()},
+                      {"angle_min_deg", d_->options.angles.min_deg},
+                      {"angle_max_deg", d_->options.angles.max_deg},
+                      {"max_level", d_->options.max_level},
+                      {"image", pixels(d_->image)},
+                      {"mask", pixels(d_->mask)}};
+  if (!d_->options.scales.is_one()) {
+    j["scale_min"] = d_->options.scales.min;
+    j["scale_max"] = d_->options.scales.max;
+  }
   return j.dump(1);
 }
 
@@ -181,9 +229,9 @@ NccModel NccModel::deserialize(const std::string& bytes, const std::string& what
   if (!j.contains("version") || !j["version"].is_number_integer())
     throw InputError(what + ": model file has no version");
   const int version = j["version"].get<int>();
-  if (version != kVersion)
+  if (version < 1 || version > kVersion)
     throw InputError(what + ": model file version " + std::to_string(version) + " is not supported (this build reads " +
-                     std::to_string(kVersion) + ")");
+                     "1.." + std::to_string(kVersion) + ")");
   auto number = [&](const char* key) {
     if (!j.contains(key) || !j[key].is_number())
       throw InputError(what + ": corrupt model file (missing '" + std::string(key) + "')");
@@ -200,6 +248,13 @@ NccModel NccModel::deserialize(const std::string& bytes, const std::string& what
   if (max_level < -1 || max_level > 30 || max_level != std::floor(max_level))
     throw InputError(what + ": corrupt model file (bad max_level)");
   opt.max_level = int(max_level);
+  if (version >= 2) {
+    for (const char* key : {"scale_min", "scale_max"})
+      if (!j.contains(key) || !j[key].is_number())
+        throw InputError(what + ": corrupt model file (version " + std::to_string(version) + " without '" + key + "')");
+    opt.scales.min = number("scale_min");
+    opt.scales.max = number("scale_max");
+  }
   auto pixels = [&](const char* key) {
     if (!j.contains(key) || !j[key].is_string())
       throw InputError(what + ": corrupt model file (missing '" + std::string(key) + "')");

@@ -10,12 +10,15 @@
 #include "multiscope/match/angle_range.h"
 #include "multiscope/match/pose_refiner.h"
 #include "multiscope/match/rotated_score.h"
+#include "multiscope/match/scale_range.h"
 #include "multiscope/match/template_variant.h"
+#include "multiscope/match/variant_cache.h"
 
 namespace multiscope::match {
 
 struct ModelOptions {
   AngleRange angles;   // the angles the model will be searched over
+  ScaleRange scales;   // the scales it will be searched over (1:1 = none)
   int max_level = -1;  // top pyramid level; -1 = automatic (coarsest with >= 64 model pixels)
 };
 
@@ -26,12 +29,28 @@ struct ModelLevel {
   cv::Mat mask;    // CV_8U, 255 = model pixel
   double center_x = 0, center_y = 0;
   double angle_step_deg = 0;
-  std::vector<double> angles_deg;         // the searched angles at this level
-  std::vector<TemplateVariant> variants;  // one per angle; empty = made on demand
-  bool wraps = false;                     // angle neighbours wrap around (full circle)
+  std::vector<double> angles_deg;  // the searched angles at this level
+  bool wraps = false;              // angle neighbours wrap around (full circle)
+  double scale_step = 0;           // between neighbouring scales, as a ratio's logarithm
+  std::vector<double> scales;      // the searched scales at this level ({1} without scale search)
+  // Level 0 of a wide range: its candidates go to the pose refiner from the
+  // pose the coarser level predicts, and a rotation is made only where that
+  // fails (402 rotations of a 128x128 model over 360 degrees would cost 56 MB).
+  bool on_demand = false;
+  // The top level's variants, all made with the model (index k + angles * j);
+  // empty at the other levels, whose variants are made on first use.
+  std::vector<TemplateVariant> variants;
+  std::shared_ptr<const VariantCache> cache;
 
-  // Index of the searched angle nearest to a (degrees).
+  int angle_count() const { return int(angles_deg.size()); }
+  int scale_count() const { return int(scales.size()); }
+  // Index of the searched angle nearest to a (degrees), and of the scale nearest to s.
   int nearest_angle(double a) const;
+  int nearest_scale(double s) const;
+  // Variant of angle k at scale j: the stored one at the top level, else made
+  // on first use (kept while the model's cache budget lasts). With the scan
+  // form (placement_scan's taps and runs) when `scan_form`.
+  std::shared_ptr<const TemplateVariant> variant(int k, int j = 0, bool scan_form = false) const;
 };
 
 class NccModel {

@@ -74,16 +74,16 @@ __attribute__((target("avx2,fma"))) RowSums dense_row_avx2(const uchar* r0, cons
 // bilinear image samples v at the warped offsets, and v times 1, v, the model
 // value and the three steepest-descent columns.
 struct PointSums {
-  double si = 0, sii = 0, sti = 0, sjx = 0, sjy = 0, sjt = 0;
+  double si = 0, sii = 0, sti = 0, sjx = 0, sjy = 0, sjt = 0, sjs = 0;
 };
 struct PointSet {
-  const float *dx, *dy, *t, *jx, *jy, *jt;
+  const float *dx, *dy, *t, *jx, *jy, *jt, *js;
 };
 
 // Every sample must lie inside the image with its right and lower neighbour.
 void point_sums_portable(const uchar* base, std::ptrdiff_t step, float tx, float ty, float c, float s,
                          const PointSet& q, std::size_t k0, std::size_t k1, PointSums& out) {
-  double si = 0, sii = 0, sti = 0, sjxi = 0, sjyi = 0, sjti = 0;
+  double si = 0, sii = 0, sti = 0, sjxi = 0, sjyi = 0, sjti = 0, sjsi = 0;
   for (std::size_t k = k0; k < k1; ++k) {
     const float px = tx + c * q.dx[k] + s * q.dy[k];
     const float py = ty - s * q.dx[k] + c * q.dy[k];
@@ -100,8 +100,9 @@ void point_sums_portable(const uchar* base, std::ptrdiff_t step, float tx, float
     sjxi += v * q.jx[k];
     sjyi += v * q.jy[k];
     sjti += v * q.jt[k];
+    sjsi += v * q.js[k];
   }
-  out.si += si, out.sii += sii, out.sti += sti, out.sjx += sjxi, out.sjy += sjyi, out.sjt += sjti;
+  out.si += si, out.sii += sii, out.sti += sti, out.sjx += sjxi, out.sjy += sjyi, out.sjt += sjti, out.sjs += sjsi;
 }
 
 #if defined(__x86_64__)
@@ -118,7 +119,7 @@ __attribute__((target("avx2,fma"))) void point_sums_avx2(const uchar* base, std:
   std::size_t k = 0;
   const std::size_t n8 = n / 8 * 8;
   while (k < n8) {
-    __m256 A = _mm256_setzero_ps(), B = A, T = A, X = A, Y = A, R = A;
+    __m256 A = _mm256_setzero_ps(), B = A, T = A, X = A, Y = A, R = A, Z = A;
     const std::size_t end = std::min(n8, k + 256);
     for (; k < end; k += 8) {
       const __m256 dx = _mm256_loadu_ps(q.dx + k), dy = _mm256_loadu_ps(q.dy + k);
@@ -142,13 +143,32 @@ __attribute__((target("avx2,fma"))) void point_sums_avx2(const uchar* base, std:
       X = _mm256_fmadd_ps(v, _mm256_loadu_ps(q.jx + k), X);
       Y = _mm256_fmadd_ps(v, _mm256_loadu_ps(q.jy + k), Y);
       R = _mm256_fmadd_ps(v, _mm256_loadu_ps(q.jt + k), R);
+      Z = _mm256_fmadd_ps(v, _mm256_loadu_ps(q.js + k), Z);
     }
     out.si += hsum8(A), out.sii += hsum8(B), out.sti += hsum8(T);
-    out.sjx += hsum8(X), out.sjy += hsum8(Y), out.sjt += hsum8(R);
+    out.sjx += hsum8(X), out.sjy += hsum8(Y), out.sjt += hsum8(R), out.sjs += hsum8(Z);
   }
   point_sums_portable(base, step, tx, ty, c, s, q, n8, n, out);
 }
 #endif
+
+// The inverse of h4's rows and columns of x, y and (when asked) the turn and
+// the scale, in place, zeros elsewhere; all zero when that part is singular.
+cv::Matx44d sub_inverse(const cv::Matx44d& h4, bool angle, bool scale) {
+  std::vector<int> idx{0, 1};
+  if (angle) idx.push_back(2);
+  if (scale) idx.push_back(3);
+  const int n = int(idx.size());
+  cv::Mat h(n, n, CV_64F);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) h.at<double>(a, b) = h4(idx[size_t(a)], idx[size_t(b)]);
+  cv::Matx44d out = cv::Matx44d::zeros();
+  if (!(std::abs(cv::determinant(h)) > 1e-12)) return out;
+  const cv::Mat inv = h.inv();
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) out(idx[size_t(a)], idx[size_t(b)]) = inv.at<double>(a, b);
+  return out;
+}
 
 using DenseRowFn = RowSums (*)(const uchar*, const uchar*, const float*, const float*, const float*, const float*, int,
                                float, float, float, float);
@@ -209,21 +229,23 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
                      [](const Cand& a, const Cand& b) { return a.g2 > b.g2; });
     cands.resize(max_points);
   }
-  cv::Matx33d h3 = cv::Matx33d::zeros();
+  cv::Matx44d h4 = cv::Matx44d::zeros();
   double tsum = 0;
   for (const Cand& c : cands) {
     const double dx = c.x - cx, dy = c.y - cy;
-    // d W / d theta at theta = 0 for W = R(theta) d: (dy, -dx).
-    const double jt = c.gx * dy - c.gy * dx;
-    const double j[3] = {c.gx, c.gy, jt};
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) h3(a, b) += j[a] * j[b];
+    // d W / d theta at theta = 0 for W = R(theta) d: (dy, -dx); d W / d ln s
+    // at s = 1 for W = s d: (dx, dy).
+    const double jt = c.gx * dy - c.gy * dx, js = c.gx * dx + c.gy * dy;
+    const double j[4] = {c.gx, c.gy, jt, js};
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) h4(a, b) += j[a] * j[b];
     dx_.push_back(float(dx));
     dy_.push_back(float(dy));
     t_.push_back(values32f.at<float>(c.y, c.x));
     jx_.push_back(c.gx);
     jy_.push_back(c.gy);
     jt_.push_back(float(jt));
+    js_.push_back(float(js));
     tsum += values32f.at<float>(c.y, c.x);
   }
   t_mean_ = cands.empty() ? 0 : tsum / double(cands.size());
@@ -232,32 +254,31 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
     reach_ = std::max(reach_, std::hypot(double(dx_[k]), double(dy_[k])) + 1.0);
     dx_min_ = std::min(dx_min_, double(dx_[k])), dx_max_ = std::max(dx_max_, double(dx_[k]));
     dy_min_ = std::min(dy_min_, double(dy_[k])), dy_max_ = std::max(dy_max_, double(dy_[k]));
-    const double j[3] = {jx_[k], jy_[k], jt_[k]};
-    for (int a = 0; a < 3; ++a) sum_j_[a] += j[a], sum_jt_[a] += j[a] * t_[k];
+    const double j[4] = {jx_[k], jy_[k], jt_[k], js_[k]};
+    for (int a = 0; a < 4; ++a) sum_j_[a] += j[a], sum_jt_[a] += j[a] * t_[k];
   }
-  cv::Matx22d h2(h3(0, 0), h3(0, 1), h3(1, 0), h3(1, 1));
-  h2_inv_ = std::abs(cv::determinant(h2)) > 1e-12 ? h2.inv() : cv::Matx22d::zeros();
-  h3_inv_ = std::abs(cv::determinant(h3)) > 1e-12 ? h3.inv() : cv::Matx33d::zeros();
+  for (int set = 0; set < 4; ++set) h_inv_[set] = sub_inverse(h4, set & 1, set & 2);
 }
 
-std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, bool with_angle, double max_shift_px,
-                                        double max_turn_deg) const {
-  if (!with_angle && start.angle_deg == 0.0) return refine_translation(img8, start, max_shift_px);
+std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, const RefineMotion& mo) const {
+  if (!mo.angle && !mo.scale && start.angle_deg == 0.0 && start.scale == 1.0)
+    return refine_translation(img8, start, mo.max_shift_px);
   const std::size_t n = dx_.size();
-  if (n < 8) return std::nullopt;
-  if (with_angle ? h3_inv_(0, 0) == 0 : h2_inv_(0, 0) == 0) return std::nullopt;
-  double tx = start.x, ty = start.y, th = start.angle_deg * kPi / 180.0;
+  const cv::Matx44d& h_inv = h_inv_[(mo.angle ? 1 : 0) + (mo.scale ? 2 : 0)];
+  if (n < 8 || h_inv(0, 0) == 0) return std::nullopt;
+  double tx = start.x, ty = start.y, th = start.angle_deg * kPi / 180.0, sc = start.scale;
   const int w = img8.cols, h = img8.rows;
   const std::ptrdiff_t step = std::ptrdiff_t(img8.step[0]);
   const uchar* base = img8.data;
   const double dn = double(n);
-  const PointSet points{dx_.data(), dy_.data(), t_.data(), jx_.data(), jy_.data(), jt_.data()};
+  const PointSet points{dx_.data(), dy_.data(), t_.data(), jx_.data(), jy_.data(), jt_.data(), js_.data()};
 #if defined(__x86_64__)
   const bool avx2 = use_avx2_fma();
 #endif
   double last_step = 1e9;
   for (int it = 0; it < 20; ++it) {
-    const float c = float(std::cos(th)), s = float(std::sin(th));
+    // The scale rides on the rotation's entries: the kernels warp s R d.
+    const float c = float(sc * std::cos(th)), s = float(sc * std::sin(th));
     // The whole point set must stay inside the image (one check, not n):
     // the corners of the selected points' box, turned, bound the samples.
     double ex = 0, ey = 0;
@@ -277,37 +298,31 @@ std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, 
     else
 #endif
       point_sums_portable(base, step, float(tx), float(ty), c, s, points, 0, n, ps);
-    const double si = ps.si, sii = ps.sii, sti = ps.sti, sjxi = ps.sjx, sjyi = ps.sjy, sjti = ps.sjt;
-    const double mi = si / dn, vi = sii - si * mi;
+    const double mi = ps.si / dn, vi = ps.sii - ps.si * mi;
     if (vi <= 1e-9 * dn) return std::nullopt;
     // Least-squares gain and offset mapping the image samples onto the model.
-    const double alpha = (sti - mi * t_mean_ * dn) / vi, beta = t_mean_ - alpha * mi;
-    const double b0 = alpha * sjxi + beta * sum_j_[0] - sum_jt_[0];
-    const double b1 = alpha * sjyi + beta * sum_j_[1] - sum_jt_[1];
-    const double b2 = alpha * sjti + beta * sum_j_[2] - sum_jt_[2];
-    double ddx, ddy, dth = 0;
-    if (with_angle) {
-      const cv::Vec3d d = h3_inv_ * cv::Vec3d(b0, b1, b2);
-      ddx = d[0], ddy = d[1], dth = d[2];
-    } else {
-      const cv::Vec2d d = h2_inv_ * cv::Vec2d(b0, b1);
-      ddx = d[0], ddy = d[1];
-    }
-    // W <- W o W(delta)^-1: theta -= dtheta, t -= R(theta) dt.
-    th -= dth;
-    const double c2 = std::cos(th), s2 = std::sin(th);
-    tx -= c2 * ddx + s2 * ddy;
-    ty -= -s2 * ddx + c2 * ddy;
-    if (std::hypot(tx - start.x, ty - start.y) > max_shift_px ||
-        std::abs(th * 180.0 / kPi - start.angle_deg) > max_turn_deg)
+    const double alpha = (ps.sti - mi * t_mean_ * dn) / vi, beta = t_mean_ - alpha * mi;
+    const double sji[4] = {ps.sjx, ps.sjy, ps.sjt, ps.sjs};
+    cv::Vec4d b;
+    for (int a = 0; a < 4; ++a) b[a] = alpha * sji[a] + beta * sum_j_[a] - sum_jt_[a];
+    const cv::Vec4d d = h_inv * b;  // zero in the rows of what does not move
+    // W <- W o W(delta)^-1: theta -= dtheta, s /= e^dlns, t -= s R(theta) dt.
+    th -= d[2];
+    sc *= std::exp(-d[3]);
+    const double c2 = sc * std::cos(th), s2 = sc * std::sin(th);
+    tx -= c2 * d[0] + s2 * d[1];
+    ty -= -s2 * d[0] + c2 * d[1];
+    if (std::hypot(tx - start.x, ty - start.y) > mo.max_shift_px ||
+        std::abs(th * 180.0 / kPi - start.angle_deg) > mo.max_turn_deg + 1e-12 ||
+        std::abs(std::log(sc / start.scale)) > mo.max_log_scale + 1e-12)
       return std::nullopt;
     // Step size in px at the model's rim.
-    last_step = std::hypot(ddx, ddy) + std::abs(dth) * reach_;
+    last_step = sc * (std::hypot(d[0], d[1]) + (std::abs(d[2]) + std::abs(d[3])) * reach_);
     if (last_step < kConverged_px) break;
   }
   // Noise can leave a tiny limit cycle; a step that small is converged enough.
   if (last_step > 1e-2) return std::nullopt;
-  return Pose{tx, ty, th * 180.0 / kPi};
+  return Pose{tx, ty, th * 180.0 / kPi, sc};
 }
 
 std::optional<Pose> PoseRefiner::refine_translation(const cv::Mat& img8, const Pose& start, double max_shift_px) const {
@@ -344,7 +359,7 @@ std::optional<Pose> PoseRefiner::refine_translation(const cv::Mat& img8, const P
     if (last_step < kConverged_px) break;
   }
   if (last_step > 1e-2) return std::nullopt;
-  return Pose{tx, ty, 0.0};
+  return Pose{tx, ty, 0.0, 1.0};
 }
 
 }  // namespace multiscope::match

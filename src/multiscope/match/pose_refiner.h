@@ -14,6 +14,15 @@ namespace multiscope::match {
 struct Pose {
   double x = 0, y = 0;   // model centre in the image, px
   double angle_deg = 0;  // counter-clockwise on screen
+  double scale = 1.0;    // about the centre
+};
+
+// What refine() may move, and how far from its start before it gives up.
+struct RefineMotion {
+  bool angle = false, scale = false;  // x and y always move
+  double max_shift_px = 1.5;
+  double max_turn_deg = 0;
+  double max_log_scale = 0;  // |ln(scale / start scale)|
 };
 
 class PoseRefiner {
@@ -22,12 +31,15 @@ class PoseRefiner {
   // values32f/mask8: the full-resolution model; (cx, cy) its centre.
   PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy, int max_points = 4096);
 
-  // Refines `start` on img8. With `with_angle` false only x, y move. Returns
+  // Refines `start` on img8, moving x, y and what `motion` allows. Returns
   // nothing when it does not converge, leaves the image, or wanders further
-  // than `max_shift_px` / `max_turn_deg` from the start (then the caller keeps
-  // its discrete estimate).
+  // than the motion's limits from the start (then the caller keeps its
+  // discrete estimate).
+  std::optional<Pose> refine(const cv::Mat& img8, const Pose& start, const RefineMotion& motion) const;
   std::optional<Pose> refine(const cv::Mat& img8, const Pose& start, bool with_angle, double max_shift_px,
-                             double max_turn_deg) const;
+                             double max_turn_deg) const {
+    return refine(img8, start, RefineMotion{with_angle, false, max_shift_px, max_turn_deg, 0});
+  }
 
   std::size_t points() const { return dx_.size(); }
 
@@ -45,15 +57,18 @@ class PoseRefiner {
     cv::Matx22d h_inv;
   } dense_;
 
-  // Per selected model pixel: offset from the centre, value, steepest-descent row.
-  std::vector<float> dx_, dy_, t_, jx_, jy_, jt_;
+  // Per selected model pixel: offset from the centre, value, steepest-descent
+  // row (x, y, turn, log scale).
+  std::vector<float> dx_, dy_, t_, jx_, jy_, jt_, js_;
   double t_mean_ = 0;
   double reach_ = 0;                                          // farthest selected pixel from the centre, + 1 px
   double dx_min_ = 0, dx_max_ = 0, dy_min_ = 0, dy_max_ = 0;  // box of the selected offsets
-  double sum_j_[3] = {0, 0, 0};                               // sum of each steepest-descent column
-  double sum_jt_[3] = {0, 0, 0};                              // ... times the model value
-  cv::Matx22d h2_inv_;
-  cv::Matx33d h3_inv_;
+  double sum_j_[4] = {0, 0, 0, 0};                            // sum of each steepest-descent column
+  double sum_jt_[4] = {0, 0, 0, 0};                           // ... times the model value
+  // Inverse Hessians of the parameter sets: [angle + 2 * scale] for
+  // (x, y), (x, y, turn), (x, y, scale), (x, y, turn, scale); 4x4, the
+  // unused rows and columns zero.
+  cv::Matx44d h_inv_[4];
 };
 
 }  // namespace multiscope::match

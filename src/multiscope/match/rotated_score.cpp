@@ -160,10 +160,11 @@ RotatedScorer::RotatedScorer(const cv::Mat& values32f, const cv::Mat& mask8, dou
   // normalised weights the zero padding gives here.
 }
 
-std::optional<double> RotatedScorer::ncc(double angle_deg, const cv::Mat& img8, double x, double y) const {
+std::optional<double> RotatedScorer::ncc(double angle_deg, const cv::Mat& img8, double x, double y,
+                                         double scale) const {
   CV_Assert(img8.type() == CV_8UC1);
   if (empty()) return std::nullopt;
-  const RotationBox rb = rotation_box(w_, h_, cx_, cy_, angle_deg);
+  const RotationBox rb = rotation_box(w_, h_, cx_, cy_, angle_deg, scale);
   const long ox = std::lround(x - rb.cx), oy = std::lround(y - rb.cy);
   if (ox < 0 || oy < 0 || ox + rb.width > img8.cols || oy + rb.height > img8.rows) return std::nullopt;
   const cv::Matx23d& A = rb.inv;

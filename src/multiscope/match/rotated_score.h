@@ -17,11 +17,12 @@ class RotatedScorer {
   // values32f/mask8: the model; (cx, cy) its centre, as for rotate_model().
   RotatedScorer(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy);
 
-  // r of the model turned by angle_deg with its centre nearest (x, y) in
-  // img8 (CV_8U), as exact_ncc() of rotate_model() would give it up to
-  // the interpolation's rounding; nothing when the turned box does not lie
-  // inside the image (the caller then clamps and scores the stored way).
-  std::optional<double> ncc(double angle_deg, const cv::Mat& img8, double x, double y) const;
+  // r of the model turned by angle_deg (and scaled by `scale`) with its
+  // centre nearest (x, y) in img8 (CV_8U), as exact_ncc() of rotate_model()
+  // would give it up to the interpolation's rounding; nothing when the turned
+  // box does not lie inside the image (the caller then clamps and scores the
+  // stored way).
+  std::optional<double> ncc(double angle_deg, const cv::Mat& img8, double x, double y, double scale = 1.0) const;
 
   bool empty() const { return w_ == 0; }
 

@@ -22,8 +22,8 @@ RotatedModel trimmed(const cv::Mat& values, const cv::Mat& valid, double cx, dou
 }
 }  // namespace
 
-RotationBox rotation_box(int model_w, int model_h, double cx, double cy, double angle_deg) {
-  const double a = angle_deg * kPi / 180.0, c = std::cos(a), s = std::sin(a);
+RotationBox rotation_box(int model_w, int model_h, double cx, double cy, double angle_deg, double scale) {
+  const double a = angle_deg * kPi / 180.0, c = scale * std::cos(a), s = scale * std::sin(a);
   // Forward (model -> screen) is q = [c s; -s c] d, the matrix of getRotationMatrix2D.
   double qx_min = 1e300, qx_max = -1e300, qy_min = 1e300, qy_max = -1e300;
   for (double u : {-0.5, model_w - 0.5})
@@ -37,16 +37,18 @@ RotationBox rotation_box(int model_w, int model_h, double cx, double cy, double 
   const double fx = cx - std::floor(cx), fy = cy - std::floor(cy);
   rb.cx = std::ceil(-qx_min) + 1 + fx, rb.cy = std::ceil(-qy_min) + 1 + fy;
   rb.width = int(std::ceil(qx_max + rb.cx)) + 2, rb.height = int(std::ceil(qy_max + rb.cy)) + 2;
-  // Box -> model (inverse map): d = [c -s; s c] q.
-  rb.inv = cv::Matx23d(c, -s, cx - (c * rb.cx - s * rb.cy), s, c, cy - (s * rb.cx + c * rb.cy));
+  // Box -> model (inverse map): d = [c -s; s c] q / scale^2 (c, s carry the scale).
+  const double ic = c / (scale * scale), is = s / (scale * scale);
+  rb.inv = cv::Matx23d(ic, -is, cx - (ic * rb.cx - is * rb.cy), is, ic, cy - (is * rb.cx + ic * rb.cy));
   return rb;
 }
 
-RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy, double angle_deg) {
+RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double cx, double cy, double angle_deg,
+                          double scale) {
   CV_Assert(values32f.type() == CV_32FC1 && mask8.type() == CV_8UC1 && values32f.size() == mask8.size());
-  if (angle_deg == 0.0) return trimmed(values32f, mask8, cx, cy, true);
+  if (angle_deg == 0.0 && scale == 1.0) return trimmed(values32f, mask8, cx, cy, true);
 
-  const RotationBox rb = rotation_box(values32f.cols, values32f.rows, cx, cy, angle_deg);
+  const RotationBox rb = rotation_box(values32f.cols, values32f.rows, cx, cy, angle_deg, scale);
   const double bcx = rb.cx, bcy = rb.cy;
   const int bw = rb.width, bh = rb.height;
   const cv::Matx23d& inv = rb.inv;
@@ -99,9 +101,10 @@ RotatedModel rotate_model(const cv::Mat& values32f, const cv::Mat& mask8, double
   return trimmed(values, valid, bcx, bcy, false);
 }
 
-TemplateVariant make_variant(const RotatedModel& rm, double angle_deg) {
+TemplateVariant make_variant(const RotatedModel& rm, double angle_deg, double scale, bool with_scan_form) {
   TemplateVariant v;
   v.angle_deg = angle_deg;
+  v.scale = scale;
   v.width = rm.values.cols;
   v.height = rm.values.rows;
   v.center_x = rm.center_x;
@@ -130,7 +133,7 @@ TemplateVariant make_variant(const RotatedModel& rm, double angle_deg) {
   // Otherwise zero-mean values are scaled to use the int16 range.
   const double mean = integral ? 0.0 : (n ? sum / double(n) : 0.0);
   const double max_dev = std::max(hi - mean, mean - lo);
-  const double scale = integral ? 1.0 : (max_dev > 0 ? std::min(16.0, kMaxCoef / max_dev) : 1.0);
+  const double gain = integral ? 1.0 : (max_dev > 0 ? std::min(16.0, kMaxCoef / max_dev) : 1.0);
   v.exact = integral;
   int64_t cs = 0, cq = 0;
   for (int y = 0; y < v.height; ++y) {
@@ -142,12 +145,15 @@ TemplateVariant make_variant(const RotatedModel& rm, double angle_deg) {
     for (int x = 0; x <= v.width; ++x) {
       const bool on = x < v.width && m[x];
       if (on && run_start < 0) run_start = x;
-      if (!on && run_start >= 0) v.runs.push_back({y, run_start, x}), run_start = -1;
+      if (!on && run_start >= 0) {
+        if (with_scan_form) v.runs.push_back({y, run_start, x});
+        run_start = -1;
+      }
       if (!on) continue;
-      const int q = int(std::nearbyint((t[x] - mean) * scale));
+      const int q = int(std::nearbyint((t[x] - mean) * gain));
       pc[x] = int16_t(q);
       pm[x] = -1;
-      if (q != 0) v.taps.push_back({x, y, float(q)});
+      if (q != 0 && with_scan_form) v.taps.push_back({x, y, float(q)});
       cs += q;
       cq += int64_t(q) * q;
     }
@@ -156,6 +162,11 @@ TemplateVariant make_variant(const RotatedModel& rm, double angle_deg) {
   v.coef_sum = cs;
   v.coef_var = double(n) * double(cq) - double(cs) * double(cs);
   return v;
+}
+
+size_t variant_bytes(const TemplateVariant& v) {
+  return sizeof(TemplateVariant) + (v.coef.size() + v.mask.size()) * sizeof(int16_t) +
+         v.taps.size() * sizeof(TemplateTap) + v.runs.size() * sizeof(TemplateRun);
 }
 
 namespace {

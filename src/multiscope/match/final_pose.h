@@ -1,0 +1,43 @@
+#pragma once
+// The last stage of a search: a candidate at full resolution gets its
+// continuous pose (the pose refiner, or the discrete climb where that does not
+// converge), kept inside the region and the search's ranges, and its exact r
+// (eq. 3.4 for the model turned and scaled to that pose).
+#include <opencv2/core.hpp>
+#include <optional>
+
+#include "multiscope/match/level_search.h"
+#include "multiscope/match/ncc_search.h"
+
+namespace multiscope::match {
+
+class FinalPose {
+ public:
+  // top: the search's top level; work: the searched part of the image
+  // (level 0); region: where centres may lie, in work's coordinates.
+  FinalPose(const NccModel& model, int top, const cv::Mat& work, const LevelSearch& ls0, const SearchWindow& win,
+            cv::Rect region, bool subpixel);
+
+  // The match of a level-0 candidate (in work's coordinates), before the
+  // minimum score is applied; nothing when it cannot be scored.
+  std::optional<Match> finish(const Candidate& c) const;
+
+ private:
+  Pose refine(const Candidate& c) const;
+  std::optional<Pose> refine_from(const Pose& start, double max_shift_px, const Pose& cell, bool keep_cell) const;
+  std::optional<double> exact_r(const Pose& p) const;
+
+  const NccModel& model_;
+  const cv::Mat& work_;
+  const LevelSearch& ls0_;
+  const SearchWindow& win_;
+  cv::Rect region_;
+  bool subpixel_;
+  bool single_angle_, single_scale_;
+  double frac_x_, frac_y_;
+  double max_turn_deg_, max_log_scale_;
+  const TemplateVariant* exact0_ = nullptr;
+  std::shared_ptr<const TemplateVariant> exact0_holder_;
+};
+
+}  // namespace multiscope::match
