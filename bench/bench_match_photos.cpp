@@ -29,6 +29,13 @@ double median(std::vector<double> v) {
 }
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+// The last search's candidates: at the top level and scored at full resolution.
+void stats_counters(benchmark::State& st, const ms::match::SearchStats& s) {
+  st.counters["top"] = s.top_level;
+  st.counters["cand_top"] = s.candidates.empty() ? 0 : s.candidates.back();
+  st.counters["cand_l0"] = s.candidates.empty() ? 0 : s.candidates.front();
+}
+
 // The photographs of the table in docs/match.md: a 128x128 model each.
 struct PhotoCase {
   const char* label;
@@ -108,9 +115,10 @@ void BM_Photo_find(benchmark::State& st) {
   const auto model = ms::match::NccModel::create(s.model, {}, mo);
   std::vector<double> t;
   bool ok = true;
+  ms::match::SearchStats stats;
   for (auto _ : st) {
     const auto t0 = Clock::now();
-    auto found = ms::match::find_matches(model, s.image, so);
+    auto found = ms::match::find_matches(model, s.image, so, &stats);
     t.push_back(ms_since(t0));
     ok = ok && found_truth(found, s);
     benchmark::DoNotOptimize(found);
@@ -120,6 +128,7 @@ void BM_Photo_find(benchmark::State& st) {
   st.counters["matchTemplate_ms"] = peer;
   st.counters["x_faster"] = peer / ours;
   st.counters["found"] = ok ? 1 : 0;
+  stats_counters(st, stats);
   st.SetLabel(c.label);
 }
 
@@ -153,9 +162,10 @@ void BM_Photo_find_itk(benchmark::State& st) {
   const auto model = ms::match::NccModel::create(s.model, {}, mo);
   std::vector<double> t;
   bool ok = true;
+  ms::match::SearchStats stats;
   for (auto _ : st) {
     const auto t0 = Clock::now();
-    auto found = ms::match::find_matches(model, s.image, so);
+    auto found = ms::match::find_matches(model, s.image, so, &stats);
     t.push_back(ms_since(t0));
     ok = ok && found_truth(found, s);
     benchmark::DoNotOptimize(found);
@@ -165,6 +175,7 @@ void BM_Photo_find_itk(benchmark::State& st) {
   st.counters["matchTemplate_ms"] = peer;
   st.counters["x_faster"] = peer / ours;
   st.counters["found"] = ok ? 1 : 0;
+  stats_counters(st, stats);
   st.SetLabel("brain 100x100 in 221x257 (ITK)");
 }
 
@@ -238,11 +249,12 @@ void BM_Photo_build_and_search_once(benchmark::State& st) {
   mo.angles = so.angles = {-180, 180};
   std::vector<double> t, build;
   bool ok = true;
+  ms::match::SearchStats stats;
   for (auto _ : st) {
     const auto t0 = Clock::now();
     const auto model = ms::match::NccModel::create(s.model, {}, mo);
     build.push_back(ms_since(t0));
-    auto found = ms::match::find_matches(model, s.image, so);
+    auto found = ms::match::find_matches(model, s.image, so, &stats);
     t.push_back(ms_since(t0));
     ok = ok && found_truth(found, s);
     benchmark::DoNotOptimize(found);
@@ -253,6 +265,7 @@ void BM_Photo_build_and_search_once(benchmark::State& st) {
   st.counters["matchTemplate_ms"] = peer;
   st.counters["x_faster"] = peer / ours;
   st.counters["found"] = ok ? 1 : 0;
+  stats_counters(st, stats);
   st.SetLabel(st.range(0) == 0 ? "400x300 in 1280x881 (aloeL)" : "848x446 in 4096x3000 (mosaic)");
 }
 
@@ -287,9 +300,10 @@ void BM_Photo_no_match(benchmark::State& st) {
   ms::match::SearchOptions so;
   std::vector<double> t;
   size_t n = 0;
+  ms::match::SearchStats stats;
   for (auto _ : st) {
     const auto t0 = Clock::now();
-    auto found = ms::match::find_matches(model, image, so);
+    auto found = ms::match::find_matches(model, image, so, &stats);
     t.push_back(ms_since(t0));
     n += found.size();
     benchmark::DoNotOptimize(found);
@@ -299,6 +313,7 @@ void BM_Photo_no_match(benchmark::State& st) {
   st.counters["matchTemplate_ms"] = peer;
   st.counters["x_faster"] = peer / ours;
   st.counters["matches"] = double(n) / double(std::max<size_t>(1, t.size()));
+  stats_counters(st, stats);
   st.SetLabel(big ? "2560x1920" : "640x480");
 }
 }  // namespace

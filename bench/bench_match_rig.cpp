@@ -28,6 +28,13 @@ double median(std::vector<double> v) {
 }
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+// The last search's candidates: at the top level and scored at full resolution.
+void stats_counters(benchmark::State& st, const ms::match::SearchStats& s) {
+  st.counters["top"] = s.top_level;
+  st.counters["cand_top"] = s.candidates.empty() ? 0 : s.candidates.back();
+  st.counters["cand_l0"] = s.candidates.empty() ? 0 : s.candidates.front();
+}
+
 struct RigScene {
   ms::track::TargetModel model;
   cv::Mat turned_35, turned_90;  // low-zoom frames, the IC at 35 and at 90 degrees
@@ -80,9 +87,10 @@ void BM_Rig_low_zoom_ic(benchmark::State& st) {
   so.min_score = double(st.range(1));
   std::vector<double> t;
   bool ok = true;
+  ms::match::SearchStats stats;
   for (auto _ : st) {
     const auto t0 = Clock::now();
-    auto found = ms::match::find_matches(model, image, so);
+    auto found = ms::match::find_matches(model, image, so, &stats);
     t.push_back(ms_since(t0));
     ok = ok &&
          (rotate ? !found.empty() && std::abs(ms::match::wrap_deg(found[0].angle_deg - 35.0)) <= 1.0 : found.empty());
@@ -94,6 +102,7 @@ void BM_Rig_low_zoom_ic(benchmark::State& st) {
   st.counters["matchTemplate_ms"] = peer[rotate];
   st.counters["x_faster"] = peer[rotate] / median(t);
   st.counters["found"] = ok ? 1 : 0;
+  stats_counters(st, stats);
   st.SetLabel(std::to_string(model.width()) + "x" + std::to_string(model.height()) +
               (rotate ? " model, -180..180" : " model, no match"));
 }

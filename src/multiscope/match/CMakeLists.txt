@@ -10,6 +10,7 @@ add_library(multiscope_match
   level_search.cpp
   candidates.cpp
   final_pose.cpp
+  pyramid_search.cpp
   ncc_search.cpp
   overlap.cpp
   placement_scan.cpp

@@ -110,7 +110,7 @@ std::vector<Candidate> search_top(const LevelSearch& ls, const std::vector<const
 }
 
 void prune(std::vector<Candidate>& cs, double thresh, int max_results, double margin, double angle_step,
-           double scale_step) {
+           double scale_step, bool weak_quota) {
   std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) { return a.r > b.r; });
   const size_t nth = std::min(cs.size(), size_t(max_results));
   // Strong: the max_results-th best stands well above the threshold, or
@@ -118,13 +118,13 @@ void prune(std::vector<Candidate>& cs, double thresh, int max_results, double ma
   const bool strong =
       nth > 0 && (cs[nth - 1].r >= thresh + kStrongMargin ||
                   (cs[nth - 1].r >= thresh && (cs.size() == nth || cs[nth - 1].r - cs[nth].r >= kClearLead)));
-  const size_t weak_quota = strong ? 0 : std::max<size_t>(kWeakCandidates, size_t(max_results));
+  const size_t weak = strong || !weak_quota ? 0 : std::max<size_t>(kWeakCandidates, size_t(max_results));
   std::vector<Candidate> kept;
-  size_t passing = 0, weak = 0;
+  size_t passing = 0, below = 0;
   for (const Candidate& c : cs) {
     if (c.r <= kInvalid) break;
     const bool passes = c.r >= thresh;
-    if (!passes && weak >= weak_quota) break;
+    if (!passes && below >= weak) break;
     bool dup = false;
     for (const Candidate& k : kept)
       if (std::abs(k.kx - c.kx) <= 1 && std::abs(k.ky - c.ky) <= 1 &&
@@ -135,7 +135,7 @@ void prune(std::vector<Candidate>& cs, double thresh, int max_results, double ma
       }
     if (dup) continue;
     kept.push_back(c);
-    (passes ? passing : weak) += 1;
+    (passes ? passing : below) += 1;
     if (kept.size() >= kMaxCandidates) break;
   }
   if (passing > kCrowd && passing > size_t(max_results)) {

@@ -18,9 +18,10 @@ std::vector<Candidate> search_top(const LevelSearch& ls, const std::vector<const
 // Keeps the candidates worth refining: one per pose, those above `thresh`
 // and, unless the scene is clearly strong (its max_results-th best well above
 // the threshold), the best few below it too: a coarse level ranks weak
-// matches poorly, and the global best must survive. Only a crowd of passing
-// candidates is thinned, by `margin` below the max_results-th best.
+// matches poorly, and the global best must survive (weak_quota = false: a
+// strong match found at full resolution already set `thresh`). Only a crowd
+// of passing candidates is thinned, by `margin` below the max_results-th best.
 void prune(std::vector<Candidate>& cs, double thresh, int max_results, double margin, double angle_step,
-           double scale_step);
+           double scale_step, bool weak_quota);
 
 }  // namespace multiscope::match

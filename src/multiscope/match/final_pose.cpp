@@ -43,7 +43,7 @@ std::optional<Pose> FinalPose::refine_from(const Pose& start, double max_shift_p
   return q;
 }
 
-Pose FinalPose::refine(const Candidate& c) const {
+Pose FinalPose::refine(const Candidate& c, bool fallback) const {
   const ModelLevel& l0 = model_.level(0);
   Pose p{c.kx + frac_x_ + c.sx, c.ky + frac_y_ + c.sy, c.angle, c.scale};
   if (c.k >= 0 && !single_angle_) p.angle_deg = c.angle + c.sa * l0.angle_step_deg;
@@ -52,7 +52,7 @@ Pose FinalPose::refine(const Candidate& c) const {
   const Pose grid{c.kx + frac_x_, c.ky + frac_y_, p.angle_deg, p.scale};
   if (auto q = refine_from(p, c.predicted ? 2.5 : 1.5, grid, !c.predicted)) {
     p = *q;
-  } else if (c.predicted) {
+  } else if (c.predicted && fallback) {
     // The refiner did not converge from the prediction: the discrete climb
     // with the model turned to the predicted pose, then the refiner again.
     Candidate at = c;
@@ -85,8 +85,8 @@ std::optional<double> FinalPose::exact_r(const Pose& p) const {
   return exact_ncc(rm, work_, left, top);
 }
 
-std::optional<Match> FinalPose::finish(const Candidate& c) const {
-  Pose p = subpixel_ ? refine(c) : Pose{c.kx + frac_x_, c.ky + frac_y_, c.angle, c.scale};
+std::optional<Match> FinalPose::finish(const Candidate& c, bool fallback) const {
+  Pose p = subpixel_ ? refine(c, fallback) : Pose{c.kx + frac_x_, c.ky + frac_y_, c.angle, c.scale};
   p.angle_deg = wrap_deg(win_.clamp_angle(p.angle_deg));
   if (single_angle_) p.angle_deg = win_.angles.min_deg;
   p.scale = single_scale_ ? win_.scales.min : win_.clamp_scale(p.scale);

@@ -19,11 +19,14 @@ class FinalPose {
             cv::Rect region, bool subpixel);
 
   // The match of a level-0 candidate (in work's coordinates), before the
-  // minimum score is applied; nothing when it cannot be scored.
-  std::optional<Match> finish(const Candidate& c) const;
+  // minimum score is applied; nothing when it cannot be scored. A predicted
+  // candidate whose refinement does not converge is climbed discretely with
+  // the model turned to its pose, unless `fallback` is false (it is then
+  // scored where it was predicted).
+  std::optional<Match> finish(const Candidate& c, bool fallback = true) const;
 
  private:
-  Pose refine(const Candidate& c) const;
+  Pose refine(const Candidate& c, bool fallback) const;
   std::optional<Pose> refine_from(const Pose& start, double max_shift_px, const Pose& cell, bool keep_cell) const;
   std::optional<double> exact_r(const Pose& p) const;
 

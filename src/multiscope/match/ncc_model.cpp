@@ -24,6 +24,13 @@ constexpr int kMinTopPixels = 64;
 // A level whose contrast fell below this share of level 0's carries too little
 // of the model to start a search from (fine periodic texture averages away).
 constexpr double kMinTopContrast = 0.2;
+// A level of fewer pixels may still be the top when it kept its contrast:
+// pixels x contrast^2 (the signal its correlations rest on) at least this.
+// A sharp-edged part (the low zoom's 84x54 IC: 60 pixels at 62 % contrast)
+// qualifies; fine texture (a 56x56 random texture: 49 at 33 %) does not. The
+// top level's exhaustive scan costs 32 times less per level.
+constexpr int kMinSharpTopPixels = 48;
+constexpr double kMinSharpTopSignal = 20.0;
 // Level 0 keeps precomputed rotations only for narrow ranges; wide ranges
 // rotate the model on demand at the one angle the coarser levels found.
 constexpr int kMaxPrecomputedLevel0Angles = 64;
@@ -104,7 +111,7 @@ std::shared_ptr<const TemplateVariant> ModelLevel::variant(int k, int j, bool sc
 struct NccModel::Data {
   cv::Mat image, mask;
   ModelOptions options;
-  int top = 0;
+  int top = 0, sharp_top = 0;
   std::vector<ModelLevel> levels;
   PoseRefiner refiner;
   RotatedScorer scorer;
@@ -143,20 +150,24 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
     if (s.count < 4 || s.stddev <= 1e-6) break;
     vals.push_back(v), masks.push_back(m), stats.push_back(s);
   }
-  int auto_top = 0;
-  for (int l = 1; l < int(vals.size()); ++l)
-    if (stats[l].count >= kMinTopPixels && stats[l].stddev >= kMinTopContrast * s0.stddev) auto_top = l;
+  int auto_top = 0, sharp_top = 0;
+  for (int l = 1; l < int(vals.size()); ++l) {
+    const double c = stats[l].stddev / s0.stddev;
+    if (stats[l].count >= kMinTopPixels && c >= kMinTopContrast) auto_top = l;
+    if (stats[l].count >= kMinSharpTopPixels && double(stats[l].count) * c * c >= kMinSharpTopSignal) sharp_top = l;
+  }
   if (options.max_level < -1) throw InputError("model max level: must be -1 (automatic) or >= 0");
   if (options.max_level >= int(vals.size()))
     throw InputError("model max level: " + std::to_string(options.max_level) + " is too coarse for a " +
                      std::to_string(d->image.cols) + "x" + std::to_string(d->image.rows) + " model (at most " +
                      std::to_string(int(vals.size()) - 1) + ")");
   d->top = options.max_level >= 0 ? options.max_level : auto_top;
+  d->sharp_top = options.max_level >= 0 ? options.max_level : std::max(auto_top, sharp_top);
 
   const double cx0 = (d->image.cols - 1) / 2.0, cy0 = (d->image.rows - 1) / 2.0;
   auto budget = std::make_shared<std::atomic<int64_t>>(kVariantBudgetBytes);
-  d->levels.reserve(size_t(d->top) + 1);  // ModelLevel moves may copy (cv::Mat's move is not noexcept)
-  for (int l = 0; l <= d->top; ++l) {
+  d->levels.reserve(size_t(d->sharp_top) + 1);  // ModelLevel moves may copy (cv::Mat's move is not noexcept)
+  for (int l = 0; l <= d->sharp_top; ++l) {
     ModelLevel lv;
     lv.level = l;
     lv.values = vals[l];
@@ -172,8 +183,8 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
     lv.scales = level_scales(options.scales, lv.scale_step);
     const size_t n = lv.angles_deg.size() * lv.scales.size();
     lv.on_demand = l == 0 && l<d->top&& int(n)> kMaxPrecomputedLevel0Angles;
-    if (l == d->top) {
-      // The top level is searched exhaustively: every variant, in both forms.
+    if (l == d->top || l == d->sharp_top) {
+      // The top levels are searched exhaustively: every variant, in both forms.
       for (double sc : lv.scales)
         for (double a : lv.angles_deg)
           lv.variants.push_back(
@@ -196,6 +207,7 @@ const cv::Mat& NccModel::image() const { return d_->image; }
 const cv::Mat& NccModel::mask() const { return d_->mask; }
 const ModelOptions& NccModel::options() const { return d_->options; }
 int NccModel::top_level() const { return d_->top; }
+int NccModel::sharp_top_level() const { return d_->sharp_top; }
 const ModelLevel& NccModel::level(int l) const { return d_->levels.at(size_t(l)); }
 const PoseRefiner& NccModel::refiner() const { return d_->refiner; }
 const RotatedScorer& NccModel::scorer() const { return d_->scorer; }

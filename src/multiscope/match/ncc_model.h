@@ -19,7 +19,7 @@ namespace multiscope::match {
 struct ModelOptions {
   AngleRange angles;   // the angles the model will be searched over
   ScaleRange scales;   // the scales it will be searched over (1:1 = none)
-  int max_level = -1;  // top pyramid level; -1 = automatic (coarsest with >= 64 model pixels)
+  int max_level = -1;  // top pyramid level; -1 = automatic (coarsest with >= 64 model pixels, docs/match.md)
 };
 
 // One pyramid level of the model.
@@ -75,6 +75,10 @@ class NccModel {
   const cv::Mat& mask() const;   // 8-bit, 255 = model pixel
   const ModelOptions& options() const;
   int top_level() const;  // the automatic (or requested) top level
+  // A coarser top level that a sharp-edged model's searches for matches of
+  // r >= 0.5 start from (its few pixels kept their contrast); top_level()
+  // when there is none. Weak matches need the finer top's ranking.
+  int sharp_top_level() const;
   const ModelLevel& level(int l) const;
   const PoseRefiner& refiner() const;
   // Eq. 3.4 of the full-resolution model at any angle (the final score).

@@ -8,24 +8,13 @@
 #include "multiscope/common/error.h"
 #include "multiscope/image/grey.h"
 #include "multiscope/image/pyramid.h"
-#include "multiscope/match/candidates.h"
-#include "multiscope/match/final_pose.h"
 #include "multiscope/match/overlap.h"
+#include "multiscope/match/pyramid_search.h"
 
 namespace multiscope::match {
 
 namespace {
 
-// A candidate must keep r >= r_min * kLevelDecay^level at coarse levels, where
-// blur and the angle step lower the score of a true match.
-constexpr double kLevelDecay = 0.9;
-// When a crowd of candidates passes (a periodic scene), those further than
-// this (plus kMarginPerLevel per level) below the max_results-th best are
-// dropped; the margin is wide so that the global best survives.
-constexpr double kMarginBase = 0.1;
-constexpr double kMarginPerLevel = 0.05;
-// Top-level maxima this far below the threshold are not candidates at all.
-constexpr double kTopFloorBelowThreshold = 0.3;
 constexpr double kPi = 3.14159265358979323846;
 
 std::string rect_text(const cv::Rect& r) {
@@ -67,160 +56,6 @@ cv::Rect checked_region(const NccModel& model, const cv::Mat& image, const Searc
                      std::to_string(model.height()) + " model inside the " + std::to_string(image.cols) + "x" +
                      std::to_string(image.rows) + " image (its centre must lie in the region)");
   return region;
-}
-
-// The image side of one search: the crop the region can reach, its box
-// pyramid (levels padded for the kernel) and the level the search starts at.
-struct Frame {
-  cv::Rect region, crop;  // image coordinates
-  cv::Mat work;           // image(crop)
-  std::vector<cv::Mat> pyr;
-  std::vector<LevelImage> levels;
-  int top = 0;
-
-  cv::Rect region_in_work() const { return region - crop.tl(); }
-  // Continuous centre interval of the region at level l.
-  cv::Rect2d centre_box(int l) const {
-    const cv::Rect r = region_in_work();
-    if (l == 0) return cv::Rect2d(r.x, r.y, r.width, r.height);
-    const double x0 = image::from_level0(r.x - 0.5, l), x1 = image::from_level0(r.x + r.width - 0.5, l);
-    const double y0 = image::from_level0(r.y - 0.5, l), y1 = image::from_level0(r.y + r.height - 0.5, l);
-    return cv::Rect2d(x0, y0, x1 - x0, y1 - y0);
-  }
-};
-
-Frame make_frame(const NccModel& model, const cv::Mat& image, const SearchOptions& opt, const cv::Rect& region) {
-  Frame f;
-  f.region = region;
-  // Crop to what the region can reach: a tracking window costs what it covers.
-  const int top_req = opt.top_level >= 0 ? opt.top_level : model.top_level();
-  const int reach = int(std::ceil(std::hypot(model.width(), model.height()) / 2.0 * opt.scales.max)) + (2 << top_req);
-  f.crop = cv::Rect(region.x - reach, region.y - reach, region.width + 2 * reach, region.height + 2 * reach) &
-           cv::Rect(0, 0, image.cols, image.rows);
-  f.work = image(f.crop);
-  f.pyr.push_back(f.work);
-  for (int l = 1; l <= top_req; ++l) {
-    cv::Mat half;
-    image::box_halve(f.pyr.back(), half);
-    if (half.empty()) break;
-    f.pyr.push_back(half);
-  }
-  // Start at the coarsest level where the model (some variant of it) fits.
-  auto fits = [&](int l) {
-    const ModelLevel& ml = model.level(l);
-    const cv::Mat& p = f.pyr[size_t(l)];
-    if (ml.variants.empty()) return ml.values.cols <= p.cols && ml.values.rows <= p.rows;
-    for (const auto& v : ml.variants)
-      if (v.width <= p.cols && v.height <= p.rows) return true;
-    return false;
-  };
-  f.top = std::min(top_req, int(f.pyr.size()) - 1);
-  while (f.top > 0 && !fits(f.top)) --f.top;
-  for (int l = 0; l <= f.top; ++l) {
-    const cv::Mat& m = f.pyr[size_t(l)];
-    f.levels.push_back({m, l == 0 ? image.dataend : m.dataend, m.cols, m.rows});
-  }
-  return f;
-}
-
-struct Search {
-  const NccModel& model;
-  const Frame& frame;
-  const SearchWindow& win;
-  const SearchOptions& opt;
-  double r_min;
-  CorrSumsFn fn;
-  SearchStats* stats;
-
-  double thresh(int l) const { return r_min * std::pow(kLevelDecay, l); }
-  double margin(int l) const { return kMarginBase + kMarginPerLevel * l; }
-  void count(int l, size_t n) const {
-    if (stats) stats->candidates[size_t(l)] = int(n);
-  }
-};
-
-std::vector<Candidate> top_candidates(const Search& s) {
-  const int top = s.frame.top;
-  const ModelLevel& ml = s.model.level(top);
-  const LevelSearch ls(ml, s.frame.levels[size_t(top)], s.frame.centre_box(top), top == 0, s.win, s.fn);
-  // The model's top level keeps its variants; a coarser top level than the
-  // image allows makes them here (small images only).
-  std::vector<std::shared_ptr<const TemplateVariant>> held;
-  std::vector<const TemplateVariant*> vars;
-  for (int j = 0; j < ml.scale_count(); ++j)
-    for (int k = 0; k < ml.angle_count(); ++k) {
-      held.push_back(ml.variant(k, j, true));
-      vars.push_back(held.back().get());
-    }
-  const float floor_r = float(std::max(0.0, s.thresh(top) - kTopFloorBelowThreshold));
-  std::vector<Candidate> cands = search_top(ls, vars, s.frame.levels[size_t(top)].mat, floor_r);
-  s.count(top, cands.size());
-  prune(cands, s.thresh(top), s.opt.max_results, s.margin(top), ml.angle_step_deg, ml.scale_step);
-  return cands;
-}
-
-// A coarse candidate's pose predicted at the next finer level (keys double).
-Candidate predict(const Candidate& c, const ModelLevel& coarse, const ModelLevel& fine, const LevelSearch& ls,
-                  const SearchWindow& win) {
-  const double cfx = coarse.center_x - std::floor(coarse.center_x), cfy = coarse.center_y - std::floor(coarse.center_y);
-  const double cx = 2.0 * (c.kx + cfx + c.sx) + 0.5, cy = 2.0 * (c.ky + cfy + c.sy) + 0.5;
-  const double angle = win.clamp_angle(c.angle + c.sa * (c.k >= 0 ? coarse.angle_step_deg : 0.0));
-  const double scale = win.clamp_scale(c.scale * std::exp(c.ss * (c.k >= 0 ? coarse.scale_step : 0.0)));
-  Candidate start;
-  start.kx = int(std::lround(cx - ls.frac_x()));
-  start.ky = int(std::lround(cy - ls.frac_y()));
-  ls.clamp_key(start.kx, start.ky);
-  start.r = c.r;
-  if (fine.on_demand) {
-    // Wide range at full resolution: no stored rotations. The pose refiner
-    // starts from this prediction (FinalPose falls back to the discrete climb).
-    start.k = -1, start.j = -1;
-    start.angle = angle, start.scale = scale;
-    start.sx = cx - ls.frac_x() - start.kx;
-    start.sy = cy - ls.frac_y() - start.ky;
-    start.predicted = true;
-    return start;
-  }
-  start.k = fine.nearest_angle(angle);
-  if (!ls.valid_k(start.k)) start.k = fine.nearest_angle(win.clamp_angle(angle));
-  start.j = fine.nearest_scale(scale);
-  if (!ls.valid_j(start.j)) start.j = fine.nearest_scale(win.clamp_scale(scale));
-  return start;
-}
-
-// Carries the candidates from level l + 1 to level l: predicted, climbed, pruned.
-std::vector<Candidate> refine_level(const Search& s, int l, const std::vector<Candidate>& cands) {
-  const ModelLevel& coarse = s.model.level(l + 1);
-  const ModelLevel& fine = s.model.level(l);
-  const LevelSearch ls(fine, s.frame.levels[size_t(l)], s.frame.centre_box(l), l == 0, s.win, s.fn);
-  LevelVariants variants(fine);
-  const VariantFn fn = variants.fn();
-  std::vector<Candidate> next;
-  for (const Candidate& c : cands) {
-    const Candidate start = predict(c, coarse, fine, ls, s.win);
-    if (start.predicted)
-      next.push_back(s.opt.subpixel ? start : climb_on_demand(ls, start));
-    else
-      next.push_back(climb(ls, fn, start));
-  }
-  s.count(l, next.size());
-  if (l == 0 && fine.on_demand && s.opt.subpixel) return next;  // scored at full resolution, after refinement
-  prune(next, s.thresh(l), l == 0 ? 1 << 30 : s.opt.max_results, s.margin(l), fine.angle_step_deg, fine.scale_step);
-  return next;
-}
-
-std::vector<Match> finish_all(const Search& s, const std::vector<Candidate>& cands) {
-  const Frame& f = s.frame;
-  const LevelSearch ls0(s.model.level(0), f.levels[0], f.centre_box(0), true, s.win, s.fn);
-  const FinalPose final_pose(s.model, f.top, f.work, ls0, s.win, f.region_in_work(), s.opt.subpixel);
-  std::vector<Match> found;
-  for (const Candidate& c : cands) {
-    auto m = final_pose.finish(c);
-    if (!m || m->score + 1e-9 < s.opt.min_score) continue;
-    m->x += f.crop.x, m->y += f.crop.y;
-    found.push_back(*m);
-  }
-  return found;
 }
 
 // The centre pixels where a w x h support box (offset in the model as given)
@@ -277,13 +112,8 @@ std::vector<Match> find_matches(const NccModel& model, const cv::Mat& image_in, 
   validate_options(model, image, opt);
   const cv::Rect region = checked_region(model, image, opt);
   const Frame frame = make_frame(model, image, opt, region);
-  const SearchWindow win{opt.angles, opt.scales};
-  if (stats) *stats = SearchStats{frame.top, std::vector<int>(size_t(frame.top) + 1, 0), 0};
-  const Search s{model, frame, win, opt, std::sqrt(opt.min_score / 100.0), best_corr_sums(), stats};
-
-  std::vector<Candidate> cands = top_candidates(s);
-  for (int l = frame.top - 1; l >= 0; --l) cands = refine_level(s, l, cands);
-  return suppress_overlaps(finish_all(s, cands), model.width(), model.height(), opt.max_overlap, opt.max_results);
+  return suppress_overlaps(pyramid_search(model, frame, opt, stats), model.width(), model.height(), opt.max_overlap,
+                           opt.max_results);
 }
 
 }  // namespace multiscope::match
