@@ -67,6 +67,7 @@ class PyramidSearch {
   Candidate carry(const Candidate& c, int l);
   std::vector<Candidate> refine_level(int l, const std::vector<Candidate>& cands);
   void probe(std::vector<Candidate>& cands);
+  bool probed_pose(const Candidate& c, int l) const;
   void finish_all(std::vector<Candidate> cands);
   void finish(const Candidate& c, bool fallback = true);
   bool near_found(const Candidate& c) const;
@@ -80,9 +81,10 @@ class PyramidSearch {
   const CorrSumsFn fn_;
   std::vector<Level> levels_;  // 0 .. top - 1
   std::unique_ptr<FinalPose> final_;
-  bool exact0_ = false;       // level 0 is the unresampled model: its discrete r is the final r
-  std::vector<Match> found_;  // passing matches, work coordinates
-  double bar_ = 0;            // r of the max_results-th distinct found match (0: not that many)
+  bool exact0_ = false;                         // level 0 is the unresampled model: its discrete r is the final r
+  std::vector<Match> found_;                    // passing matches, work coordinates
+  std::vector<std::vector<Candidate>> probed_;  // per level, the poses the finished probes climbed to
+  double bar_ = 0;                              // r of the max_results-th distinct found match (0: not that many)
 };
 
 PyramidSearch::PyramidSearch(const NccModel& model, const Frame& frame, const SearchOptions& opt, SearchStats* stats)
@@ -167,10 +169,16 @@ Candidate PyramidSearch::carry(const Candidate& c, int l) {
 std::vector<Candidate> PyramidSearch::refine_level(int l, const std::vector<Candidate>& cands) {
   const ModelLevel& fine = model_.level(l);
   std::vector<Candidate> next;
-  for (const Candidate& c : cands) next.push_back(carry(c, l));
+  for (const Candidate& c : cands) {
+    const Candidate d = carry(c, l);
+    if (!probed_pose(d, l)) next.push_back(d);
+  }
   if (l > 0) count(l, next.size());                            // level 0 counts what it finishes
   if (l == 0 && fine.on_demand && opt_.subpixel) return next;  // scored at full resolution, after refinement
-  prune(next, thresh(l), l == 0 ? 1 << 30 : opt_.max_results, margin(l), fine.angle_step_deg, fine.scale_step, true);
+  // Once the bar is set, its slack is what keeps a poorly ranked better
+  // match: the few best below the threshold are not kept as well.
+  prune(next, thresh(l), l == 0 ? 1 << 30 : opt_.max_results, margin(l), fine.angle_step_deg, fine.scale_step,
+        bar_ == 0);
   return next;
 }
 
@@ -191,6 +199,19 @@ bool PyramidSearch::near_found(const Candidate& c) const {
   return false;
 }
 
+// True when a finished probe climbed to the same pose at level l (prune's
+// test for one pose): a candidate there would be refined into the same match.
+bool PyramidSearch::probed_pose(const Candidate& c, int l) const {
+  if (size_t(l) >= probed_.size()) return false;
+  const ModelLevel& ml = model_.level(l);
+  for (const Candidate& p : probed_[size_t(l)])
+    if (std::abs(p.kx - c.kx) <= 1 && std::abs(p.ky - c.ky) <= 1 &&
+        std::abs(wrap_deg(p.angle - c.angle)) <= 1.5 * ml.angle_step_deg + 1e-9 &&
+        std::abs(std::log(p.scale / c.scale)) <= 1.5 * ml.scale_step + 1e-9)
+      return true;
+  return false;
+}
+
 void PyramidSearch::finish(const Candidate& c, bool fallback) {
   auto m = final_->finish(c, fallback);
   if (stats_) ++stats_->candidates[0];
@@ -206,11 +227,14 @@ void PyramidSearch::finish(const Candidate& c, bool fallback) {
 // A probe that falls under a level's threshold goes back to the others.
 void PyramidSearch::probe(std::vector<Candidate>& cands) {
   int probes = 0;
+  probed_.assign(size_t(frame_.top), {});
   for (size_t i = 0; i < cands.size() && probes < kMaxProbes && bar_ == 0;) {
+    std::vector<Candidate> path(size_t(frame_.top));
     Candidate c = cands[i];
     bool kept = true;
     for (int l = frame_.top - 1; l >= 0 && kept; --l) {
       c = carry(c, l);
+      path[size_t(l)] = c;
       kept = c.predicted || c.r >= thresh(l);
     }
     ++probes;
@@ -219,6 +243,8 @@ void PyramidSearch::probe(std::vector<Candidate>& cands) {
       continue;
     }
     finish(c);
+    for (int l = 0; l < frame_.top; ++l)
+      if (!path[size_t(l)].predicted) probed_[size_t(l)].push_back(path[size_t(l)]);
     cands.erase(cands.begin() + std::ptrdiff_t(i));
   }
   if (stats_) stats_->probed = probes;
