@@ -26,14 +26,34 @@ class ScoreVolume {
         ky0_(ky_min),
         gw_(kx_max - kx_min + 3),
         gh_(ky_max - ky_min + 3),
-        v_(size_t(n) * gw_ * gh_, float(kInvalid)) {}
-  float& at(int i, int kx, int ky) {
-    return v_[(size_t(i) * gh_ + size_t(ky - ky0_ + 1)) * gw_ + size_t(kx - kx0_ + 1)];
+        v_(size_t(n) * gw_ * gh_, float(kInvalid)),
+        m_(v_.size(), float(kInvalid)),
+        rows_(size_t(gw_) * gh_, float(kInvalid)) {}
+  float& at(int i, int kx, int ky) { return v_[index(i, kx, ky)]; }
+  // The greatest r of the 3x3 keys round (kx, ky) in variant i's plane
+  // (once make_max(i) has run).
+  float max3(int i, int kx, int ky) const { return m_[index(i, kx, ky)]; }
+  // Separable: each row's running maximum of three, then three rows'.
+  void make_max(int i) {
+    const size_t p = size_t(i) * gw_ * gh_;
+    for (int y = 0; y < gh_; ++y) {
+      const float* v = &v_[p + size_t(y) * gw_];
+      float* o = &rows_[size_t(y) * gw_];
+      for (int x = 1; x + 1 < gw_; ++x) o[x] = std::max(v[x - 1], std::max(v[x], v[x + 1]));
+    }
+    for (int y = 1; y + 1 < gh_; ++y) {
+      const float *a = &rows_[size_t(y - 1) * gw_], *b = &rows_[size_t(y) * gw_], *c = &rows_[size_t(y + 1) * gw_];
+      float* o = &m_[p + size_t(y) * gw_];
+      for (int x = 0; x < gw_; ++x) o[x] = std::max(a[x], std::max(b[x], c[x]));
+    }
   }
 
  private:
+  size_t index(int i, int kx, int ky) const {
+    return (size_t(i) * gh_ + size_t(ky - ky0_ + 1)) * gw_ + size_t(kx - kx0_ + 1);
+  }
   int kx0_, ky0_, gw_, gh_;
-  std::vector<float> v_;
+  std::vector<float> v_, m_, rows_;
 };
 
 // The neighbours in angle (and scale) of variant i: -1 where there is none.
@@ -67,6 +87,8 @@ std::vector<Candidate> search_top(const LevelSearch& ls, const std::vector<const
   std::vector<Candidate> out;
   if (kx_min > kx_max) return out;
   ScoreVolume vol(n, kx_min, kx_max, ky_min, ky_max);
+  std::vector<char> x_ok(size_t(kx_max - kx_min + 1));
+  for (int kx = kx_min; kx <= kx_max; ++kx) x_ok[size_t(kx - kx_min)] = ls.x_allowed(kx);
   const ScanImage scan = make_scan_image(img8);
   std::vector<float> block;
   for (int i = 0; i < n; ++i) {
@@ -77,24 +99,24 @@ std::vector<Candidate> search_top(const LevelSearch& ls, const std::vector<const
     const int nx = r[1] - r[0] + 1;
     block.resize(size_t(nx) * (r[3] - r[2] + 1));
     scan_placements(scan, v, r[0] - fx, r[1] - fx, r[2] - fy, r[3] - fy, block.data());
-    for (int ky = r[2]; ky <= r[3]; ++ky)
+    for (int ky = r[2]; ky <= r[3]; ++ky) {
+      if (!ls.y_allowed(ky)) continue;
       for (int kx = r[0]; kx <= r[1]; ++kx)
-        vol.at(i, kx, ky) = ls.centre_allowed(kx, ky) ? block[size_t(ky - r[2]) * nx + (kx - r[0])] : float(kInvalid);
+        if (x_ok[size_t(kx - kx_min)]) vol.at(i, kx, ky) = block[size_t(ky - r[2]) * nx + (kx - r[0])];
+    }
+    vol.make_max(i);
   }
+  // A peak: no neighbour in its own plane or the neighbouring angles' and
+  // scales' (3x3 keys each) holds a greater r.
   for (int i = 0; i < n; ++i) {
     if (!usable(i)) continue;
     const std::array<int, 4> nb = neighbours(ls, i);
     for (int ky = ky_min; ky <= ky_max; ++ky)
       for (int kx = kx_min; kx <= kx_max; ++kx) {
         const float r = vol.at(i, kx, ky);
-        if (r < floor_r) continue;
+        if (r < floor_r || r < vol.max3(i, kx, ky)) continue;
         bool peak = true;
-        for (int dy = -1; dy <= 1 && peak; ++dy)
-          for (int dx = -1; dx <= 1 && peak; ++dx) {
-            if ((dx || dy) && vol.at(i, kx + dx, ky + dy) > r) peak = false;
-            for (int q : nb)
-              if (q >= 0 && vol.at(q, kx + dx, ky + dy) > r) peak = false;
-          }
+        for (int q : nb) peak = peak && (q < 0 || r >= vol.max3(q, kx, ky));
         if (!peak) continue;
         Candidate c;
         c.kx = kx, c.ky = ky, c.k = i % nk, c.j = i / nk, c.r = r;

@@ -48,13 +48,22 @@ LevelSearch::LevelSearch(const ModelLevel& ml, const LevelImage& img, cv::Rect2d
   for (size_t j = 0; j < scale_ok_.size(); ++j) scale_ok_[j] = win.scale_in(ml.scales[j], ml.scale_step / 2);
 }
 
-bool LevelSearch::centre_allowed(int kx, int ky) const {
-  const double cx = kx + frac_x_, cy = ky + frac_y_;
+bool LevelSearch::x_allowed(int kx) const {
+  const double cx = kx + frac_x_;
   if (exact_) {
-    const double px = std::floor(cx + 0.5), py = std::floor(cy + 0.5);
-    return px >= box_.x && px < box_.x + box_.width && py >= box_.y && py < box_.y + box_.height;
+    const double px = std::floor(cx + 0.5);
+    return px >= box_.x && px < box_.x + box_.width;
   }
-  return cx >= box_.x - 1 && cx <= box_.x + box_.width + 1 && cy >= box_.y - 1 && cy <= box_.y + box_.height + 1;
+  return cx >= box_.x - 1 && cx <= box_.x + box_.width + 1;
+}
+
+bool LevelSearch::y_allowed(int ky) const {
+  const double cy = ky + frac_y_;
+  if (exact_) {
+    const double py = std::floor(cy + 0.5);
+    return py >= box_.y && py < box_.y + box_.height;
+  }
+  return cy >= box_.y - 1 && cy <= box_.y + box_.height + 1;
 }
 
 double LevelSearch::eval(const TemplateVariant& v, int kx, int ky) const {

@@ -68,8 +68,10 @@ class LevelSearch {
   bool scale_ok(int j) const { return scale_ok_[size_t(j)]; }
   const ModelLevel& level() const { return ml_; }
 
-  // True when the region admits a centre at this key.
-  bool centre_allowed(int kx, int ky) const;
+  // True when the region admits a centre at this key (the test is one per axis).
+  bool centre_allowed(int kx, int ky) const { return x_allowed(kx) && y_allowed(ky); }
+  bool x_allowed(int kx) const;
+  bool y_allowed(int ky) const;
   // r of variant v centred at the key; kInvalid off the image or the region.
   double eval(const TemplateVariant& v, int kx, int ky) const;
   // The kernel's sums for variant v with its box's top-left at (x, y).
