@@ -16,6 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 const char* kOpencvDoc = "usr/share/doc/opencv-doc/opencv4/html";
+const char* kOpencvData = "usr/share/doc/opencv-doc/examples/data";
 const char* kSkimage = "usr/lib/python3/dist-packages/skimage/data";
 
 using ::multiscope::testing::read_testdata_or_empty;
@@ -120,6 +121,51 @@ TEST(RealPeriodicNoise, PhotosWithoutPeriodicNoiseAreLeftAlone) {
   }
   if (ran == 0)
     GTEST_SKIP() << (::multiscope::testing::testdata_root() / kSkimage).string() << " is absent: run `make testdata`";
+}
+
+// Stripes along the rows or the columns (line noise, an analogue grabber's hum
+// bars) and gratings a degree or less off the axes, from 3 px periods down to
+// 0.06 cycles/px, on real photographs: notch:auto removes them as it removes
+// the other angles. The photographs are brought to grey levels 25..229 first
+// so that the stripes (amplitude 20) do not clip: a clipped stripe is no
+// longer periodic, and its loss would be the clipping's.
+TEST(RealPeriodicNoise, AxisAlignedStripesAreRemoved) {
+  struct Photo {
+    const char *dir, *name;
+  };
+  const Photo photos[] = {{kSkimage, "camera.png"},          {kSkimage, "coffee.png"},    {kSkimage, "chelsea.png"},
+                          {kSkimage, "motorcycle_left.png"}, {kOpencvData, "fruits.jpg"}, {kOpencvData, "baboon.jpg"},
+                          {kOpencvData, "starry_night.jpg"}};
+  const double angles[] = {0.0, 90.0, 0.5, 1.0, 89.0, 89.5, 179.0};
+  const double periods[] = {3.0, 5.0, 9.0, 1.0 / 0.06};
+  int ran = 0;
+  double worst = 1e9;
+  for (const Photo& ph : photos) {
+    cv::Mat img = read_or_empty(ph.dir, ph.name);
+    if (img.empty()) continue;
+    ++ran;
+    img.convertTo(img, CV_8U, 0.8, 25);
+    {  // no stripes: left alone
+      Pipeline p = Pipeline::parse("notch:auto", FftPlanning::estimate);
+      EXPECT_GE(cv::PSNR(p.apply(img), img), 40.0) << ph.name;
+    }
+    double least = 1e9;
+    for (double a : angles)
+      for (double period : periods) {
+        const cv::Mat noisy = testing::add_gratings(img, {{20.0, period, a, 0.7}});
+        Pipeline p = Pipeline::parse("notch:auto", FftPlanning::estimate);
+        std::vector<StepReport> r;
+        const cv::Mat out = p.apply(noisy, &r);
+        const double gain = cv::PSNR(out, img) - cv::PSNR(noisy, img);
+        least = std::min(least, gain);
+        EXPECT_GE(gain, 15.0) << ph.name << ": stripes at " << a << " deg, period " << period << " px, "
+                              << r[0].peaks.size() << " peaks";
+      }
+    std::cout << "[ figures  ] " << ph.name << ": axis-aligned stripes, least PSNR gain " << least << " dB\n";
+    worst = std::min(worst, least);
+  }
+  if (ran == 0) GTEST_SKIP() << "the photographs are absent: run `make testdata`";
+  RecordProperty("axis_stripes_least_gain_db", std::to_string(worst));
 }
 
 }  // namespace

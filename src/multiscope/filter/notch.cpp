@@ -29,20 +29,32 @@ std::vector<float> certainty(int n) {
   return c;
 }
 
-// dst = the mean of each 3x3 neighbourhood of src (reflected border), one
-// vectorisable pass (cv::blur is slow on float).
-void box3_mean(const cv::Mat& src, cv::Mat& dst) {
-  const int h = src.rows, w = src.cols;
-  dst.create(h, w, CV_32F);
-  std::vector<float> t(w + 2);
+// dst = the mean of each 3x3 neighbourhood of a half spectrum src (rows:
+// the transform's h rows, cols: w/2 + 1) of a transform w wide, with the
+// spectrum's own neighbours: rows wrap round, and left of column 0 (right of
+// column w/2) lie the conjugates, (-k, -l). A mirror or replicated border
+// there would make the power on the axes lopsided, so that a peak on or next
+// to an axis (stripes along the rows or columns) is not the maximum of its
+// neighbourhood. One vectorisable pass (cv::blur is slow on float).
+void spectral_box3_mean(const cv::Mat& src, cv::Mat& dst, int w) {
+  const int h = src.rows, hw = src.cols;
+  dst.create(h, hw, CV_32F);
+  cv::Mat ext(h + 2, hw + 2, CV_32F);  // one bin round, in spectral order
+  for (int y = -1; y <= h; ++y) {
+    const int l = ((y % h) + h) % h, lc = (h - l) % h;  // the row and its conjugate row
+    float* o = ext.ptr<float>(y + 1);
+    std::copy_n(src.ptr<float>(l), hw, o + 1);
+    o[0] = src.at<float>(lc, std::min(1, hw - 1));       // (-1, l) = conj (1, -l)
+    o[hw + 1] = src.at<float>(lc, std::max(0, w - hw));  // (w/2 + 1, l) = conj (w - w/2 - 1, -l)
+  }
+  std::vector<float> t(hw + 2);
   for (int y = 0; y < h; ++y) {
-    const float* a = src.ptr<float>(y > 0 ? y - 1 : 0);
-    const float* b = src.ptr<float>(y);
-    const float* c = src.ptr<float>(y + 1 < h ? y + 1 : h - 1);
-    for (int x = 0; x < w; ++x) t[x + 1] = a[x] + b[x] + c[x];
-    t[0] = t[1], t[w + 1] = t[w];
+    const float* a = ext.ptr<float>(y);
+    const float* b = ext.ptr<float>(y + 1);
+    const float* c = ext.ptr<float>(y + 2);
+    for (int x = 0; x < hw + 2; ++x) t[x] = a[x] + b[x] + c[x];
     float* o = dst.ptr<float>(y);
-    for (int x = 0; x < w; ++x) o[x] = (t[x] + t[x + 1] + t[x + 2]) * (1.f / 9.f);
+    for (int x = 0; x < hw; ++x) o[x] = (t[x] + t[x + 1] + t[x + 2]) * (1.f / 9.f);
   }
 }
 
@@ -167,7 +179,7 @@ struct NotchFilter::Padded {
     // The power of one bin of noise scatters like an exponential variable,
     // so that among 10^5 bins some stand 13 dB above the mean by chance; the
     // mean of 3x3 bins scatters far less, and a peak keeps most of its power.
-    box3_mean(power, logpow);
+    spectral_box3_mean(power, logpow, transform.width);
     cv::log(logpow, logpow);
     return find_peaks(logpow, transform, image, o, width_bins, background);
   }
