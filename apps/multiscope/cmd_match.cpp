@@ -27,7 +27,7 @@ cv::Rect parse_region(const std::string& s) {
 }
 
 struct MatchArgs {
-  std::string model, image, mask, angles = "0:0", region, save_model;
+  std::string model, image, mask, angles = "0:0", scales = "1:1", region, save_model;
   double min_score = 50, max_overlap = 0.5;
   int max_results = 1, repeat = 1, top_level = -1;
   bool json = false, no_subpixel = false;
@@ -36,6 +36,7 @@ struct MatchArgs {
 void run_match(const MatchArgs& a) {
   match::SearchOptions so;
   so.angles = match::parse_angle_range(a.angles, "--angles");
+  so.scales = match::parse_scale_range(a.scales, "--scales");
   so.min_score = a.min_score;
   so.max_results = a.max_results;
   so.max_overlap = a.max_overlap;
@@ -56,6 +57,7 @@ void run_match(const MatchArgs& a) {
     const cv::Mat mask = a.mask.empty() ? cv::Mat() : read(a.mask);
     match::ModelOptions mo;
     mo.angles = so.angles;
+    mo.scales = so.scales;
     return match::NccModel::create(src, mask, mo);
   }();
   const double model_ms = ms_since(t0);
@@ -75,7 +77,8 @@ void run_match(const MatchArgs& a) {
     nlohmann::json j;
     j["matches"] = nlohmann::json::array();
     for (const auto& m : found)
-      j["matches"].push_back({{"x", m.x}, {"y", m.y}, {"angle", m.angle_deg}, {"score", m.score}, {"r", m.r}});
+      j["matches"].push_back(
+          {{"x", m.x}, {"y", m.y}, {"angle", m.angle_deg}, {"scale", m.scale}, {"score", m.score}, {"r", m.r}});
     j["model_ms"] = model_ms;
     j["search_ms"] = search_ms;
     std::cout << j.dump() << "\n";
@@ -85,8 +88,8 @@ void run_match(const MatchArgs& a) {
               a.model.c_str(), model_ms, search_ms, a.repeat);
   if (found.empty()) std::printf("no match with score >= %.1f\n", so.min_score);
   for (size_t i = 0; i < found.size(); ++i)
-    std::printf("#%zu  x %9.3f  y %9.3f  angle %8.3f deg  score %7.3f  r %.5f\n", i + 1, found[i].x, found[i].y,
-                found[i].angle_deg, found[i].score, found[i].r);
+    std::printf("#%zu  x %9.3f  y %9.3f  angle %8.3f deg  scale %.5f  score %7.3f  r %.5f\n", i + 1, found[i].x,
+                found[i].y, found[i].angle_deg, found[i].scale, found[i].score, found[i].r);
 }
 }  // namespace
 
@@ -97,10 +100,12 @@ void add_match_command(CLI::App& app) {
   c->add_option("--image", a->image, "Image to search")->required();
   c->add_option("--mask", a->mask, "Model mask image: non-zero = model pixel");
   c->add_option("--angles", a->angles, "Angle range MIN:MAX in degrees, counter-clockwise (default 0:0)");
+  c->add_option("--scales", a->scales, "Scale range MIN:MAX searched with the angles, e.g. 0.9:1.1 (default 1:1)");
   c->add_option("--min-score", a->min_score, "Minimum score in percent, eq. 3.5 (default 50)");
   c->add_option("--max-results", a->max_results, "Maximum number of matches (default 1)");
   c->add_option("--max-overlap", a->max_overlap, "Maximum overlap of two matches' boxes, 0..1 (default 0.5)");
-  c->add_option("--region", a->region, "Where the model centre may lie: X,Y,W,H in image pixels");
+  c->add_option("--region", a->region,
+                "Where the model centre may lie: X,Y,W,H in image pixels (it must admit a placement of the model)");
   c->add_option("--top-level", a->top_level, "Top pyramid level (default: automatic)");
   c->add_flag("--no-subpixel", a->no_subpixel, "Report the pixel-grid pose only");
   c->add_option("--repeat", a->repeat, "Run the search N times; search_ms is the median (default 1)");

@@ -82,7 +82,7 @@ class Cli : public ::testing::Test {
 };
 
 // The JSON object has exactly matches, model_ms and search_ms; each match
-// exactly x, y, angle, score, r.
+// exactly x, y, angle, scale, score, r (scale 1 when scale is not searched).
 TEST_F(Cli, MatchJsonHasTheDocumentedKeys) {
   const json j = parse_one_object(run({"match", "--model", model_, "--image", scene_, "--angles=-180:180", "--json"}));
   ASSERT_TRUE(j.is_object());
@@ -94,14 +94,47 @@ TEST_F(Cli, MatchJsonHasTheDocumentedKeys) {
   EXPECT_GE(j["search_ms"].get<double>(), 0.0);
   ASSERT_EQ(j["matches"].size(), 1u) << j.dump();
   const json& m = j["matches"][0];
-  EXPECT_EQ(m.size(), 5u) << m.dump();
-  for (const char* k : {"x", "y", "angle", "score", "r"}) EXPECT_TRUE(m.contains(k) && m[k].is_number()) << k;
+  EXPECT_EQ(m.size(), 6u) << m.dump();
+  for (const char* k : {"x", "y", "angle", "scale", "score", "r"}) EXPECT_TRUE(m.contains(k) && m[k].is_number()) << k;
+  EXPECT_EQ(m["scale"].get<double>(), 1.0);
   EXPECT_NEAR(m["x"].get<double>(), 150.25, 0.1);
   EXPECT_NEAR(m["y"].get<double>(), 120.5, 0.1);
   EXPECT_NEAR(m["angle"].get<double>(), 30.0, 0.1);
   const double r = m["r"].get<double>();
   EXPECT_NEAR(m["score"].get<double>(), r * r * 100.0, 1e-9);
   EXPECT_GT(m["score"].get<double>(), 90.0);
+}
+
+// --scales searches scale with the angles: a scene scaled by 1.06 gives
+// scale 1.06 in the JSON.
+TEST_F(Cli, ScalesAreSearchedAndReported) {
+  const cv::Mat tex = image::random_texture({400, 400}, 5, 2.5);
+  cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(199.5f, 199.5f), 30.0, 1.06);
+  m.at<double>(0, 2) += 150.25 - 199.5;
+  m.at<double>(1, 2) += 120.5 - 199.5;
+  cv::Mat scaled;
+  cv::warpAffine(tex, scaled, m, {320, 240}, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  const std::string scene = file("scaled.png");
+  ASSERT_TRUE(cv::imwrite(scene, scaled));
+  const json j = parse_one_object(
+      run({"match", "--model", model_, "--image", scene, "--angles=-180:180", "--scales=0.9:1.1", "--json"}));
+  ASSERT_EQ(j["matches"].size(), 1u) << j.dump();
+  const json& r = j["matches"][0];
+  EXPECT_NEAR(r["scale"].get<double>(), 1.06, 0.001 * 1.06) << r.dump();
+  EXPECT_NEAR(r["x"].get<double>(), 150.25, 0.1);
+  EXPECT_NEAR(r["y"].get<double>(), 120.5, 0.1);
+  EXPECT_NEAR(r["angle"].get<double>(), 30.0, 0.1);
+  // A saved model keeps its scale range, and a search outside it is refused.
+  const std::string saved = file("scaled.msm");
+  ASSERT_EQ(run({"match", "--model", model_, "--image", scene, "--angles=-180:180", "--scales=0.9:1.1", "--save-model",
+                 saved})
+                .code,
+            0);
+  const json k = parse_one_object(
+      run({"match", "--model", saved, "--image", scene, "--angles=20:40", "--scales=1:1.1", "--json"}));
+  ASSERT_EQ(k["matches"].size(), 1u) << k.dump();
+  EXPECT_NEAR(k["matches"][0]["scale"].get<double>(), 1.06, 0.001 * 1.06) << k.dump();
+  expect_input_error({"match", "--model", saved, "--image", scene, "--angles=20:40", "--scales=0.8:1"}, "scales");
 }
 
 // --angles=-180:180 and --angles -180:180 are the same request.
@@ -219,6 +252,13 @@ TEST_F(Cli, BadOptionValuesAreInputErrors) {
   expect_input_error(with({"--region", "1,2,3"}), "region");
   expect_input_error(with({"--region", "1,2,0,5"}), "region");
   expect_input_error(with({"--region", "5000,5000,10,10"}), "region");
+  // Inside the image, but no centre there keeps the 64x64 model in it: the
+  // message names the region and the model's size.
+  expect_input_error(with({"--region", "0,0,10,10"}), "region 0,0,10,10");
+  expect_input_error(with({"--region", "300,0,20,240"}), "64x64 model");
+  expect_input_error(with({"--scales", "1.1:0.9"}), "scales");
+  expect_input_error(with({"--scales", "0.2:1"}), "scales");
+  expect_input_error(with({"--scales", "abc"}), "scales");
   expect_input_error(with({"--angles", "10:5"}), "angles");
   expect_input_error(with({"--angles", "abc"}), "angles");
   expect_input_error(with({"--angles", "0:400"}), "angles");
