@@ -132,6 +132,59 @@ void BM_Photo_find(benchmark::State& st) {
   st.SetLabel(c.label);
 }
 
+// Scale searched with the angle: the 128x128 model made for 0.9..1.1 and
+// -180..180, the scene the photograph turned by 37 degrees and scaled by
+// 1.05 (min score 50); beside it, in the same loop, the unscaled model on the
+// unscaled scene of the same photograph (BM_Photo_find's). ratio = scaled /
+// unscaled: the target is <= 3.
+void BM_Photo_find_scaled(benchmark::State& st) {
+  cv::setNumThreads(1);
+  const PhotoCase& c = kPhotoCases[st.range(0)];
+  const mb::PhotoScene& plain = cached_scene(int(st.range(0)), true);
+  if (plain.image.empty()) {
+    st.SkipWithError("photograph absent: run `make testdata`");
+    return;
+  }
+  const cv::Mat p = mb::photo(c.dir, c.name, c.size, c.at);
+  const double cx = c.size.width * 0.55 + 0.3, cy = c.size.height * 0.45 + 0.6;
+  const double sx = c.model.x + (c.model.width - 1) / 2.0, sy = c.model.y + (c.model.height - 1) / 2.0;
+  cv::Mat m = cv::getRotationMatrix2D(cv::Point2f(float(sx), float(sy)), 37.0, 1.05);
+  m.at<double>(0, 2) += cx - sx;
+  m.at<double>(1, 2) += cy - sy;
+  cv::Mat scaled;
+  cv::warpAffine(p, scaled, m, c.size, cv::INTER_LINEAR, cv::BORDER_REFLECT_101);
+  ms::match::ModelOptions mo, mo1;
+  mo.angles = mo1.angles = {-180, 180};
+  mo.scales = {0.9, 1.1};
+  ms::match::SearchOptions so, so1;
+  so.angles = so1.angles = {-180, 180};
+  so.scales = {0.9, 1.1};
+  so.min_score = so1.min_score = double(st.range(1));
+  const auto model = ms::match::NccModel::create(plain.model, {}, mo);
+  const auto model1 = ms::match::NccModel::create(plain.model, {}, mo1);
+  std::vector<double> t, t1;
+  bool ok = true;
+  ms::match::SearchStats stats;
+  for (auto _ : st) {
+    auto t0 = Clock::now();
+    auto found = ms::match::find_matches(model, scaled, so, &stats);
+    t.push_back(ms_since(t0));
+    ok = ok && !found.empty() && std::abs(found[0].scale / 1.05 - 1) <= 0.001 &&
+         std::hypot(found[0].x - cx, found[0].y - cy) <= 1.0;
+    st.PauseTiming();
+    t0 = Clock::now();
+    benchmark::DoNotOptimize(ms::match::find_matches(model1, plain.image, so1));
+    t1.push_back(ms_since(t0));
+    st.ResumeTiming();
+  }
+  st.counters["median_ms"] = median(t);
+  st.counters["unscaled_ms"] = median(t1);
+  st.counters["ratio"] = median(t) / median(t1);
+  st.counters["found"] = ok ? 1 : 0;
+  stats_counters(st, stats);
+  st.SetLabel(c.label);
+}
+
 // ITK's registration pair: the central 100x100 patch of the fixed brain
 // slice, found in the moving image turned by ITK's 10 degrees (our -10) and
 // shifted (13, 16) (rot180 = 1), or shifted (13, 17) only (rot180 = 0).
@@ -321,6 +374,10 @@ void BM_Photo_no_match(benchmark::State& st) {
 BENCHMARK(BM_Photo_find)
     ->ArgNames({"photo", "rot180", "min"})
     ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}, {30, 50, 80}})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Photo_find_scaled)
+    ->ArgNames({"photo", "min"})
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {50}})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Photo_find_itk)
     ->ArgNames({"rot180", "min"})
