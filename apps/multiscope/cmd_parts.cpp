@@ -16,6 +16,7 @@
 #include "multiscope/db/parts_db.h"
 #include "multiscope/db/teach_part.h"
 #include "multiscope/image/grey.h"
+#include "multiscope/match/scale_range.h"
 #include "multiscope/rig/rig_cameras.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/microscope.h"
@@ -33,7 +34,7 @@ struct PartsArgs {
   std::string db = "parts.sqlite";
   bool json = false;
   std::string name, description, size_um, grasp_um, notes;
-  std::string rig = "paper", view, roi;
+  std::string rig = "paper", view, roi, scales = "1:1";
   std::vector<std::string> images;
   bool sim = false;
   uint64_t seed = 1;
@@ -174,6 +175,7 @@ void run_teach(const PartsArgs& a) {
   // Everything that can be checked without the database first, so bad input
   // leaves the file untouched.
   const cv::RotatedRect roi = db::parse_roi(a.roi);
+  const match::ScaleRange scales = match::parse_scale_range(a.scales, "--scales");
   if (a.sim == !a.images.empty()) throw InputError("teach: give either --sim or one --image per camera");
   const rig::RigConfig r = rig::load_rig(a.rig);
   const int view = resolve_view(r, a.view);
@@ -207,7 +209,7 @@ void run_teach(const PartsArgs& a) {
   const std::vector<cv::Mat> frames = cameras->capture().filtered;
   std::vector<geometry::ViewGeometry> views;
   for (const auto& c : r.cameras) views.push_back(c.geometry);
-  const db::TaughtModels taught = db::teach_from_view(a.name, frames, views, view, roi, part.size_um);
+  const db::TaughtModels taught = db::teach_from_view(a.name, frames, views, view, roi, part.size_um, scales);
   parts.set_models(a.name, taught);
   if (a.json) {
     std::cout << json{{"taught", a.name},
@@ -277,6 +279,8 @@ void add_parts_command(CLI::App& app) {
   teach->add_option("--image", a->images, "One frame per camera, in camera order");
   teach->add_flag("--sim", a->sim, "Render the rig's simulator at the stage origin instead");
   teach->add_option("--seed", a->seed, "Simulator scene seed for --sim (default 1)");
+  teach->add_option("--scales", a->scales,
+                    "Scale range the models are made for, e.g. 0.9:1.1 for a zoom that may be turned (default 1:1)");
   teach->callback([a] { run_teach(*a); });
 
   CLI::App* init = sub(c, a, "init", "Create the database if missing, with the demo part IC taught from the simulator");

@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <opencv2/imgproc.hpp>
 
 #include "db_test_util.h"
 #include "multiscope/common/error.h"
 #include "multiscope/db/teach_part.h"
 #include "multiscope/filter/pipeline.h"
+#include "multiscope/match/ncc_search.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/microscope.h"
 
@@ -97,6 +99,40 @@ TEST(TeachFromOneView, APixelRectangleInTheHighZoomTeachesEveryView) {
   ASSERT_EQ(m.views.size(), 3u);
   EXPECT_EQ(m.views[2].model_size_px.width, 260);
   expect_found_everywhere(m, rig, {-400, 250}, 1, 0.5, "pixel ROI in the high zoom");
+}
+
+// A part taught with a scale range keeps it: every stored model file holds
+// it, the tracker's target searches it, and a bad range is refused before
+// anything is taught.
+TEST(TeachFromOneView, ModelsKeepTheirScaleRange) {
+  Rig rig("paper", sim::default_scene(2));
+  const auto frames = rig.frames({0, 0}, 0);
+  const auto views = rig.sim.true_views();
+  const TaughtModels m = teach_from_view("IC", frames, views, 2, parse_roi("190,160,260,160"), {1200, 600}, {0.9, 1.1});
+  ASSERT_EQ(m.views.size(), 3u);
+  Part part;
+  part.name = "IC";
+  part.size_um = {1200, 600};
+  part.models = m;
+  const track::TargetModel t = to_target_model(part, views);
+  for (const auto& model : t.per_view) {
+    ASSERT_TRUE(model);
+    EXPECT_DOUBLE_EQ(model->options().scales.min, 0.9);
+    EXPECT_DOUBLE_EQ(model->options().scales.max, 1.1);
+  }
+  // The high zoom's model finds the part in a frame zoomed by 1.04 about its centre, at that scale.
+  const cv::Mat high = frames[2];
+  cv::Mat zoomed;
+  cv::warpAffine(high, zoomed, cv::getRotationMatrix2D(cv::Point2f(319.5f, 239.5f), 0.0, 1.04), high.size(),
+                 cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  match::SearchOptions so;
+  so.angles = {-180, 180};
+  so.scales = {0.9, 1.1};
+  const auto found = match::find_matches(*t.per_view[2], zoomed, so);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_NEAR(found[0].scale, 1.04, 0.001 * 1.04);
+  EXPECT_THROW(teach_from_view("IC", frames, views, 2, parse_roi("190,160,260,160"), {1200, 600}, {1.1, 0.9}),
+               InputError);
 }
 
 TEST(TeachFromOneView, AnRoiOutsideTheViewIsRefused) {

@@ -209,6 +209,65 @@ TEST(Teach, ExcludedRegionsAreLeftOutOfTheMask) {
   }
 }
 
+// Every view zoomed about its centre by `zoom` (the zoom knob turned).
+std::vector<cv::Mat> zoomed(const std::vector<cv::Mat>& frames, double zoom) {
+  std::vector<cv::Mat> out;
+  for (const cv::Mat& f : frames) {
+    const cv::Mat m = cv::getRotationMatrix2D(cv::Point2f((f.cols - 1) / 2.f, (f.rows - 1) / 2.f), 0.0, zoom);
+    cv::Mat z;
+    cv::warpAffine(f, z, m, f.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    out.push_back(z);
+  }
+  return out;
+}
+
+// The zoom knob is turned by 5 % while a part near the centre is tracked:
+// models made for 0.9..1.1 keep it in every view and report the scale; the
+// same models without a scale range lose it in the views where 5 % moves
+// the model's rim by pixels.
+TEST(Tracker, ScaleModelsFollowAZoomThatIsTurned) {
+  TrackScene s("paper");
+  sim::PlacedPart p = s.sim.scene().parts[0];
+  p.x_um = 40, p.y_um = -30, p.angle_deg = 15;
+  const sim::MicroscopeSimulator one = s.sim.with_objects({p}, std::nullopt);
+  const auto taught = s.frames({0, 0}, 0, &one);
+  const cv::RotatedRect region = part_region(p, {0, 0});
+  const cv::Size2d size{p.spec.length_um, p.spec.width_um};
+  const TargetModel scaled = teach_target("IC", taught, s.views, region, size, 12, {}, {0.9, 1.1});
+  const TargetModel plain = teach_target("IC", taught, s.views, region, size);
+  for (const auto& m : scaled.per_view) {
+    if (m) {
+      EXPECT_DOUBLE_EQ(m->options().scales.max, 1.1);
+    }
+  }
+  MultiViewTracker with_scale(s.views), without(s.views);
+  with_scale.add_target(scaled, cv::Point2d(p.x_um, p.y_um), p.angle_deg);
+  without.add_target(plain, cv::Point2d(p.x_um, p.y_um), p.angle_deg);
+  int plain_views = 0, scale_views = 0;
+  double worst = 0;
+  for (int i = 0; i <= 30; ++i) {
+    const double zoom = 1.0 + 0.05 * i / 30.0;
+    const auto frames = zoomed(s.frames({0, 0}, uint64_t(i + 1), &one), zoom);
+    const TargetState a = with_scale.update(frames, i / 30.0).targets[0];
+    const TargetState b = without.update(frames, i / 30.0).targets[0];
+    ASSERT_TRUE(a.tracked) << "frame " << i << " zoom " << zoom;
+    EXPECT_NEAR(a.scale, zoom, 0.002 * zoom) << "frame " << i;
+    worst = std::max(worst, std::abs(a.scale / zoom - 1));
+    EXPECT_EQ(b.scale, 1.0);
+    for (const ViewObservation& o : a.views) {
+      if (!o.found) continue;
+      EXPECT_NEAR(o.scale, zoom, 0.002 * zoom) << "frame " << i;
+      if (i == 30) ++scale_views;
+    }
+    if (i == 30)
+      for (const ViewObservation& o : b.views) plain_views += o.found ? 1 : 0;
+  }
+  std::cout << "[ figures  ] zoom turned by 5 %: scale error at most " << 100 * worst << " %; at 1.05, " << scale_views
+            << " views found with scale models, " << plain_views << " without\n";
+  EXPECT_EQ(scale_views, 3);
+  EXPECT_LT(plain_views, scale_views);
+}
+
 TEST(Tracker, BadInputIsAnError) {
   TrackScene s("paper");
   MultiViewTracker tracker(s.views);

@@ -72,7 +72,7 @@ cv::RotatedRect region_um_to_px(const geometry::ViewGeometry& view, const cv::Ro
 
 TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv::Mat>& frames,
                                   const std::vector<geometry::ViewGeometry>& views, const cv::RotatedRect& region_um,
-                                  cv::Size2d size_um) {
+                                  cv::Size2d size_um, match::ScaleRange scales) {
   if (frames.size() != views.size())
     throw InputError("teach " + name + ": " + std::to_string(frames.size()) + " frames for " +
                      std::to_string(views.size()) + " views");
@@ -87,7 +87,7 @@ TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv:
         throw InputError("teach " + name + ": views " + views[w].name + " and " + views[v].name +
                          " have the same zoom; the database keeps one model per magnification");
   }
-  const track::TargetModel t = track::teach_target(name, frames, views, region_um, size_um);
+  const track::TargetModel t = track::teach_target(name, frames, views, region_um, size_um, 12, {}, scales);
   TaughtModels out;
   out.angle_deg = t.angle0_deg;
   for (size_t v = 0; v < views.size(); ++v) {
@@ -110,8 +110,8 @@ TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv:
 }
 
 TaughtModels teach_from_view(const std::string& name, const std::vector<cv::Mat>& frames,
-                             const std::vector<geometry::ViewGeometry>& views, int view, const cv::RotatedRect& region_px,
-                             cv::Size2d size_um) {
+                             const std::vector<geometry::ViewGeometry>& views, int view,
+                             const cv::RotatedRect& region_px, cv::Size2d size_um, match::ScaleRange scales) {
   if (view < 0 || size_t(view) >= views.size())
     throw InputError("--view " + std::to_string(view) + ": the rig has views 0.." + std::to_string(views.size() - 1));
   const geometry::ViewGeometry& g = views[size_t(view)];
@@ -124,7 +124,7 @@ TaughtModels teach_from_view(const std::string& name, const std::vector<cv::Mat>
     if (!g.contains(c))
       throw InputError("teach " + name + ": ROI (" + describe(region_px) + ") lies outside view " + g.name + " (" +
                        std::to_string(g.size_px.width) + "x" + std::to_string(g.size_px.height) + ")");
-  return teach_from_region_um(name, frames, views, region_px_to_um(g, region_px), size_um);
+  return teach_from_region_um(name, frames, views, region_px_to_um(g, region_px), size_um, scales);
 }
 
 track::TargetModel to_target_model(const Part& part, const std::vector<geometry::ViewGeometry>& views) {

@@ -29,14 +29,16 @@ cv::RotatedRect region_um_to_px(const geometry::ViewGeometry& view, const cv::Ro
 // Models for every view the world region fits in; frames[i] is view i's
 // frame (as the tracker will see it: after the camera's pipeline).
 // InputError when the frames do not match the views or no view gets a model.
+// `scales`: the scale range the models are made for (kept in each stored
+// model file, so the part's models keep their own scale).
 TaughtModels teach_from_region_um(const std::string& name, const std::vector<cv::Mat>& frames,
                                   const std::vector<geometry::ViewGeometry>& views, const cv::RotatedRect& region_um,
-                                  cv::Size2d size_um);
+                                  cv::Size2d size_um, match::ScaleRange scales = {});
 // The same from a region in view `view`'s pixels; InputError when the view
 // does not exist or the region does not lie inside that view's image.
 TaughtModels teach_from_view(const std::string& name, const std::vector<cv::Mat>& frames,
-                             const std::vector<geometry::ViewGeometry>& views, int view, const cv::RotatedRect& region_px,
-                             cv::Size2d size_um);
+                             const std::vector<geometry::ViewGeometry>& views, int view,
+                             const cv::RotatedRect& region_px, cv::Size2d size_um, match::ScaleRange scales = {});
 
 // The tracker's target for a stored part on a rig: each view gets the stored
 // model of its magnification (views without one are not searched).

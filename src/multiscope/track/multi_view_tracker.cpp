@@ -11,10 +11,11 @@ namespace multiscope::track {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-// True when the model's box, turned by angle_deg about p, lies inside the view.
-bool box_fits(const geometry::ViewGeometry& g, const match::NccModel& m, cv::Point2d p, double angle_deg, double margin) {
+// True when the model's box, turned by angle_deg and scaled about p, lies inside the view.
+bool box_fits(const geometry::ViewGeometry& g, const match::NccModel& m, cv::Point2d p, double angle_deg, double scale,
+              double margin) {
   const double a = angle_deg * kPi / 180, c = std::cos(a), s = std::sin(a);
-  const double hw = m.width() / 2.0, hh = m.height() / 2.0;
+  const double hw = scale * m.width() / 2.0, hh = scale * m.height() / 2.0;
   for (const double u : {-hw, hw})
     for (const double v : {-hh, hh})
       if (!g.contains({p.x + c * u + s * v, p.y - s * u + c * v}, margin)) return false;
@@ -22,9 +23,17 @@ bool box_fits(const geometry::ViewGeometry& g, const match::NccModel& m, cv::Poi
 }
 
 // The object's centre from the model's matched centre and turn.
-cv::Point2d object_center(cv::Point2d model_px, double turn_deg, cv::Point2d offset) {
-  const double a = turn_deg * kPi / 180, c = std::cos(a), s = std::sin(a);
+cv::Point2d object_center(cv::Point2d model_px, double turn_deg, cv::Point2d offset, double scale = 1.0) {
+  const double a = turn_deg * kPi / 180, c = scale * std::cos(a), s = scale * std::sin(a);
   return {model_px.x + c * offset.x + s * offset.y, model_px.y - s * offset.x + c * offset.y};
+}
+
+// The scales to search: the model's range, or the part of it within
+// `window` (a share) of `around`; 1:1 for a model without a range.
+match::ScaleRange search_scales(const match::NccModel& m, double around, double window) {
+  const match::ScaleRange r = m.options().scales;
+  if (r.single()) return r;
+  return {std::clamp(around * (1 - window), r.min, r.max), std::clamp(around * (1 + window), r.min, r.max)};
 }
 }  // namespace
 
@@ -40,6 +49,8 @@ MultiViewTracker::MultiViewTracker(std::vector<geometry::ViewGeometry> views, Tr
   if (!(opt_.min_score >= 0 && opt_.min_score <= 100)) throw InputError("tracker: min score must be within 0..100");
   if (!(opt_.window_px > 0) || !(opt_.gate_um > 0) || !(opt_.precision_px > 0))
     throw InputError("tracker: window, gate and precision must be positive");
+  if (!(opt_.scale_window >= 0 && opt_.scale_window < 0.5))
+    throw InputError("tracker: scale window must be within 0..0.5");
 }
 
 int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> initial_um, double initial_angle_deg) {
@@ -99,7 +110,7 @@ void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, dou
   struct Estimate {
     size_t view;
     cv::Point2d um;
-    double angle_deg, weight;
+    double angle_deg, scale, weight;
   };
   std::vector<Estimate> est;
   for (size_t v = 0; v < views_.size(); ++v) {
@@ -108,9 +119,11 @@ void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, dou
     const geometry::ViewGeometry& g = views_[v];
     // The model's turn from its taught pose, and its centre's predicted pixel.
     const double turn = apred - t.model.angle0_deg;
-    const cv::Point2d off = object_center({0, 0}, turn, t.model.center_offset_px[v]);
+    const match::ScaleRange scales = search_scales(*model, t.scale, opt_.scale_window);
+    const double sc = std::clamp(t.scale, scales.min, scales.max);
+    const cv::Point2d off = object_center({0, 0}, turn, t.model.center_offset_px[v], sc);
     const cv::Point2d p = g.to_px(pred) - off;
-    if (!box_fits(g, *model, p, turn, opt_.edge_margin_px)) continue;
+    if (!box_fits(g, *model, p, turn, scales.max, opt_.edge_margin_px)) continue;
     ViewObservation& o = s.views[v];
     o.expected = true;
     const double r = opt_.window_px + 0.5 * speed_um_s * dt / g.um_per_px();
@@ -120,14 +133,18 @@ void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, dou
                 cv::Rect(0, 0, frames[v].cols, frames[v].rows);
     if (so.region->area() == 0) continue;
     so.angles = {turn - opt_.angle_window_deg, turn + opt_.angle_window_deg};
+    so.scales = scales;
+    if (!match::region_admits_placement(*model, frames[v].size(), *so.region, so)) continue;
     const auto found = match::find_matches(*model, frames[v], so);
     if (found.empty()) continue;
     o.found = true;
-    o.px = object_center({found[0].x, found[0].y}, found[0].angle_deg, t.model.center_offset_px[v]);
+    o.px = object_center({found[0].x, found[0].y}, found[0].angle_deg, t.model.center_offset_px[v], found[0].scale);
     o.angle_deg = g.angle_to_view_deg(t.model.angle0_deg + found[0].angle_deg);
+    o.scale = found[0].scale;
     o.score = found[0].score;
     const double sigma_um = opt_.precision_px * g.um_per_px();
-    est.push_back({v, g.to_um(o.px), t.model.angle0_deg + found[0].angle_deg, 1.0 / (sigma_um * sigma_um)});
+    est.push_back(
+        {v, g.to_um(o.px), t.model.angle0_deg + found[0].angle_deg, found[0].scale, 1.0 / (sigma_um * sigma_um)});
   }
   if (est.empty()) {
     t.x.coast(dt), t.y.coast(dt), t.a.coast(dt);
@@ -146,14 +163,16 @@ void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, dou
       if (set.size() > best.size() || (set.size() == best.size() && w > best_w)) best = set, best_w = w;
     }
     cv::Point2d sum(0, 0);
-    double sw = 0, sc = 0, ss = 0;
+    double sw = 0, sc = 0, ss = 0, sl = 0;
     for (size_t j : best) {
       const Estimate& e = est[j];
       sum += e.um * e.weight;
       sw += e.weight;
       sc += e.weight * std::cos(e.angle_deg * kPi / 180), ss += e.weight * std::sin(e.angle_deg * kPi / 180);
+      sl += e.weight * std::log(e.scale);
       s.views[e.view].used = true;
     }
+    t.scale = std::exp(sl / sw);
     const cv::Point2d fused = sum / sw;
     const double angle = std::atan2(ss, sc) * 180 / kPi;
     if (!t.x.initialised || dt <= 0) {
@@ -174,6 +193,7 @@ void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, dou
     s.angle_deg = match::wrap_deg(t.a.x);
   }
   s.lost_frames = t.lost;
+  s.scale = t.scale;
   s.velocity_um_s = {t.x.v, t.y.v};
   s.px.clear();
   for (const auto& g : views_) s.px.push_back(g.to_px(s.um));
@@ -188,6 +208,7 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
   so.angles = {-180, 180};
   so.min_score = opt_.min_score;
   so.max_results = int(tracks_.size()) + 2;
+  so.scales = model.options().scales;  // re-acquisition: the model's whole range
   const geometry::ViewGeometry& g = views_[size_t(v)];
   if (t.near_um) {  // search only around the hint
     const cv::Point2d c = g.to_px(*t.near_um);
@@ -197,12 +218,15 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
     const cv::Rect in = want & cv::Rect(0, 0, frames[size_t(v)].cols, frames[size_t(v)].rows);
     if (in.area() <= 0) return false;
     so.region = in;
+    // A hint so near the edge that the model cannot lie there (a search
+    // would refuse the region): nothing to acquire this frame.
+    if (!match::region_admits_placement(model, frames[size_t(v)].size(), in, so)) return false;
   }
   const auto found = match::find_matches(model, frames[size_t(v)], so);
   const double clear_um = 0.5 * std::max(t.model.size_um.width, t.model.size_um.height);
   for (const auto& m : found) {
     const cv::Point2d um =
-        views_[size_t(v)].to_um(object_center({m.x, m.y}, m.angle_deg, t.model.center_offset_px[size_t(v)]));
+        views_[size_t(v)].to_um(object_center({m.x, m.y}, m.angle_deg, t.model.center_offset_px[size_t(v)], m.scale));
     bool taken = false;
     for (const auto& o : tracks_)
       if (&o != &t && o.acquired && cv::norm(cv::Point2d(o.x.x, o.y.x) - um) < clear_um) taken = true;
@@ -211,6 +235,7 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
     t.near_um.reset();
     t.x = AlphaBeta{}, t.y = AlphaBeta{}, t.a = AlphaBeta{};
     t.x.reset(um.x), t.y.reset(um.y), t.a.reset(t.model.angle0_deg + m.angle_deg);
+    t.scale = m.scale;
     t.acquired = true;
     t.lost = 0;
     // Hand-off in the same frame: the higher zooms search around this estimate.

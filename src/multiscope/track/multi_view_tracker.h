@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "multiscope/match/ncc_model.h"
 #include "multiscope/geometry/view_geometry.h"
+#include "multiscope/match/ncc_model.h"
 #include "multiscope/track/alpha_beta.h"
 
 namespace multiscope::track {
@@ -37,6 +37,7 @@ struct TrackerOptions {
   double min_score = 75;        // percent, per view (similar parts score 60-70)
   double window_px = 12;        // search radius around the prediction (plus motion)
   double angle_window_deg = 8;  // search +- this around the predicted angle
+  double scale_window = 0.02;   // models with a scale range: search +- this share around the last scale
   double precision_px = 0.05;   // one view's position precision, px (its weight)
   double gate_um = 25;          // views further than this from the fused estimate are dropped
   int lost_after_frames = 2;    // frames without any view before re-acquisition
@@ -49,6 +50,7 @@ struct ViewObservation {
   bool used = false;      // taken into the fused estimate
   cv::Point2d px;         // matched position
   double angle_deg = 0;   // in the view
+  double scale = 1.0;     // the model's scale in the view (1 without a scale range)
   double score = 0;
 };
 
@@ -59,6 +61,7 @@ struct TargetState {
   cv::Point2d um;  // fused world position
   cv::Point2d velocity_um_s;
   double angle_deg = 0;  // world angle
+  double scale = 1.0;    // of the target's models, fused over the views (1 without scale ranges)
   cv::Size2d size_um;
   std::vector<ViewObservation> views;
   std::vector<cv::Point2d> px;  // the fused position in each view's pixels
@@ -101,6 +104,7 @@ class MultiViewTracker {
     double near_radius_um = 0;
     int lost = 0;
     double last_t = 0;
+    double scale = 1.0;  // the last measured scale
     TargetState state;
   };
   bool acquire(Track& t, const std::vector<cv::Mat>& frames, double t_s);

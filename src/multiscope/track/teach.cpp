@@ -10,10 +10,12 @@ namespace multiscope::track {
 
 TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& frames,
                          const std::vector<geometry::ViewGeometry>& views, const cv::RotatedRect& region_um,
-                         cv::Size2d size_um, int min_side_px, const std::vector<cv::RotatedRect>& exclude_um) {
+                         cv::Size2d size_um, int min_side_px, const std::vector<cv::RotatedRect>& exclude_um,
+                         match::ScaleRange scales) {
   if (frames.size() != views.size())
     throw InputError("teach " + name + ": " + std::to_string(frames.size()) + " frames for " +
                      std::to_string(views.size()) + " views");
+  match::validate(scales, "teach " + name + ": scales");
   TargetModel t;
   t.name = name;
   t.size_um = size_um;
@@ -36,6 +38,7 @@ TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& fr
     if ((box & cv::Rect(0, 0, frames[v].cols, frames[v].rows)) != box) continue;
     match::ModelOptions mo;
     mo.angles = {-180, 180};
+    mo.scales = scales;
     const cv::Point2d centre = views[v].to_px(region_um.center);
     t.center_offset_px[v] = centre - cv::Point2d(box.x + (box.width - 1) / 2.0, box.y + (box.height - 1) / 2.0);
     // Only the region counts: the mask is the region's outline in this view,

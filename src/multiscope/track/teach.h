@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "multiscope/geometry/view_geometry.h"
+#include "multiscope/match/scale_range.h"
 #include "multiscope/track/multi_view_tracker.h"
 
 namespace multiscope::track {
@@ -18,9 +19,11 @@ namespace multiscope::track {
 // does not fit inside the frame, or covers fewer than min_side_px on a side,
 // get no model. Throws InputError when no view gets one. `exclude_um`: parts
 // of the region that are not the object (the gap between a gripper's jaws,
-// where the plate moves), left out of the mask.
+// where the plate moves), left out of the mask. `scales`: the scale range the
+// models are made for (docs/match.md), for a rig whose zoom may be turned.
 TargetModel teach_target(const std::string& name, const std::vector<cv::Mat>& frames,
                          const std::vector<geometry::ViewGeometry>& views, const cv::RotatedRect& region_um,
-                         cv::Size2d size_um, int min_side_px = 12, const std::vector<cv::RotatedRect>& exclude_um = {});
+                         cv::Size2d size_um, int min_side_px = 12, const std::vector<cv::RotatedRect>& exclude_um = {},
+                         match::ScaleRange scales = {});
 
 }  // namespace multiscope::track
