@@ -13,5 +13,11 @@ target_link_libraries(multiscope_bench PRIVATE multiscope::experiments)
 # bench_sequence_track.cpp: one target through footage made from real photographs
 # (tests/track/photo_sequence.h, the photographs from scripts/fetch-test-data.sh).
 target_sources(multiscope_bench PRIVATE bench_sequence_track.cpp)
-target_include_directories(multiscope_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-target_compile_definitions(multiscope_bench PRIVATE MULTISCOPE_TESTDATA_DEFAULT="${PROJECT_BINARY_DIR}/testdata")
+# bench_match_photos.cpp: the matcher on real photographs (the test images of
+# `make testdata`); bench_match_rig.cpp: the IC in the realistic rig's low zoom.
+target_sources(multiscope_bench PRIVATE bench_match_photos.cpp bench_match_rig.cpp)
+if(NOT DEFINED MULTISCOPE_TESTDATA_DIR)
+  set(MULTISCOPE_TESTDATA_DIR "${PROJECT_BINARY_DIR}/testdata")
+endif()
+target_include_directories(multiscope_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(multiscope_bench PRIVATE MULTISCOPE_TESTDATA_DEFAULT="${MULTISCOPE_TESTDATA_DIR}")
