@@ -172,7 +172,9 @@ TEST(SequenceTracker, KeepsWithinABoundedRotation) {
   narrow.angles = {-5, 5};
   EXPECT_THROW(SequenceTracker(match::NccModel::create(texture, {}, narrow), o), InputError);
   o.window_px = 0;
-  EXPECT_THROW(SequenceTracker(match::NccModel::create(texture, {}, {{-20, 20}}), o), InputError);
+  match::ModelOptions wide;
+  wide.angles = {-20, 20};
+  EXPECT_THROW(SequenceTracker(match::NccModel::create(texture, {}, wide), o), InputError);
 }
 
 }  // namespace
