@@ -85,10 +85,11 @@ CameraConfig camera_from_json(const json& j, const std::string& path) {
   c.source = r.text_or("source", "sim");
   const bool known = c.source == "sim" || c.source.rfind("file:", 0) == 0 || c.source.rfind("video:", 0) == 0 ||
                      c.source.rfind("device:", 0) == 0 || c.source.rfind("aravis:", 0) == 0 ||
-               c.source.rfind("replay:", 0) == 0;
+                     c.source.rfind("replay:", 0) == 0;
   if (!known)
-    throw InputError(r.key("source") + ": '" + c.source +
-                     "' is not sim, file:PATTERN, video:PATH, device:N, aravis:DEVICE_ID[?options] or replay:DIR[#CAMERA]");
+    throw InputError(
+        r.key("source") + ": '" + c.source +
+        "' is not sim, file:PATTERN, video:PATH, device:N, aravis:DEVICE_ID[?options] or replay:DIR[#CAMERA]");
   // A GenICam source's options are checked here, before any camera is asked.
   if (c.source.rfind("aravis:", 0) == 0) {
     try {
