@@ -13,6 +13,68 @@ namespace multiscope::experiments {
 
 namespace {
 cv::Point2d truth_px(const sim::ObjectTruth& o, size_t v) { return o.views[v].center_px; }
+
+// The servo's result, and its residual by the simulator's truth.
+ServoRun servo_run(const control::ServoResult& sr, const DemoOptions& o, const ExperimentRig& rig,
+                   const sim::MicroscopeSimulator& scene, stage::StagePosition s, uint64_t frame, int high) {
+  ServoRun run;
+  run.start_um = {o.target.x, o.target.y};
+  run.angle_deg = o.target.z;
+  run.succeeded = sr.succeeded;
+  run.reason = sr.reason;
+  run.time_s = sr.time_s;
+  run.frames = sr.frames;
+  run.residual_px = sr.residual_px;
+  run.residual_um = sr.residual_um;
+  run.path_um = sr.path_um;
+  const sim::FrameTruth truth = scene.truth({s.x_um, s.y_um}, frame);
+  const geometry::ViewGeometry& g = rig.true_views[size_t(high)];
+  const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
+  run.true_residual_px = cv::norm(truth_px(truth.objects[0], size_t(high)) - centre);
+  run.true_residual_um = run.true_residual_px * g.um_per_px();
+  return run;
+}
+
+// One sweep frame against the truth. Tracker order IC, IC-2, gripper; truth
+// order parts, then the gripper.
+void score_frame(DemoResult& r, const track::TrackFrame& f, const sim::FrameTruth& truth) {
+  for (size_t k = 0; k < 3 && k < f.targets.size(); ++k) {
+    const track::TargetState& ts = f.targets[k];
+    DemoTargetSummary& sum = r.targets[k];
+    ++sum.frames;
+    if (!ts.tracked) continue;
+    ++sum.tracked_frames;
+    sum.max_error_um = std::max(sum.max_error_um, cv::norm(ts.um - truth.objects[k].world_um));
+    for (size_t v = 0; v < ts.views.size(); ++v) sum.view_frames[v] += ts.views[v].found ? 1 : 0;
+  }
+  if (f.targets[0].tracked && f.targets[1].tracked && !f.distances.empty())
+    r.max_distance_error_um =
+        std::max(r.max_distance_error_um,
+                 std::abs(f.distances[0].um - cv::norm(truth.objects[0].world_um - truth.objects[1].world_um)));
+}
+
+// The sweep along x about the centred position: as wide as asked, but within
+// the travel on both sides of it.
+control::SineTrajectory sweep_about(stage::StagePosition centred, const stage::StageTravel& tr, const DemoOptions& o) {
+  control::SineTrajectory sine;
+  sine.amplitude_um =
+      std::max(0.0, std::min({o.sweep_amplitude_um, tr.x_max_um - centred.x_um - 1, centred.x_um - tr.x_min_um - 1}));
+  sine.period_s = o.sweep_period_s;
+  sine.offset_um = {centred.x_um, centred.y_um};
+  return sine;
+}
+
+// Moves the stage to the sweep's next point, fast enough to be there in dt.
+void step_stage(stage::SimulatedStage& st, const stage::StageTravel& travel, cv::Point2d next, double dt) {
+  const stage::StagePosition s = st.position();
+  stage::MoveRequest mr;
+  mr.target = {next.x, next.y, s.z_um};
+  mr.speed_um_s = std::min(travel.max_speed_um_s, cv::norm(next - cv::Point2d(s.x_um, s.y_um)) / dt * 1.05 + 1);
+  const std::string why = stage::refusal_reason(travel, mr);
+  if (!why.empty()) throw InputError("demo: the sweep leaves the stage's travel: " + why);
+  st.move_to(mr);
+  st.advance(dt);
+}
 }  // namespace
 
 sim::PartSpec demo_part_spec() { return ic_part(7, {0, 0}, 0).spec; }
@@ -37,14 +99,15 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   stage::SimulatedStage st(rig.rig.stage);
   camera::CameraSet cams = sim_cameras(rig, scene, [&st] { return st.position(); });
   uint64_t frame = 0;
-  control::ServoIO io;
-  io.stage = &st;
-  io.capture = [&] {
+  auto capture = [&] {
     camera::CameraCapture c = cams.capture();
     frame = c.raw[0].sequence;
     if (o.on_capture) o.on_capture(c);
-    return c.filtered;
+    return c;
   };
+  control::ServoIO io;
+  io.stage = &st;
+  io.capture = [&] { return capture().filtered; };
   io.wait = [&](double dt) { st.advance(dt); };
 
   // 1. Selective field of view on "IC".
@@ -52,28 +115,11 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   // The operator points at the part in the low zoom (a click a few pixels
   // off its centre): of the two identical ICs, this one is to be centred.
   const sim::FrameTruth before = scene.truth({0, 0}, 0);
-  const geometry::ViewGeometry& low = rig.views[0];
   const cv::Point2d click_px = before.objects[0].views[0].center_px + cv::Point2d(3, -2);
-  const int target = tracker.add_target_near(ic, low.to_um(click_px), 0.5 * spec.length_um);
+  const int target = tracker.add_target_near(ic, rig.views[0].to_um(click_px), 0.5 * spec.length_um);
   const control::ServoResult sr = control::center_target(tracker, target, high, io, o.servo);
   DemoResult r;
-  r.servo.start_um = {o.target.x, o.target.y};
-  r.servo.angle_deg = o.target.z;
-  r.servo.succeeded = sr.succeeded;
-  r.servo.reason = sr.reason;
-  r.servo.time_s = sr.time_s;
-  r.servo.frames = sr.frames;
-  r.servo.residual_px = sr.residual_px;
-  r.servo.residual_um = sr.residual_um;
-  r.servo.path_um = sr.path_um;
-  {
-    const stage::StagePosition s = st.position();
-    const sim::FrameTruth truth = scene.truth({s.x_um, s.y_um}, frame);
-    const geometry::ViewGeometry& g = rig.true_views[size_t(high)];
-    const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
-    r.servo.true_residual_px = cv::norm(truth_px(truth.objects[0], size_t(high)) - centre);
-    r.servo.true_residual_um = r.servo.true_residual_px * g.um_per_px();
-  }
+  r.servo = servo_run(sr, o, rig, scene, st.position(), frame, high);
   if (!sr.succeeded) return r;
 
   // 2. The other IC and the gripper join; the stage sweeps along x about
@@ -83,14 +129,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
   tracker.add_target(ic2);
   tracker.add_target(grip);
   const std::vector<track::TargetModel> models = {ic, ic2, grip};
-  const stage::StagePosition centred = st.position();
-  control::SineTrajectory sine;
-  // As wide as asked, but within the travel on both sides of the centred position.
-  const stage::StageTravel& tr = rig.rig.stage;
-  sine.amplitude_um =
-      std::max(0.0, std::min({o.sweep_amplitude_um, tr.x_max_um - centred.x_um - 1, centred.x_um - tr.x_min_um - 1}));
-  sine.period_s = o.sweep_period_s;
-  sine.offset_um = {centred.x_um, centred.y_um};
+  const control::SineTrajectory sine = sweep_about(st.position(), rig.rig.stage, o);
   const double dt = 1.0 / o.frame_rate_hz;
   const int total = int(std::lround(o.sweep_cycles * o.sweep_period_s * o.frame_rate_hz));
   r.targets.resize(3);
@@ -102,27 +141,12 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
     const double t = i * dt;
     const auto w0 = std::chrono::steady_clock::now();
     const stage::StagePosition s = st.position();
-    camera::CameraCapture c = cams.capture();
-    frame = c.raw[0].sequence;
-    if (o.on_capture) o.on_capture(c);
+    const camera::CameraCapture c = capture();
     const std::vector<cv::Mat>& views = c.filtered;
     const track::TrackFrame f = tracker.update(views, t0 + t);
     wall_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
     const sim::FrameTruth truth = scene.truth({s.x_um, s.y_um}, frame);
-    // Tracker order IC, IC-2, gripper; truth order parts, then the gripper.
-    for (size_t k = 0; k < 3 && k < f.targets.size(); ++k) {
-      const track::TargetState& ts = f.targets[k];
-      DemoTargetSummary& sum = r.targets[k];
-      ++sum.frames;
-      if (!ts.tracked) continue;
-      ++sum.tracked_frames;
-      sum.max_error_um = std::max(sum.max_error_um, cv::norm(ts.um - truth.objects[k].world_um));
-      for (size_t v = 0; v < nv; ++v) sum.view_frames[v] += ts.views[v].found ? 1 : 0;
-    }
-    if (f.targets[0].tracked && f.targets[1].tracked && !f.distances.empty())
-      r.max_distance_error_um =
-          std::max(r.max_distance_error_um,
-                   std::abs(f.distances[0].um - cv::norm(truth.objects[0].world_um - truth.objects[1].world_um)));
+    score_frame(r, f, truth);
     const bool in_high = f.targets[0].views[size_t(high)].found;
     if (in_high && !was_in_high) ++r.targets[0].handoffs;
     if (!in_high && !out_shot && o.on_snapshot) o.on_snapshot("out-of-high-zoom", views, f), out_shot = true;
@@ -131,15 +155,7 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
     if (i == total && o.on_snapshot) o.on_snapshot("end", views, f);
     if (o.on_frame) o.on_frame(f, truth);
     if (i == total) break;
-    const cv::Point2d next = sine.at(t + dt);
-    stage::MoveRequest mr;
-    mr.target = {next.x, next.y, s.z_um};
-    mr.speed_um_s =
-        std::min(rig.rig.stage.max_speed_um_s, cv::norm(next - cv::Point2d(s.x_um, s.y_um)) / dt * 1.05 + 1);
-    const std::string why = stage::refusal_reason(rig.rig.stage, mr);
-    if (!why.empty()) throw InputError("demo: the sweep leaves the stage's travel: " + why);
-    st.move_to(mr);
-    st.advance(dt);
+    step_stage(st, rig.rig.stage, sine.at(t + dt), dt);
   }
   r.frames = total + 1;
   r.sim_time_s = total * dt;

@@ -10,6 +10,49 @@
 
 namespace multiscope::experiments {
 
+namespace {
+// Least-squares line px = a * stage + b over (stage um, px along): the moving
+// distance is a * stroke.
+void fit_line(const std::vector<cv::Point2d>& xy, double stroke_um, Table3View& tv) {
+  const double n = double(xy.size());
+  if (n < 2) return;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, lo = 1e300, hi = -1e300;
+  for (const auto& p : xy)
+    sx += p.x, sy += p.y, sxx += p.x * p.x, sxy += p.x * p.y, lo = std::min(lo, p.y), hi = std::max(hi, p.y);
+  const double a = (n * sxy - sx * sy) / (n * sxx - sx * sx), b = (sy - a * sx) / n;
+  double e2 = 0;
+  for (const auto& p : xy) e2 += (p.y - a * p.x - b) * (p.y - a * p.x - b);
+  tv.moving_distance_px = std::abs(a) * stroke_um;
+  tv.peak_to_peak_px = hi - lo;
+  tv.fit_rms_px = std::sqrt(e2 / n);
+}
+
+// Each view's row of the table, and the ratios to the low zoom.
+void finish_views(Table3Result& r, const ExperimentRig& rig, const Table3Options& o, int total,
+                  const std::vector<std::vector<cv::Point2d>>& fit_xy, const std::vector<int>& lost) {
+  for (size_t v = 0; v < rig.views.size(); ++v) {
+    Table3View tv;
+    tv.name = rig.views[v].name;
+    tv.zoom = rig.views[v].zoom;
+    tv.frames = total;
+    tv.lost_frames = lost[v];
+    fit_line(fit_xy[v], o.stroke_um, tv);
+    tv.true_moving_distance_px = cv::norm(rig.true_views[v].to_px({o.stroke_um, 0}) - rig.true_views[v].to_px({0, 0}));
+    tv.expected_ratio = rig.expected_ratio(v);
+    if (v < paper::kTable3MovingPx.size()) tv.paper_moving_distance_px = paper::kTable3MovingPx[v];
+    r.views.push_back(tv);
+  }
+  for (auto& tv : r.views) {
+    if (r.views[0].moving_distance_px > 0 && tv.moving_distance_px > 0) {
+      tv.ratio = tv.moving_distance_px / r.views[0].moving_distance_px;
+      tv.ratio_error_pct = (tv.ratio / tv.expected_ratio - 1) * 100;
+    } else {
+      tv.ratio_error_pct = NAN;
+    }
+  }
+}
+}  // namespace
+
 Table3Result run_table3(const ExperimentRig& rig, const Table3Options& o) {
   if (!(o.stroke_um > 0) || o.cycles < 1 || !(o.period_s > 0) || !(o.frame_rate_hz > 0))
     throw InputError("table3: stroke, cycles, period and frame rate must be positive");
@@ -82,39 +125,7 @@ Table3Result run_table3(const ExperimentRig& rig, const Table3Options& o) {
     if (o.progress && (i % 30 == 0 || i + 1 == total)) o.progress(i + 1, total);
   }
   r.frames = total;
-  for (size_t v = 0; v < nv; ++v) {
-    Table3View tv;
-    tv.name = rig.views[v].name;
-    tv.zoom = rig.views[v].zoom;
-    tv.frames = total;
-    tv.lost_frames = lost[v];
-    // Least-squares line px = a * stage + b; the moving distance is a * stroke.
-    const auto& xy = fit_xy[v];
-    const double n = double(xy.size());
-    if (n >= 2) {
-      double sx = 0, sy = 0, sxx = 0, sxy = 0, lo = 1e300, hi = -1e300;
-      for (const auto& p : xy)
-        sx += p.x, sy += p.y, sxx += p.x * p.x, sxy += p.x * p.y, lo = std::min(lo, p.y), hi = std::max(hi, p.y);
-      const double a = (n * sxy - sx * sy) / (n * sxx - sx * sx), b = (sy - a * sx) / n;
-      double e2 = 0;
-      for (const auto& p : xy) e2 += (p.y - a * p.x - b) * (p.y - a * p.x - b);
-      tv.moving_distance_px = std::abs(a) * o.stroke_um;
-      tv.peak_to_peak_px = hi - lo;
-      tv.fit_rms_px = std::sqrt(e2 / n);
-    }
-    tv.true_moving_distance_px = cv::norm(rig.true_views[v].to_px({o.stroke_um, 0}) - rig.true_views[v].to_px({0, 0}));
-    tv.expected_ratio = rig.expected_ratio(v);
-    if (v < paper::kTable3MovingPx.size()) tv.paper_moving_distance_px = paper::kTable3MovingPx[v];
-    r.views.push_back(tv);
-  }
-  for (auto& tv : r.views) {
-    if (r.views[0].moving_distance_px > 0 && tv.moving_distance_px > 0) {
-      tv.ratio = tv.moving_distance_px / r.views[0].moving_distance_px;
-      tv.ratio_error_pct = (tv.ratio / tv.expected_ratio - 1) * 100;
-    } else {
-      tv.ratio_error_pct = NAN;
-    }
-  }
+  finish_views(r, rig, o, total, fit_xy, lost);
   return r;
 }
 

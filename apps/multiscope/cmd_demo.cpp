@@ -53,148 +53,110 @@ std::string target_line(const track::TargetState& s, size_t nv) {
   return b;
 }
 
-void run_demo_command(const DemoArgs& a) {
-  if (a.cycles < 0) throw InputError("demo: --cycles must be 0 or more");
-  ex::RigSetup setup;
-  setup.rig = a.rig;
-  setup.calibrate = ex::calibrate_from_string(a.calibrate);
-  setup.seed = a.seed;
-  const std::filesystem::path out(a.out);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (!std::filesystem::is_directory(out)) throw InputError("--out " + a.out + ": cannot create the directory");
-  const bool text = !a.json;
-  const ex::ExperimentRig rig = ex::make_rig(setup);
-  if (text) {
-    std::printf("multiscope demo on the %s rig (simulated cameras", rig.rig.name.c_str());
-    if (rig.calibrated) std::printf(", geometry calibrated from stage moves in %.1f s", rig.calibration_s);
-    std::printf(")\n");
-    for (const auto& g : rig.views) std::printf("  %-5s x%.1f  %.4f um/px\n", g.name.c_str(), g.zoom, g.um_per_px());
+void print_rig(const ex::ExperimentRig& rig) {
+  std::printf("multiscope demo on the %s rig (simulated cameras", rig.rig.name.c_str());
+  if (rig.calibrated) std::printf(", geometry calibrated from stage moves in %.1f s", rig.calibration_s);
+  std::printf(")\n");
+  for (const auto& g : rig.views) std::printf("  %-5s x%.1f  %.4f um/px\n", g.name.c_str(), g.zoom, g.um_per_px());
+}
+
+// --record: the rig as the vision uses it (calibrated geometry when measured).
+std::unique_ptr<record::Recorder> open_recorder(const ex::ExperimentRig& rig, const std::string& dir) {
+  rig::RigConfig recorded = rig.rig;
+  for (size_t v = 0; v < recorded.cameras.size(); ++v) {
+    recorded.cameras[v].geometry = rig.views[v];
+    recorded.cameras[v].calibrated = recorded.cameras[v].calibrated || rig.calibrated;
   }
-  ex::DemoOptions o;
-  o.sweep_cycles = a.cycles;
-  // --record: every capture with its stage position, the tracking run's results, the task's outcome.
-  std::unique_ptr<record::Recorder> recorder;
-  std::optional<uint64_t> plane;
-  if (!a.record.empty()) {
-    rig::RigConfig recorded = rig.rig;
-    for (size_t v = 0; v < recorded.cameras.size(); ++v) {
-      recorded.cameras[v].geometry = rig.views[v];  // what the vision uses: calibrated when measured
-      recorded.cameras[v].calibrated = recorded.cameras[v].calibrated || rig.calibrated;
-    }
-    recorder = std::make_unique<record::Recorder>(rig::recording_options(recorded, a.record));
-    o.on_capture = [&](const camera::CameraCapture& c) { plane = recorder->add_capture(c.raw); };
+  return std::make_unique<record::Recorder>(rig::recording_options(recorded, dir));
+}
+
+// The part comes from the parts database; a fresh set-up teaches it there
+// first (through the geometry the vision uses: calibrated when measured).
+track::TargetModel demo_part_model(const ex::ExperimentRig& rig, const std::string& db_path, bool text) {
+  db::PartsDb parts = db::PartsDb::open(db_path);
+  rig::RigConfig taught_rig = rig.rig;
+  for (size_t v = 0; v < taught_rig.cameras.size(); ++v) taught_rig.cameras[v].geometry = rig.views[v];
+  sim::PlacedPart alone;
+  alone.spec = ex::demo_part_spec();
+  const sim::MicroscopeSimulator teach_sim = ex::simulator_with(rig, {alone});
+  const bool added = ex::ensure_demo_part(parts, taught_rig, teach_sim);
+  if (text)
+    std::printf("  part %s %s the parts database %s\n", ex::kDemoPartName, added ? "taught into" : "taken from",
+                db_path.c_str());
+  return db::to_target_model(parts.get(ex::kDemoPartName), rig.views);
+}
+
+nlohmann::json frame_json(const track::TrackFrame& f, const sim::FrameTruth& truth) {
+  nlohmann::json targets = nlohmann::json::array();
+  for (const auto& s : f.targets) {
+    nlohmann::json views = nlohmann::json::array();
+    for (const auto& ob : s.views)
+      views.push_back(
+          {{"found", ob.found}, {"px", {ob.px.x, ob.px.y}}, {"angle_deg", ob.angle_deg}, {"score", ob.score}});
+    targets.push_back({{"name", s.name},
+                       {"tracked", s.tracked},
+                       {"um", {s.um.x, s.um.y}},
+                       {"angle_deg", s.angle_deg},
+                       {"size_um", {s.size_um.width, s.size_um.height}},
+                       {"views", views}});
   }
-  // The part comes from the parts database; a fresh set-up teaches it there
-  // first (through the geometry the vision uses: calibrated when measured).
-  {
-    const std::string db_path = a.db.empty() ? rig.rig.parts_db : a.db;
-    db::PartsDb parts = db::PartsDb::open(db_path);
-    rig::RigConfig taught_rig = rig.rig;
-    for (size_t v = 0; v < taught_rig.cameras.size(); ++v) taught_rig.cameras[v].geometry = rig.views[v];
-    sim::PlacedPart alone;
-    alone.spec = ex::demo_part_spec();
-    const sim::MicroscopeSimulator teach_sim = ex::simulator_with(rig, {alone});
-    const bool added = ex::ensure_demo_part(parts, taught_rig, teach_sim);
-    o.part_model = db::to_target_model(parts.get(ex::kDemoPartName), rig.views);
-    if (text)
-      std::printf("  part %s %s the parts database %s\n", ex::kDemoPartName, added ? "taught into" : "taken from",
-                  db_path.c_str());
-  }
-  if (text) {
-    std::printf("1. selective field of view: find IC in the low zoom and centre it in the high zoom\n");
-    std::fflush(stdout);
-  }
-  std::vector<std::string> written;
-  nlohmann::json log = nlohmann::json::array();
-  std::vector<std::array<double, 6>> series;  // t, IC x, IC y, stage-free IC-2 x, gripper x, views seeing IC
+  nlohmann::json d = nlohmann::json::array();
+  for (const auto& x : f.distances) d.push_back({{"a", x.a}, {"b", x.b}, {"um", x.um}, {"px", x.px}});
+  return {{"t_s", f.t_s}, {"stage_um", {truth.stage_um.x, truth.stage_um.y}}, {"targets", targets}, {"distances", d}};
+}
+
+// What the run keeps per frame: the JSON log, the plot's series, the
+// per-second text lines.
+struct DemoLog {
+  nlohmann::json frames = nlohmann::json::array();
+  std::vector<std::array<double, 4>> series;  // t, IC x, IC-2 x, gripper x
   int last_second = -1;
   double start_s = 0;
   bool header = false;
-  const size_t nv = rig.views.size();
-  o.on_frame = [&](const track::TrackFrame& f, const sim::FrameTruth& truth) {
-    if (recorder) recorder->add_track(plane, f);
-    const auto& ic = f.targets[0];
-    int seen = 0;
-    for (size_t v = 0; v < nv; ++v) seen += ic.views[v].found ? 1 : 0;
-    series.push_back({f.t_s, ic.um.x, ic.um.y, f.targets[1].um.x, f.targets[2].um.x, double(seen)});
-    nlohmann::json targets = nlohmann::json::array();
-    for (const auto& s : f.targets) {
-      nlohmann::json views = nlohmann::json::array();
-      for (const auto& ob : s.views)
-        views.push_back(
-            {{"found", ob.found}, {"px", {ob.px.x, ob.px.y}}, {"angle_deg", ob.angle_deg}, {"score", ob.score}});
-      targets.push_back({{"name", s.name},
-                         {"tracked", s.tracked},
-                         {"um", {s.um.x, s.um.y}},
-                         {"angle_deg", s.angle_deg},
-                         {"size_um", {s.size_um.width, s.size_um.height}},
-                         {"views", views}});
-    }
-    nlohmann::json d = nlohmann::json::array();
-    for (const auto& x : f.distances) d.push_back({{"a", x.a}, {"b", x.b}, {"um", x.um}, {"px", x.px}});
-    log.push_back(
-        {{"t_s", f.t_s}, {"stage_um", {truth.stage_um.x, truth.stage_um.y}}, {"targets", targets}, {"distances", d}});
+
+  void add(const track::TrackFrame& f, const sim::FrameTruth& truth, bool text, double amplitude_um) {
+    series.push_back({f.t_s, f.targets[0].um.x, f.targets[1].um.x, f.targets[2].um.x});
+    frames.push_back(frame_json(f, truth));
     if (!text) return;
     if (!header) {
       std::printf(
           "2. tracking IC, IC-2 and the gripper in every view while the stage sweeps x by +-%.0f um "
           "(scores per view low/mid/high; - = not in that view)\n",
-          o.sweep_amplitude_um);
+          amplitude_um);
       header = true;
     }
-    if (log.size() == 1) start_s = f.t_s;
+    if (frames.size() == 1) start_s = f.t_s;
     const int second = int(std::floor(f.t_s - start_s + 1e-9));
-    if (second != last_second) {
-      last_second = second;
-      std::printf("  t %6.2f s stage (%7.1f, %7.1f) | %s | %s | %s | IC to IC-2 %.1f um\n", f.t_s, truth.stage_um.x,
-                  truth.stage_um.y, target_line(f.targets[0], nv).c_str(), target_line(f.targets[1], nv).c_str(),
-                  target_line(f.targets[2], nv).c_str(), f.distances.empty() ? NAN : f.distances[0].um);
-      std::fflush(stdout);
-    }
-  };
-  std::vector<track::TargetModel> models;  // for the box sizes only
-  o.on_snapshot = [&](const std::string& moment, const std::vector<cv::Mat>& views, const track::TrackFrame& f) {
-    std::vector<track::TargetModel> sizes(f.targets.size());
-    for (size_t k = 0; k < f.targets.size(); ++k) sizes[k].size_um = f.targets[k].size_um;
-    const auto annotated = ex::annotate_views(views, rig.views, f, sizes);
-    cv::Mat row;
-    cv::hconcat(annotated, row);
-    const std::string path = (out / ("views_" + moment + ".png")).string();
-    if (!cv::imwrite(path, row)) throw RuntimeFailure("--out: cannot write " + path);
-    written.push_back(path);
-  };
-  const ex::DemoResult r = ex::run_demo(rig, o);
-  nlohmann::json recording;
-  if (recorder) {
-    recorder->add_event("task", {{"task", "center IC"}, {"servo", ex::to_json(r.servo)}});
-    const record::RecorderStats s = recorder->close();
-    recording = {{"dir", a.record},
-                 {"frames", s.captures - s.captures_dropped},
-                 {"dropped", s.captures_dropped},
-                 {"bytes", s.bytes},
-                 {"events", s.events}};
+    if (second == last_second) return;
+    last_second = second;
+    const size_t nv = f.targets[0].views.size();
+    std::printf("  t %6.2f s stage (%7.1f, %7.1f) | %s | %s | %s | IC to IC-2 %.1f um\n", f.t_s, truth.stage_um.x,
+                truth.stage_um.y, target_line(f.targets[0], nv).c_str(), target_line(f.targets[1], nv).c_str(),
+                target_line(f.targets[2], nv).c_str(), f.distances.empty() ? NAN : f.distances[0].um);
+    std::fflush(stdout);
   }
+};
 
-  if (!r.servo.path_um.empty()) {
-    std::ostringstream s;
-    s << gnuplot_png_terminal(900, 420) << "set output " << gnuplot_quote((out / "demo.png").string()) << "\n"
-      << "set multiplot layout 1,2 title " << gnuplot_quote("multiscope demo (" + rig.rig.name + " rig)")
-      << " noenhanced\n"
-      << "set grid\nset title 'selective field of view: stage path'\nset xlabel 'stage x (um)'\nset ylabel 'stage y "
-         "(um)'\n"
-      << "unset key\nset yrange [*:*] reverse\n$p << EOD\n";
-    for (const auto& q : r.servo.path_um) s << q.x << " " << q.y << "\n";
-    s << "EOD\nplot $p using 1:2 with linespoints pt 7 ps 0.3\nset yrange [*:*] noreverse\n"
-      << "set title 'tracking: world x of each target'\nset xlabel 'time (s)'\nset ylabel 'x (um)'\nset key bottom "
-         "right\n$t << EOD\n";
-    for (const auto& x : series) s << x[0] << " " << x[1] << " " << x[3] << " " << x[4] << "\n";
-    s << "EOD\nplot $t using 1:2 with lines title 'IC', '' using 1:3 with lines title 'IC-2', '' using 1:4 with lines "
-         "title 'gripper'\n"
-      << "unset multiplot\n";
-    run_gnuplot(s.str(), "demo plot");
-    written.push_back((out / "demo.png").string());
-  }
+void write_plot(const std::filesystem::path& out, const std::string& rig_name, const ex::DemoResult& r,
+                const std::vector<std::array<double, 4>>& series) {
+  std::ostringstream s;
+  s << gnuplot_png_terminal(900, 420) << "set output " << gnuplot_quote((out / "demo.png").string()) << "\n"
+    << "set multiplot layout 1,2 title " << gnuplot_quote("multiscope demo (" + rig_name + " rig)") << " noenhanced\n"
+    << "set grid\nset title 'selective field of view: stage path'\nset xlabel 'stage x (um)'\nset ylabel 'stage y "
+       "(um)'\n"
+    << "unset key\nset yrange [*:*] reverse\n$p << EOD\n";
+  for (const auto& q : r.servo.path_um) s << q.x << " " << q.y << "\n";
+  s << "EOD\nplot $p using 1:2 with linespoints pt 7 ps 0.3\nset yrange [*:*] noreverse\n"
+    << "set title 'tracking: world x of each target'\nset xlabel 'time (s)'\nset ylabel 'x (um)'\nset key bottom "
+       "right\n$t << EOD\n";
+  for (const auto& x : series) s << x[0] << " " << x[1] << " " << x[2] << " " << x[3] << "\n";
+  s << "EOD\nplot $t using 1:2 with lines title 'IC', '' using 1:3 with lines title 'IC-2', '' using 1:4 with lines "
+       "title 'gripper'\n"
+    << "unset multiplot\n";
+  run_gnuplot(s.str(), "demo plot");
+}
+
+nlohmann::json result_json(const ex::ExperimentRig& rig, const ex::DemoResult& r) {
   nlohmann::json targets = nlohmann::json::array();
   for (const auto& t : r.targets)
     targets.push_back({{"name", t.name},
@@ -203,56 +165,120 @@ void run_demo_command(const DemoArgs& a) {
                        {"max_error_um", t.max_error_um},
                        {"view_frames", t.view_frames},
                        {"handoffs", t.handoffs}});
-  nlohmann::json j = {{"rig", ex::rig_json(rig)},
-                      {"part", "IC"},
-                      {"servo", ex::to_json(r.servo)},
-                      {"tracking",
-                       {{"frames", r.frames},
-                        {"sim_time_s", r.sim_time_s},
-                        {"mean_frame_ms", r.mean_frame_ms},
-                        {"max_distance_error_um", r.max_distance_error_um},
-                        {"targets", targets}}}};
-  {
-    const std::string path = (out / "demo.json").string();
-    std::ofstream f(path);
-    nlohmann::json full = j;
-    full["frames"] = log;
-    f << full.dump() << "\n";
-    if (!f) throw RuntimeFailure("--out: cannot write " + path);
-    written.push_back(path);
-  }
-  j["written"] = written;
-  if (recorder) j["recording"] = recording;
-  if (a.json) {
-    std::cout << j.dump() << "\n";
-  } else {
-    const auto& s = r.servo;
-    std::printf(
-        "%s IC %s in %.2f s of stage time (%d frames): residual %.3f px / %.3f um in the high zoom "
-        "(truth %.3f px)\n",
-        s.succeeded ? "  " : "  FAILED:", s.succeeded ? "centred" : s.reason.c_str(), s.time_s, s.frames, s.residual_px,
-        s.residual_um, s.true_residual_px);
-    if (s.succeeded) {
-      std::printf("3. summary: %d frames (%.1f s), %.2f ms per frame triple (render + filters + tracking)\n", r.frames,
-                  r.sim_time_s, r.mean_frame_ms);
-      for (const auto& t : r.targets) {
-        std::printf("  %-8s tracked %d/%d frames, worst error %.2f um, frames per view", t.name.c_str(),
-                    t.tracked_frames, t.frames, t.max_error_um);
-        for (int n : t.view_frames) std::printf(" %d", n);
-        if (t.handoffs) std::printf(", back into the high zoom %d times", t.handoffs);
-        std::printf("\n");
-      }
+  return {{"rig", ex::rig_json(rig)},
+          {"part", "IC"},
+          {"servo", ex::to_json(r.servo)},
+          {"tracking",
+           {{"frames", r.frames},
+            {"sim_time_s", r.sim_time_s},
+            {"mean_frame_ms", r.mean_frame_ms},
+            {"max_distance_error_um", r.max_distance_error_um},
+            {"targets", targets}}}};
+}
+
+void print_summary(const ex::DemoResult& r, const nlohmann::json& j) {
+  const auto& s = r.servo;
+  std::printf(
+      "%s IC %s in %.2f s of stage time (%d frames): residual %.3f px / %.3f um in the high zoom "
+      "(truth %.3f px)\n",
+      s.succeeded ? "  " : "  FAILED:", s.succeeded ? "centred" : s.reason.c_str(), s.time_s, s.frames, s.residual_px,
+      s.residual_um, s.true_residual_px);
+  if (s.succeeded) {
+    std::printf("3. summary: %d frames (%.1f s), %.2f ms per frame triple (render + filters + tracking)\n", r.frames,
+                r.sim_time_s, r.mean_frame_ms);
+    for (const auto& t : r.targets) {
+      std::printf("  %-8s tracked %d/%d frames, worst error %.2f um, frames per view", t.name.c_str(), t.tracked_frames,
+                  t.frames, t.max_error_um);
+      for (int n : t.view_frames) std::printf(" %d", n);
+      if (t.handoffs) std::printf(", back into the high zoom %d times", t.handoffs);
+      std::printf("\n");
     }
-    std::printf("written:");
-    for (const auto& w : written) std::printf(" %s", w.c_str());
-    std::printf("\n");
-    if (recorder)
-      std::printf("recorded %llu frame sets (%llu dropped), %llu events, %.1f MB into %s\n",
-                  (unsigned long long)recording["frames"].get<uint64_t>(),
-                  (unsigned long long)recording["dropped"].get<uint64_t>(),
-                  (unsigned long long)recording["events"].get<uint64_t>(), recording["bytes"].get<uint64_t>() / 1e6,
-                  a.record.c_str());
   }
+  std::printf("written:");
+  for (const auto& w : j["written"]) std::printf(" %s", w.get<std::string>().c_str());
+  std::printf("\n");
+  if (j.contains("recording")) {
+    const auto& rec = j["recording"];
+    std::printf("recorded %llu frame sets (%llu dropped), %llu events, %.1f MB into %s\n",
+                (unsigned long long)rec["frames"].get<uint64_t>(), (unsigned long long)rec["dropped"].get<uint64_t>(),
+                (unsigned long long)rec["events"].get<uint64_t>(), rec["bytes"].get<uint64_t>() / 1e6,
+                rec["dir"].get<std::string>().c_str());
+  }
+}
+
+nlohmann::json close_recording(record::Recorder& recorder, const ex::DemoResult& r, const std::string& dir) {
+  recorder.add_event("task", {{"task", "center IC"}, {"servo", ex::to_json(r.servo)}});
+  const record::RecorderStats s = recorder.close();
+  return {{"dir", dir},
+          {"frames", s.captures - s.captures_dropped},
+          {"dropped", s.captures_dropped},
+          {"bytes", s.bytes},
+          {"events", s.events}};
+}
+
+std::filesystem::path output_dir(const std::string& dir) {
+  const std::filesystem::path out(dir);
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (!std::filesystem::is_directory(out)) throw InputError("--out " + dir + ": cannot create the directory");
+  return out;
+}
+
+void run_demo_command(const DemoArgs& a) {
+  if (a.cycles < 0) throw InputError("demo: --cycles must be 0 or more");
+  ex::RigSetup setup;
+  setup.rig = a.rig;
+  setup.calibrate = ex::calibrate_from_string(a.calibrate);
+  setup.seed = a.seed;
+  const std::filesystem::path out = output_dir(a.out);
+  const bool text = !a.json;
+  const ex::ExperimentRig rig = ex::make_rig(setup);
+  if (text) print_rig(rig);
+  ex::DemoOptions o;
+  o.sweep_cycles = a.cycles;
+  // --record: every capture with its stage position, the tracking run's results, the task's outcome.
+  std::unique_ptr<record::Recorder> recorder = a.record.empty() ? nullptr : open_recorder(rig, a.record);
+  std::optional<uint64_t> plane;
+  if (recorder) o.on_capture = [&](const camera::CameraCapture& c) { plane = recorder->add_capture(c.raw); };
+  o.part_model = demo_part_model(rig, a.db.empty() ? rig.rig.parts_db : a.db, text);
+  if (text) {
+    std::printf("1. selective field of view: find IC in the low zoom and centre it in the high zoom\n");
+    std::fflush(stdout);
+  }
+  std::vector<std::string> written;
+  DemoLog log;
+  o.on_frame = [&](const track::TrackFrame& f, const sim::FrameTruth& truth) {
+    if (recorder) recorder->add_track(plane, f);
+    log.add(f, truth, text, o.sweep_amplitude_um);
+  };
+  o.on_snapshot = [&](const std::string& moment, const std::vector<cv::Mat>& views, const track::TrackFrame& f) {
+    std::vector<track::TargetModel> sizes(f.targets.size());  // for the box sizes only
+    for (size_t k = 0; k < f.targets.size(); ++k) sizes[k].size_um = f.targets[k].size_um;
+    cv::Mat row;
+    cv::hconcat(ex::annotate_views(views, rig.views, f, sizes), row);
+    const std::string path = (out / ("views_" + moment + ".png")).string();
+    if (!cv::imwrite(path, row)) throw RuntimeFailure("--out: cannot write " + path);
+    written.push_back(path);
+  };
+  const ex::DemoResult r = ex::run_demo(rig, o);
+  nlohmann::json j = result_json(rig, r);
+  if (recorder) j["recording"] = close_recording(*recorder, r, a.record);
+  if (!r.servo.path_um.empty()) {
+    write_plot(out, rig.rig.name, r, log.series);
+    written.push_back((out / "demo.png").string());
+  }
+  const std::string path = (out / "demo.json").string();
+  std::ofstream f(path);
+  nlohmann::json full = j;
+  full["frames"] = log.frames;
+  f << full.dump() << "\n";
+  if (!f) throw RuntimeFailure("--out: cannot write " + path);
+  written.push_back(path);
+  j["written"] = written;
+  if (a.json)
+    std::cout << j.dump() << "\n";
+  else
+    print_summary(r, j);
   if (!r.servo.succeeded) throw RuntimeFailure("demo: selective field of view failed: " + r.servo.reason);
 }
 }  // namespace

@@ -239,7 +239,7 @@ std::vector<std::string> picture_focus(const ex::FocusExperimentResult& r, const
   return {map, aif};
 }
 
-void run_experiment(const ExperimentArgs& a) {
+void check_args(const ExperimentArgs& a) {
   static const char* kNames[] = {"table2", "table3", "recognition", "servo", "focus", "all"};
   bool known = false;
   for (const char* n : kNames) known = known || a.name == n;
@@ -250,6 +250,17 @@ void run_experiment(const ExperimentArgs& a) {
     throw InputError(
         "experiment: --frames, --cycles and --runs must be at least 1; --random-angles at least 0; "
         "--sweep-step 0..360");
+}
+
+void print_written(const std::vector<std::string>& written) {
+  if (written.empty()) return;
+  std::printf("written:");
+  for (const auto& w : written) std::printf(" %s", w.c_str());
+  std::printf("\n");
+}
+
+void run_experiment(const ExperimentArgs& a) {
+  check_args(a);
   ex::RigSetup setup;
   setup.rig = a.rig;
   setup.calibrate = ex::calibrate_from_string(a.calibrate);
@@ -322,13 +333,10 @@ void run_experiment(const ExperimentArgs& a) {
     written.push_back((out / (a.name + ".json")).string());
   }
   j["written"] = written;
-  if (a.json) {
+  if (a.json)
     std::cout << j.dump() << "\n";
-  } else if (!written.empty()) {
-    std::printf("written:");
-    for (const auto& w : written) std::printf(" %s", w.c_str());
-    std::printf("\n");
-  }
+  else
+    print_written(written);
 }
 }  // namespace
 
