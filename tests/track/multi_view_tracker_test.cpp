@@ -130,6 +130,42 @@ TEST(Tracker, LostPartIsReacquiredFromTheLowZoom) {
   EXPECT_NEAR(f.targets[1].um.x, 700, 1.0);
 }
 
+TEST(Tracker, AViewWithoutAFrameIsNotSearchedAndTheOthersTrack) {
+  // A camera that is down gives an empty frame: the targets are measured in
+  // the other views, and acquired from the lowest zoom that has a frame.
+  TrackScene s("paper");
+  MultiViewTracker tracker(s.views);
+  for (auto& m : s.models) tracker.add_target(m);
+  const TrackFrame all = tracker.update(s.frames({0, 0}, 1), 0.0);
+  ASSERT_TRUE(all.targets[0].tracked && all.targets[1].tracked);
+  ASSERT_TRUE(all.targets[0].views[1].found) << "the test needs the IC in the middle zoom";
+  for (int i = 0; i < 3; ++i) {
+    std::vector<cv::Mat> frames = s.frames({0, 0}, uint64_t(2 + i));
+    frames[0] = cv::Mat();  // the low zoom is down
+    const TrackFrame f = tracker.update(frames, (1 + i) / 30.0);
+    for (const TargetState& t : f.targets) {
+      EXPECT_FALSE(t.views[0].expected || t.views[0].found) << t.name << " frame " << i;
+      EXPECT_EQ(t.views[1].found, true) << t.name << " frame " << i;
+      EXPECT_TRUE(t.tracked);
+    }
+    EXPECT_NEAR(f.targets[0].um.x, all.targets[0].um.x, 0.5);
+    EXPECT_NEAR(f.targets[0].um.y, all.targets[0].um.y, 0.5);
+  }
+  // A new target, the low zoom down: acquired from the middle zoom.
+  MultiViewTracker fresh(s.views);
+  fresh.add_target(s.models[0]);
+  std::vector<cv::Mat> frames = s.frames({0, 0}, 5);
+  frames[0] = cv::Mat();
+  const TrackFrame f = fresh.update(frames, 0.0);
+  ASSERT_TRUE(f.targets[0].tracked);
+  EXPECT_TRUE(f.targets[0].views[1].found);
+  EXPECT_NEAR(f.targets[0].um.x, all.targets[0].um.x, 1.0);
+  EXPECT_NEAR(f.targets[0].um.y, all.targets[0].um.y, 1.0);
+  // Every view down: nothing searched, nothing thrown, the targets coast.
+  const TrackFrame none = fresh.update(std::vector<cv::Mat>(s.views.size()), 1 / 30.0);
+  EXPECT_FALSE(none.targets[0].tracked);
+}
+
 TEST(Tracker, FusionDropsAViewWithAFalseMatch) {
   TrackScene s("paper");
   MultiViewTracker tracker(s.views);

@@ -34,23 +34,28 @@ camera::CameraSet rig_cameras(const RigConfig& rig, std::vector<std::unique_ptr<
 }
 
 camera::CameraSet open_rig_cameras(const RigConfig& rig, const SimSourceFn& sim) {
-  std::vector<std::unique_ptr<camera::FrameSource>> sources;
+  if (rig.cameras.empty()) throw InputError("rig " + rig.name + ": no cameras");
+  std::vector<camera::CameraSet::Camera> cams;
   int next_sim = 0;
   for (const CameraConfig& c : rig.cameras) {
+    camera::CameraSet::Camera cam{c.name, nullptr, camera_pipeline(c)};
     try {
       if (c.source != "sim") {
-        sources.push_back(open_camera_source(c.source, c.name));
-        continue;
-      }
-      if (!sim)
+        cam.source = open_camera_source(c.source, c.name);
+        // A real camera that fails is opened again from its URI: only it goes down.
+        cam.reopen = [uri = c.source, name = c.name] { return open_camera_source(uri, name); };
+      } else if (!sim) {
         throw InputError("source \"sim\", but this command runs no simulator (the rig " + rig.name + " simulates '" +
                          rig.simulator + "')");
-      sources.push_back(sim(next_sim++));
+      } else {
+        cam.source = sim(next_sim++);
+      }
     } catch (const InputError& e) {
       throw InputError("camera " + c.name + ": " + e.what());
     }
+    cams.push_back(std::move(cam));
   }
-  return rig_cameras(rig, std::move(sources));
+  return camera::CameraSet(std::move(cams));
 }
 
 RigConfig replay_rig(const std::string& dir, bool recorded_speed) {

@@ -24,6 +24,10 @@ using SimSourceFn = std::function<std::unique_ptr<camera::FrameSource>(int k)>;
 
 // InputError naming the camera: a source that cannot be opened, a bad
 // pipeline, or "sim" cameras when `sim` is empty (this caller does not simulate).
+// Every camera but the simulator's can be reopened from its URI: a
+// RuntimeFailure of its source takes only that camera down, and it is opened
+// again, with backoff, until it is back (camera::CameraSet). A camera that
+// cannot be opened at the start is still an error.
 camera::CameraSet open_rig_cameras(const RigConfig& rig, const SimSourceFn& sim = {});
 
 // The rig's names and pipelines around sources the caller opened (one per

@@ -94,10 +94,12 @@ void MultiViewTracker::shift_world(cv::Point2d d) {
   for (auto& t : tracks_) t.x.x += d.x, t.y.x += d.y;
 }
 
-int MultiViewTracker::lowest_zoom_view(const Track& t) const {
+int MultiViewTracker::lowest_zoom_view(const Track& t, const std::vector<cv::Mat>& frames) const {
   int best = -1;
   for (int v = 0; v < int(views_.size()); ++v)
-    if (t.model.per_view[size_t(v)] && (best < 0 || views_[size_t(v)].zoom < views_[size_t(best)].zoom)) best = v;
+    if (t.model.per_view[size_t(v)] && !frames[size_t(v)].empty() &&
+        (best < 0 || views_[size_t(v)].zoom < views_[size_t(best)].zoom))
+      best = v;
   return best;
 }
 
@@ -115,7 +117,7 @@ void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, dou
   std::vector<Estimate> est;
   for (size_t v = 0; v < views_.size(); ++v) {
     const auto& model = t.model.per_view[v];
-    if (!model) continue;
+    if (!model || frames[v].empty()) continue;  // no model, or its camera is down: not searched
     const geometry::ViewGeometry& g = views_[v];
     // The model's turn from its taught pose, and its centre's predicted pixel.
     const double turn = apred - t.model.angle0_deg;
@@ -202,7 +204,8 @@ void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, dou
 }
 
 bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, double t_s) {
-  const int v = lowest_zoom_view(t);
+  const int v = lowest_zoom_view(t, frames);
+  if (v < 0) return false;  // every view it has a model for is down
   const match::NccModel& model = *t.model.per_view[size_t(v)];
   match::SearchOptions so;
   so.angles = {-180, 180};

@@ -88,7 +88,9 @@ class MultiViewTracker {
   // Adds a target to acquire only within radius_um of near_um, at any angle:
   // the operator pointed at one of several identical parts.
   int add_target_near(TargetModel model, cv::Point2d near_um, double radius_um);
-  // One frame per view, taken at time t_s.
+  // One frame per view, taken at time t_s. An empty frame (its camera is
+  // down) is not searched: the target is measured in the other views, and
+  // acquired from the lowest zoom that has a frame.
   TrackFrame update(const std::vector<cv::Mat>& frames, double t_s);
   const std::vector<geometry::ViewGeometry>& views() const { return views_; }
   // Tells the tracker the world moved by d_um since the last frame (a stage
@@ -109,7 +111,8 @@ class MultiViewTracker {
   };
   bool acquire(Track& t, const std::vector<cv::Mat>& frames, double t_s);
   void measure(Track& t, const std::vector<cv::Mat>& frames, double dt, double t_s);
-  int lowest_zoom_view(const Track& t) const;
+  // The lowest zoom with a model and a frame; -1 when none.
+  int lowest_zoom_view(const Track& t, const std::vector<cv::Mat>& frames) const;
 
   std::vector<geometry::ViewGeometry> views_;
   TrackerOptions opt_;
