@@ -153,6 +153,41 @@ TEST(Recorder, WritesEventsAndTheRig) {
   fs::remove_all(d);
 }
 
+TEST(Recorder, ACameraThatIsDownGetsABlackPageAndAMissingEvent) {
+  const fs::path d = fresh_dir("missing");
+  {
+    Recorder r(two_cameras(d));
+    EXPECT_EQ(r.add_capture(capture(0)), 0u);
+    std::vector<camera::Frame> down = capture(1);
+    down[1] = camera::Frame{};  // the high camera is down: no image
+    EXPECT_EQ(r.add_capture(down), 1u);
+    EXPECT_EQ(r.add_capture(capture(2)), 2u);
+    r.close();
+  }
+  // Page k of every camera is still the same moment.
+  OmeTiffReader low((d / "low.ome.tif").string()), high((d / "high.ome.tif").string());
+  ASSERT_EQ(low.pages(), 3u);
+  ASSERT_EQ(high.pages(), 3u);
+  std::vector<cv::Mat> h;
+  while (auto m = high.next()) h.push_back(*m);
+  ASSERT_EQ(h.size(), 3u);
+  EXPECT_EQ(cv::norm(h[0], test_frame(100, kHigh), cv::NORM_INF), 0);
+  EXPECT_EQ(cv::countNonZero(h[1]), 0);
+  EXPECT_EQ(h[1].size(), kHigh);
+  EXPECT_EQ(cv::norm(h[2], test_frame(102, kHigh), cv::NORM_INF), 0);
+  EXPECT_FALSE(high.metadata().planes.at(1).position_um);
+  EXPECT_EQ(high.metadata().planes.at(1).delta_t_s, 0);
+  int missing = 0;
+  for (const json& e : read_events(d / "events.jsonl"))
+    if (e.at("type") == "missing") {
+      ++missing;
+      EXPECT_EQ(e.at("plane"), 1);
+      EXPECT_EQ(e.at("cameras"), json({"high"}));
+    }
+  EXPECT_EQ(missing, 1);
+  fs::remove_all(d);
+}
+
 TEST(Recorder, RefusesADirectoryWithARecordingAndBadNames) {
   const fs::path d = fresh_dir("refuse");
   { Recorder r(two_cameras(d)); }

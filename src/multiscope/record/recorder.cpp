@@ -93,8 +93,13 @@ std::optional<uint64_t> Recorder::add_capture(const std::vector<camera::Frame>& 
     throw InputError("recording " + opt_.dir + ": " + std::to_string(frames.size()) + " frames for " +
                      std::to_string(opt_.cameras.size()) + " cameras");
   size_t bytes = 0;
+  json missing = json::array();
   for (size_t c = 0; c < frames.size(); ++c) {
     const cv::Mat& m = frames[c].image;
+    if (m.empty()) {  // its camera is down: a black page keeps the planes aligned, the event says so
+      missing.push_back(opt_.cameras[c].name);
+      continue;
+    }
     if (m.type() != CV_8UC1 || m.size() != opt_.cameras[c].size_px)
       throw InputError("recording " + opt_.dir + ": camera " + opt_.cameras[c].name + " gave a " +
                        std::to_string(m.cols) + "x" + std::to_string(m.rows) + " frame that is not its 8-bit " +
@@ -126,6 +131,14 @@ std::optional<uint64_t> Recorder::add_capture(const std::vector<camera::Frame>& 
   queue_.push_back(std::move(it));
   queued_bytes_ += bytes;
   stats_.queue_peak_bytes = std::max(stats_.queue_peak_bytes, queued_bytes_);
+  if (!missing.empty()) {
+    Item e;
+    e.type = "missing";
+    e.t_s = t;
+    e.event = {{"plane", planes_}, {"cameras", std::move(missing)}};
+    queue_.push_back(std::move(e));
+    ++queued_events_;
+  }
   cv_.notify_one();
   return planes_++;
 }
@@ -165,7 +178,10 @@ void Recorder::write(Item& it) {
   }
   for (size_t c = 0; c < it.frames.size(); ++c) {
     const camera::Frame& f = it.frames[c];
-    writers_[c]->write(f.image, {f.timestamp_s, f.stage_um, f.exposure_s});
+    if (f.image.empty())  // a camera that was down: no time, no position, no pixels
+      writers_[c]->write(cv::Mat::zeros(opt_.cameras[c].size_px, CV_8UC1), {});
+    else
+      writers_[c]->write(f.image, {f.timestamp_s, f.stage_um, f.exposure_s});
   }
 }
 

@@ -78,7 +78,9 @@ class Recorder {
 
   // One frame per camera, in the cameras' order. Returns the plane index the
   // frames get in every camera's file, or nothing when the capture was
-  // dropped. Frames without a stage position get `stage_um` when given.
+  // dropped. Frames without a stage position get `stage_um` when given. An
+  // empty frame is a camera that was down: its page is black, without time
+  // or position, and a "missing" event names the plane and the cameras.
   // InputError for the wrong number of frames; RuntimeFailure once the writer failed.
   std::optional<uint64_t> add_capture(const std::vector<camera::Frame>& frames,
                                       std::optional<cv::Point3d> stage_um = std::nullopt);
