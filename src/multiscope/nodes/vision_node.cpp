@@ -32,6 +32,18 @@ nlohmann::json message_json(const google::protobuf::Message& m) {
   nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
   return j.is_object() ? j : nlohmann::json::object();
 }
+void to_message(const camera::CameraStatus& c, const std::string& name, pb::CameraStatus* m) {
+  m->set_name(name);
+  m->set_live(c.live);
+  m->set_error(c.error);
+  m->set_reopen_error(c.reopen_error);
+  m->set_failures(c.failures);
+  m->set_reconnects(c.reconnects);
+  m->set_down_s(c.down_s);
+  m->set_frames(c.stats.delivered);
+  m->set_dropped(c.stats.dropped);
+  m->set_incomplete(c.stats.incomplete);
+}
 }  // namespace
 
 VisionNode::VisionNode(VisionNodeOptions options) : options_(std::move(options)), context_(1) {
@@ -156,10 +168,23 @@ void VisionNode::record_command(const pb::Envelope& e, const pb::Reply& r) {
   });
 }
 
+// One line when a camera goes down and when it comes back.
+void VisionNode::report_cameras() const {
+  for (size_t v = 0; v < latest_.status.size(); ++v) {
+    const camera::CameraStatus& c = latest_.status[v];
+    if (!c.changed) continue;
+    if (!c.live)
+      log(c.error + " (down; the other views go on, reopening it)");
+    else
+      log("camera " + cameras_->name(int(v)) + ": back (reconnect " + std::to_string(c.reconnects) + ")");
+  }
+}
+
 void VisionNode::process_frame() {
   const auto t0 = Clock::now();
   latest_ = cameras_->capture();
   ++frame_;
+  report_cameras();
   const std::int64_t captured_ns = net::unix_time_ns();
   std::optional<uint64_t> plane;  // of the recording: the frames with the stage as the telemetry says
   with_recorder([&](record::Recorder& r) {
@@ -170,7 +195,9 @@ void VisionNode::process_frame() {
   if (task_) {
     // Where the stage was for these frames: the source's own record (the
     // simulator's), or else the telemetry's latest word.
-    const std::optional<cv::Point3d>& seen = latest_.raw[0].stage_um;
+    std::optional<cv::Point3d> seen;
+    for (const camera::Frame& r : latest_.raw)
+      if (!r.image.empty() && !seen) seen = r.stage_um;
     task_frames_.publish(latest_.filtered, frame_,
                          seen ? stage::StagePosition{seen->x, seen->y, seen->z} : telemetry_stage());
   }
@@ -195,6 +222,8 @@ void VisionNode::publish_frame(const track::TrackFrame& f, std::int64_t captured
     *vf->add_targets() = last_states_.back();
   }
   for (const auto& d : f.distances) *vf->add_distances() = to_message(d);
+  for (size_t v = 0; v < latest_.status.size(); ++v)
+    to_message(latest_.status[v], cameras_->name(int(v)), vf->add_cameras());
   vf->set_captured_unix_ns(captured_ns);
   vf->set_process_ms(seconds(Clock::now() - t0) * 1e3);
   publisher_->publish("vision.frame", std::move(t));
@@ -227,6 +256,14 @@ pb::FrameImages VisionNode::images(const std::vector<int>& views, int quality, b
     for (size_t v = 0; v < frames.size(); ++v) which.push_back(int(v));
   for (int v : which) {
     if (v < 0 || size_t(v) >= frames.size()) continue;  // checked when asked
+    if (frames[size_t(v)].empty()) {                    // its camera is down: say so, send no picture
+      pb::ViewImage* m = out.add_views();
+      m->set_view(v);
+      m->set_name(options_.rig.cameras[size_t(v)].name);
+      m->set_down(true);
+      m->set_error(down_reason(v));
+      continue;
+    }
     std::vector<uchar> jpeg;
     cv::imencode(".jpg", frames[size_t(v)], jpeg, {cv::IMWRITE_JPEG_QUALITY, quality});
     pb::ViewImage* m = out.add_views();
@@ -237,6 +274,13 @@ pb::FrameImages VisionNode::images(const std::vector<int>& views, int quality, b
     m->set_jpeg(jpeg.data(), jpeg.size());
   }
   return out;
+}
+
+std::string VisionNode::down_reason(int view) const {
+  const camera::CameraStatus& c = latest_.status[size_t(view)];
+  std::string why = c.error + " (down for " + std::to_string(int(c.down_s)) + " s";
+  if (!c.reopen_error.empty()) why += "; last attempt: " + c.reopen_error;
+  return why + ")";
 }
 
 }  // namespace multiscope::nodes

@@ -11,6 +11,12 @@
 // CenterTask on a thread of its own. The operator may take the stage over
 // (the task stops) and hand back.
 //
+// A camera that fails (a RuntimeFailure of its source, when the rig can
+// reopen it: camera::CameraSet) takes only its view down: the node logs it,
+// tracks in the other views, reports every camera's status in each
+// "vision.frame", answers a request for that view's image with FAILED naming
+// the camera, and logs again when the camera is back.
+//
 // Threads: one loop (cameras, tracking, requests, telemetry) owns everything
 // but the task; the task has its own tracker and RemoteStage, and gets each
 // new frame set from the loop through a FrameHandoff.
@@ -99,7 +105,11 @@ class VisionNode {
   void with_recorder(const std::function<void(record::Recorder&)>& what);
   void record_command(const net::pb::Envelope& e, const net::pb::Reply& r);
   stage::StagePosition telemetry_stage() const;
+  // A view whose camera is down has a "down" entry with the reason, no JPEG.
   net::pb::FrameImages images(const std::vector<int>& views, int quality, bool raw) const;
+  void report_cameras() const;
+  // Why the view's camera is down, naming it (as of the last frame).
+  std::string down_reason(int view) const;
   void log(const std::string& line) const;
 
   // Targets and the tracker (vision_targets.cpp).

@@ -105,6 +105,9 @@ pb::Reply VisionNode::get_frames(const pb::Envelope& e) {
     r.mutable_images()->set_frame(frame_);  // nothing newer yet: ask again
     return r;
   }
+  // A view asked for by name whose camera is down is a failure naming it; all views: a "down" entry.
+  for (int v : g.views())
+    if (!latest_.status[size_t(v)].live) return net::error_reply(e.command_id(), pb::FAILED, down_reason(v));
   *r.mutable_images() = images({g.views().begin(), g.views().end()}, q, g.raw());
   return r;
 }

@@ -115,6 +115,11 @@ void VisionLink::on_images(const pb::FrameImages& images) {
   for (const pb::ViewImage& image : images.views()) {
     const int v = image.view();
     if (v < 0 || std::size_t(v) >= latest_.size()) continue;
+    if (image.down()) {  // no picture: the page shows why
+      latest_[std::size_t(v)] = {
+          images.frame(), "", {{"seq", images.frame()}, {"view", v}, {"down", true}, {"error", image.error()}}};
+      continue;
+    }
     const geometry::ViewGeometry& g = options_.rig.cameras[std::size_t(v)].geometry;
     json targets = json::array();
     json meta{{"seq", images.frame()}, {"view", v}};

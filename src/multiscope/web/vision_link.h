@@ -36,7 +36,8 @@ struct VisionLinkOptions {
 
 // One view's newest frame: the JPEG as the node sent it and its overlay data
 // ({seq, time_s, targets: [{id, part, found, score, center_px, corners_px}],
-//   levels: {black, white}, stage_um}).
+//   levels: {black, white}, stage_um}). A view whose camera is down has no
+// JPEG and {seq, view, down: true, error}.
 struct ViewFrame {
   std::uint64_t seq = 0;  // the vision node's frame number; 0: none yet
   std::string jpeg;

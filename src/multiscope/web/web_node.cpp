@@ -211,6 +211,9 @@ void WebNode::add_view_routes() {
       res.status = 204;
       return;
     }
+    // A camera that is down: the reason, naming it, never an old picture.
+    if (f->jpeg.empty())
+      return reply_error(res, 503, f->meta.value("error", "view " + std::to_string(view) + ": no frame"));
     res.set_header("Cache-Control", "no-store");
     res.set_header("X-Multiscope-Frame", f->meta.dump());
     res.set_content(f->jpeg, "image/jpeg");
