@@ -142,6 +142,10 @@ multiscope_test(test_nodes nodes/stage_node_test.cpp nodes/remote_stage_test.cpp
 multiscope_test(test_nodes_devices nodes/stage_node_device_test.cpp LINK multiscope::nodes multiscope::sim THREADED)
 target_compile_definitions(test_nodes_devices PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
 add_dependencies(test_nodes_devices stage-emulator)
+# The vision node on real cameras: file views and a GigE camera (the fake on
+# 127.0.0.1:3956, one process at a time) unplugged and plugged in again.
+multiscope_test(test_nodes_cameras nodes/vision_node_cameras_test.cpp LINK multiscope::nodes opencv_imgcodecs THREADED
+  PROPERTIES RESOURCE_LOCK gige_loopback_camera)
 
 # The paper's experiments (experiments/), at full size, and their CLI.
 multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp LINK multiscope::experiments)
