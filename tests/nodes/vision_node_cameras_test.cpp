@@ -5,13 +5,41 @@
 // other views with that camera's status down and why, refuses its image
 // naming it, and takes it back when it is started again. Waits are for
 // behaviour, with generous deadlines; the times printed are figures, not bounds.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <opencv2/imgcodecs.hpp>
+#include <regex>
 
 #include "camera/fake_gige_camera.h"
 #include "nodes_fixture.h"
 
 namespace multiscope::testing {
 namespace {
+
+// One HTTP/1.1 GET on loopback: the status code and the body ("" when nothing answered).
+std::pair<int, std::string> http_get(int port, const std::string& path) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(uint16_t(port));
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  std::string got;
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&to), sizeof to) == 0) {
+    const std::string req = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
+    if (::send(fd, req.data(), req.size(), 0) == ssize_t(req.size())) {
+      char b[8192];
+      for (ssize_t n; (n = ::recv(fd, b, sizeof b, 0)) > 0;) got.append(b, size_t(n));
+    }
+  }
+  ::close(fd);
+  std::smatch m;
+  if (!std::regex_search(got, m, std::regex("^HTTP/1\\.1 (\\d+)"))) return {0, ""};
+  const auto body = got.find("\r\n\r\n");
+  return {std::stoi(m[1]), body == std::string::npos ? "" : got.substr(body + 4)};
+}
 
 class VisionNodeCamerasTest : public NodesTest {
  protected:
@@ -83,6 +111,36 @@ class VisionNodeCamerasTest : public NodesTest {
     return std::nullopt;
   }
 
+  // The web node on the vision node (no stage); its port.
+  int start_web() {
+    // The API is what is tested, not the page: a stand-in page, so that the test needs no page build.
+    std::filesystem::create_directories(dir_ / "assets");
+    std::ofstream(dir_ / "assets/index.html") << "<!doctype html><title>test</title>\n";
+    web_ = std::make_unique<NodeProcess>(
+        std::vector<std::string>{"web", "--rig", (dir_ / "rig.json").string(), "--bind", "127.0.0.1:0", "--no-stage",
+                                 "--assets", (dir_ / "assets").string(), "--vision", vision_commands_,
+                                 "--vision-telemetry", vision_telemetry_, "--json"},
+        dir_ / "web-stderr.txt");
+    const auto line = web_->read_line(60s);
+    if (!line) {
+      ADD_FAILURE() << "the web node printed no address; stderr: " << slurp(dir_ / "web-stderr.txt");
+      return 0;
+    }
+    std::smatch m;
+    const std::string url = nlohmann::json::parse(*line).at("url").get<std::string>();
+    EXPECT_TRUE(std::regex_search(url, m, std::regex(":(\\d+)"))) << url;
+    return std::stoi(m[1]);
+  }
+  // A view's frame through the web node: the first answer that is not "no new frame yet" (204).
+  std::pair<int, std::string> web_frame(int port, int view) {
+    for (int i = 0; i < 60; ++i) {
+      auto r = http_get(port, "/api/views/" + std::to_string(view) + "/frame?after=0");
+      if (r.first != 204) return r;
+    }
+    return {204, ""};
+  }
+
+  std::unique_ptr<NodeProcess> web_;
   double longest_gap_s_ = 0;  // between two frames' telemetry
 
   std::optional<pb::Reply> get_frames(net::RequestClient& c, std::vector<int> views) {
@@ -144,6 +202,13 @@ TEST_F(VisionNodeCamerasTest, ACameraUnpluggedIsReportedTheOthersServedAndItCome
   r = v->request(list);
   EXPECT_TRUE(r && r->ok());
   EXPECT_NE(vision_log().find("camera high: aravis:Aravis-Fake-GV01"), std::string::npos) << vision_log();
+  // The web node shows the view as down, with the reason; the others still have pictures.
+  const int port = start_web();
+  ASSERT_GT(port, 0);
+  const auto [code, body] = web_frame(port, 2);
+  EXPECT_EQ(code, 503) << body;
+  EXPECT_NE(body.find("camera high"), std::string::npos) << body;
+  EXPECT_EQ(web_frame(port, 0).first, 200);
 
   // Plugged in again.
   fake.start();
