@@ -103,96 +103,96 @@ int MultiViewTracker::lowest_zoom_view(const Track& t, const std::vector<cv::Mat
   return best;
 }
 
+std::optional<MultiViewTracker::ViewEstimate> MultiViewTracker::measure_view(Track& t, size_t v, const cv::Mat& frame,
+                                                                             const Prediction& pr) const {
+  const auto& model = t.model.per_view[v];
+  if (!model || frame.empty()) return std::nullopt;  // no model, or its camera is down: not searched
+  const geometry::ViewGeometry& g = views_[v];
+  // The model's turn from its taught pose, and its centre's predicted pixel.
+  const double turn = pr.angle_deg - t.model.angle0_deg;
+  const match::ScaleRange scales = search_scales(*model, t.scale, opt_.scale_window);
+  const double sc = std::clamp(t.scale, scales.min, scales.max);
+  const cv::Point2d off = object_center({0, 0}, turn, t.model.center_offset_px[v], sc);
+  const cv::Point2d p = g.to_px(pr.um) - off;
+  if (!box_fits(g, *model, p, turn, scales.max, opt_.edge_margin_px)) return std::nullopt;
+  ViewObservation& o = t.state.views[v];
+  o.expected = true;
+  const double r = opt_.window_px + 0.5 * pr.speed_um_s * pr.dt / g.um_per_px();
+  match::SearchOptions so;
+  so.min_score = opt_.min_score;
+  so.region = cv::Rect(int(std::floor(p.x - r)), int(std::floor(p.y - r)), int(2 * r) + 2, int(2 * r) + 2) &
+              cv::Rect(0, 0, frame.cols, frame.rows);
+  if (so.region->area() == 0) return std::nullopt;
+  so.angles = {turn - opt_.angle_window_deg, turn + opt_.angle_window_deg};
+  so.scales = scales;
+  if (!match::region_admits_placement(*model, frame.size(), *so.region, so)) return std::nullopt;
+  const auto found = match::find_matches(*model, frame, so);
+  if (found.empty()) return std::nullopt;
+  const match::Match& m = found[0];
+  o.found = true;
+  o.px = object_center({m.x, m.y}, m.angle_deg, t.model.center_offset_px[v], m.scale);
+  o.angle_deg = g.angle_to_view_deg(t.model.angle0_deg + m.angle_deg);
+  o.scale = m.scale;
+  o.score = m.score;
+  const double sigma_um = opt_.precision_px * g.um_per_px();
+  return ViewEstimate{v, g.to_um(o.px), t.model.angle0_deg + m.angle_deg, m.scale, 1.0 / (sigma_um * sigma_um)};
+}
+
+void MultiViewTracker::fuse(Track& t, const std::vector<ViewEstimate>& est, const Prediction& pr) const {
+  // The largest set of views that agree within the gate (most weight on a
+  // tie): a false match in one view cannot pull the others.
+  std::vector<size_t> best;
+  double best_w = -1;
+  for (size_t i = 0; i < est.size(); ++i) {
+    std::vector<size_t> set;
+    double w = 0;
+    for (size_t j = 0; j < est.size(); ++j)
+      if (cv::norm(est[j].um - est[i].um) <= opt_.gate_um) set.push_back(j), w += est[j].weight;
+    if (set.size() > best.size() || (set.size() == best.size() && w > best_w)) best = set, best_w = w;
+  }
+  TargetState& s = t.state;
+  cv::Point2d sum(0, 0);
+  double sw = 0, sc = 0, ss = 0, sl = 0;
+  for (size_t j : best) {
+    const ViewEstimate& e = est[j];
+    sum += e.um * e.weight;
+    sw += e.weight;
+    sc += e.weight * std::cos(e.angle_deg * kPi / 180), ss += e.weight * std::sin(e.angle_deg * kPi / 180);
+    sl += e.weight * std::log(e.scale);
+    s.views[e.view].used = true;
+  }
+  t.scale = std::exp(sl / sw);
+  const cv::Point2d fused = sum / sw;
+  const double angle = std::atan2(ss, sc) * 180 / kPi;
+  if (!t.x.initialised || pr.dt <= 0) {
+    t.x.reset(fused.x), t.y.reset(fused.y);
+    t.a.reset(angle);
+  } else {
+    t.x.update(fused.x, pr.dt), t.y.update(fused.y, pr.dt);
+    t.a.update(pr.angle_deg + match::wrap_deg(angle - pr.angle_deg), pr.dt);
+  }
+  t.lost = 0;
+  s.tracked = true;
+  // Report the measurement; the filter's smoothed state only predicts.
+  s.um = fused;
+  s.angle_deg = match::wrap_deg(angle);
+}
+
 void MultiViewTracker::measure(Track& t, const std::vector<cv::Mat>& frames, double dt, double t_s) {
-  const cv::Point2d pred(t.x.predict(dt), t.y.predict(dt));
-  const double apred = t.a.predict(dt);
-  const double speed_um_s = std::hypot(t.x.v, t.y.v);
+  const Prediction pr{{t.x.predict(dt), t.y.predict(dt)}, t.a.predict(dt), std::hypot(t.x.v, t.y.v), dt};
   TargetState& s = t.state;
   s.views.assign(views_.size(), ViewObservation{});
-  struct Estimate {
-    size_t view;
-    cv::Point2d um;
-    double angle_deg, scale, weight;
-  };
-  std::vector<Estimate> est;
-  for (size_t v = 0; v < views_.size(); ++v) {
-    const auto& model = t.model.per_view[v];
-    if (!model || frames[v].empty()) continue;  // no model, or its camera is down: not searched
-    const geometry::ViewGeometry& g = views_[v];
-    // The model's turn from its taught pose, and its centre's predicted pixel.
-    const double turn = apred - t.model.angle0_deg;
-    const match::ScaleRange scales = search_scales(*model, t.scale, opt_.scale_window);
-    const double sc = std::clamp(t.scale, scales.min, scales.max);
-    const cv::Point2d off = object_center({0, 0}, turn, t.model.center_offset_px[v], sc);
-    const cv::Point2d p = g.to_px(pred) - off;
-    if (!box_fits(g, *model, p, turn, scales.max, opt_.edge_margin_px)) continue;
-    ViewObservation& o = s.views[v];
-    o.expected = true;
-    const double r = opt_.window_px + 0.5 * speed_um_s * dt / g.um_per_px();
-    match::SearchOptions so;
-    so.min_score = opt_.min_score;
-    so.region = cv::Rect(int(std::floor(p.x - r)), int(std::floor(p.y - r)), int(2 * r) + 2, int(2 * r) + 2) &
-                cv::Rect(0, 0, frames[v].cols, frames[v].rows);
-    if (so.region->area() == 0) continue;
-    so.angles = {turn - opt_.angle_window_deg, turn + opt_.angle_window_deg};
-    so.scales = scales;
-    if (!match::region_admits_placement(*model, frames[v].size(), *so.region, so)) continue;
-    const auto found = match::find_matches(*model, frames[v], so);
-    if (found.empty()) continue;
-    o.found = true;
-    o.px = object_center({found[0].x, found[0].y}, found[0].angle_deg, t.model.center_offset_px[v], found[0].scale);
-    o.angle_deg = g.angle_to_view_deg(t.model.angle0_deg + found[0].angle_deg);
-    o.scale = found[0].scale;
-    o.score = found[0].score;
-    const double sigma_um = opt_.precision_px * g.um_per_px();
-    est.push_back(
-        {v, g.to_um(o.px), t.model.angle0_deg + found[0].angle_deg, found[0].scale, 1.0 / (sigma_um * sigma_um)});
-  }
+  std::vector<ViewEstimate> est;
+  for (size_t v = 0; v < views_.size(); ++v)
+    if (const auto e = measure_view(t, v, frames[v], pr)) est.push_back(*e);
   if (est.empty()) {
     t.x.coast(dt), t.y.coast(dt), t.a.coast(dt);
     ++t.lost;
     s.tracked = false;
-  } else {
-    // The largest set of views that agree within the gate (most weight on a
-    // tie): a false match in one view cannot pull the others.
-    std::vector<size_t> best;
-    double best_w = -1;
-    for (size_t i = 0; i < est.size(); ++i) {
-      std::vector<size_t> set;
-      double w = 0;
-      for (size_t j = 0; j < est.size(); ++j)
-        if (cv::norm(est[j].um - est[i].um) <= opt_.gate_um) set.push_back(j), w += est[j].weight;
-      if (set.size() > best.size() || (set.size() == best.size() && w > best_w)) best = set, best_w = w;
-    }
-    cv::Point2d sum(0, 0);
-    double sw = 0, sc = 0, ss = 0, sl = 0;
-    for (size_t j : best) {
-      const Estimate& e = est[j];
-      sum += e.um * e.weight;
-      sw += e.weight;
-      sc += e.weight * std::cos(e.angle_deg * kPi / 180), ss += e.weight * std::sin(e.angle_deg * kPi / 180);
-      sl += e.weight * std::log(e.scale);
-      s.views[e.view].used = true;
-    }
-    t.scale = std::exp(sl / sw);
-    const cv::Point2d fused = sum / sw;
-    const double angle = std::atan2(ss, sc) * 180 / kPi;
-    if (!t.x.initialised || dt <= 0) {
-      t.x.reset(fused.x), t.y.reset(fused.y);
-      t.a.reset(angle);
-    } else {
-      t.x.update(fused.x, dt), t.y.update(fused.y, dt);
-      t.a.update(apred + match::wrap_deg(angle - apred), dt);
-    }
-    t.lost = 0;
-    s.tracked = true;
-    // Report the measurement; the filter's smoothed state only predicts.
-    s.um = fused;
-    s.angle_deg = match::wrap_deg(angle);
-  }
-  if (!s.tracked) {
     s.um = {t.x.x, t.y.x};
     s.angle_deg = match::wrap_deg(t.a.x);
+  } else {
+    fuse(t, est, pr);
   }
   s.lost_frames = t.lost;
   s.scale = t.scale;

@@ -109,8 +109,24 @@ class MultiViewTracker {
     double scale = 1.0;  // the last measured scale
     TargetState state;
   };
+  // One view's measurement of a target: its world position, angle and scale,
+  // weighted by the view's precision.
+  struct ViewEstimate {
+    size_t view;
+    cv::Point2d um;
+    double angle_deg, scale, weight;
+  };
+  // Where the target is predicted this frame.
+  struct Prediction {
+    cv::Point2d um;
+    double angle_deg, speed_um_s, dt;
+  };
   bool acquire(Track& t, const std::vector<cv::Mat>& frames, double t_s);
   void measure(Track& t, const std::vector<cv::Mat>& frames, double dt, double t_s);
+  // Searches view v around the prediction; fills the view's observation.
+  std::optional<ViewEstimate> measure_view(Track& t, size_t v, const cv::Mat& frame, const Prediction& p) const;
+  // The estimates of the views that agree, into the target's filters and state.
+  void fuse(Track& t, const std::vector<ViewEstimate>& est, const Prediction& p) const;
   // The lowest zoom with a model and a frame; -1 when none.
   int lowest_zoom_view(const Track& t, const std::vector<cv::Mat>& frames) const;
 
