@@ -7,10 +7,28 @@ ASAN := build/asan
 TSAN := build/tsan
 BIN := $(BUILD)/bin/multiscope
 # The tests of the threaded code (ctest label "threaded"): what ThreadSanitizer runs.
-TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_web test_stage test_track test_camera test_camera_gige
+TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_nodes_devices test_nodes_cameras test_web \
+  test_stage test_track test_camera test_camera_gige test_record
+# CI's forms of the sanitizer runs (.ci/run), sized to keep CI within its hour
+# on two cores: only these test binaries are defined, built and run. ASan and
+# UBSan: every library module's unit tests, the command line's bad-input
+# tests and the nodes (malformed messages); not the paper's experiments at
+# full size, the footage and recording runs through the binary, or the
+# browser tests. ThreadSanitizer: the threaded code (messaging, nodes, stage
+# drivers, cameras, the recorder's writer, the web node).
+ASAN_CI_TESTS := test_geometry test_image test_match test_cli test_sim test_rig test_camera test_stage test_track \
+  test_record test_control test_focus test_filter test_filter_cli test_net test_db test_cli_errors test_nodes test_web
+TSAN_CI_TESTS := test_net test_stage test_camera test_camera_gige test_record test_nodes test_nodes_devices \
+  test_nodes_cameras test_web
+empty :=
+space := $(empty) $(empty)
+list = $(subst $(space),;,$(strip $(1)))
+ASAN_ENV = MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
+TSAN_ENV = MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata \
+  TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1 second_deadlock_stack=1"
 FORMATTED := $(shell git ls-files '*.cpp' '*.h' 2>/dev/null)
 
-.PHONY: run test build bench deps testdata test-asan test-tsan format check-format clean docs-figures
+.PHONY: run test build bench deps testdata test-asan test-tsan ci-asan ci-tsan format check-format clean docs-figures
 
 deps:
 	@scripts/install-deps.sh
@@ -31,20 +49,27 @@ test: build testdata
 
 # Same tests under AddressSanitizer and UBSan.
 test-asan: deps testdata
-	@cmake --preset asan >/dev/null
+	@cmake --preset asan -DMULTISCOPE_TEST_BINARIES= >/dev/null
 	@cmake --build $(ASAN) -j $(JOBS)
-	@MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 \
-	  ctest --test-dir $(ASAN) -j $(JOBS) --output-on-failure
+	@$(ASAN_ENV) ctest --test-dir $(ASAN) -j $(JOBS) --output-on-failure
 
-# The threaded code's tests (nodes, web, stage, tracker, cameras) under
-# ThreadSanitizer; tests/tsan.supp names what it cannot see into (libzmq's
-# own threads are not instrumented).
+# The threaded code's tests (nodes, web, stage, tracker, cameras, recorder)
+# under ThreadSanitizer; tests/tsan.supp names what it cannot see into.
 test-tsan: deps testdata
-	@cmake --preset tsan >/dev/null
+	@cmake --preset tsan -DMULTISCOPE_TEST_BINARIES= >/dev/null
 	@cmake --build $(TSAN) -j $(JOBS) --target $(TSAN_TARGETS)
-	@MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata \
-	  TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1 second_deadlock_stack=1" \
-	  ctest --test-dir $(TSAN) -L threaded -j $(JOBS) --output-on-failure
+	@$(TSAN_ENV) ctest --test-dir $(TSAN) -L threaded -j $(JOBS) --output-on-failure
+
+# CI's forms (ASAN_CI_TESTS, TSAN_CI_TESTS above).
+ci-asan: deps testdata
+	@cmake --preset asan -DMULTISCOPE_TEST_BINARIES="$(call list,$(ASAN_CI_TESTS))" >/dev/null
+	@cmake --build $(ASAN) -j $(JOBS)
+	@$(ASAN_ENV) ctest --test-dir $(ASAN) -j $(JOBS) --output-on-failure
+
+ci-tsan: deps testdata
+	@cmake --preset tsan -DMULTISCOPE_TEST_BINARIES="$(call list,$(TSAN_CI_TESTS))" >/dev/null
+	@cmake --build $(TSAN) -j $(JOBS)
+	@$(TSAN_ENV) ctest --test-dir $(TSAN) -L threaded -j $(JOBS) --output-on-failure
 
 # Formatting (.clang-format, Debian's clang-format).
 format:

@@ -10,7 +10,14 @@ set(MULTISCOPE_TESTDATA_DIR "${PROJECT_BINARY_DIR}/testdata" CACHE PATH "Unpacke
 # not, scripts/check_layers.py).
 # THREADED: its tests get the ctest label "threaded", which make test-tsan runs.
 # PROPERTIES: more ctest properties for each of its tests (a RESOURCE_LOCK).
+#
+# MULTISCOPE_TEST_BINARIES (a ;-list, empty: all) defines only those test
+# binaries: the sanitizers' CI forms build and run a part of the suite.
+set(MULTISCOPE_TEST_BINARIES "" CACHE STRING "Only these test binaries (empty: all)")
 function(multiscope_test name)
+  if(MULTISCOPE_TEST_BINARIES AND NOT name IN_LIST MULTISCOPE_TEST_BINARIES)
+    return()
+  endif()
   cmake_parse_arguments(PARSE_ARGV 1 T "THREADED" "" "LINK;PROPERTIES")
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${T_LINK} GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -75,8 +82,10 @@ set_target_properties(stage-emulator PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 multiscope_test(test_stage stage/simulated_stage_test.cpp stage/stage_uri_test.cpp stage/pi_gcs_reply_test.cpp
   stage/zaber_reply_test.cpp stage/pi_gcs_stage_test.cpp stage/zaber_stage_test.cpp stage/device_stage_test.cpp
   stage/cli_stage_test.cpp LINK multiscope::stage THREADED)
-target_compile_definitions(test_stage PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
-add_dependencies(test_stage stage-emulator)
+if(TARGET test_stage)
+  target_compile_definitions(test_stage PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
+  add_dependencies(test_stage stage-emulator)
+endif()
 multiscope_test(test_track track/multi_view_tracker_test.cpp track/sequence_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim THREADED)
 # Recordings: OME-TIFF through libtiff, events, replay; read back by tifffile
 # (Debian's python3-tifffile) too, with a python3 that has it.
@@ -92,8 +101,10 @@ if(NOT MULTISCOPE_TIFFFILE_PYTHON)
   endforeach()
 endif()
 multiscope_test(test_record record/ome_tiff_test.cpp record/recorder_test.cpp LINK multiscope::record THREADED)
-target_compile_definitions(test_record PRIVATE MULTISCOPE_TIFFFILE_PYTHON="${MULTISCOPE_TIFFFILE_PYTHON}"
-  MULTISCOPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET test_record)
+  target_compile_definitions(test_record PRIVATE MULTISCOPE_TIFFFILE_PYTHON="${MULTISCOPE_TIFFFILE_PYTHON}"
+    MULTISCOPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
 # multiscope track and record through the binary.
 multiscope_test(test_track_cli track/cli_track_test.cpp LINK multiscope::db opencv_imgcodecs)
 multiscope_test(test_record_cli record/cli_record_test.cpp record/node_record_test.cpp LINK multiscope::nodes)
@@ -110,8 +121,10 @@ multiscope_test(test_focus
   LINK multiscope::focus multiscope::rig multiscope::sim opencv_imgproc
 )
 # The measures again on the portable loops, as an x86-64 without AVX2 runs them.
-add_test(NAME test_focus_portable_simd COMMAND test_focus --gtest_filter=FocusMeasures.*)
-set_tests_properties(test_focus_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE_SIMD=sse2")
+if(TARGET test_focus)
+  add_test(NAME test_focus_portable_simd COMMAND test_focus --gtest_filter=FocusMeasures.*)
+  set_tests_properties(test_focus_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE_SIMD=sse2")
+endif()
 multiscope_test(test_focus_cli focus/cli_focus_test.cpp focus/cli_experiment_focus_test.cpp
   LINK multiscope::image opencv_imgproc opencv_imgcodecs)
 multiscope_test(test_filter
@@ -130,8 +143,10 @@ multiscope_test(test_filter_cli filter/cli_filter_test.cpp LINK multiscope::imag
 
 # The whole matcher suite again on the portable kernels (SSE2 and plain C++),
 # as an x86-64 without AVX2 would run it.
-add_test(NAME test_match_portable_simd COMMAND test_match)
-set_tests_properties(test_match_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE_SIMD=sse2")
+if(TARGET test_match)
+  add_test(NAME test_match_portable_simd COMMAND test_match)
+  set_tests_properties(test_match_portable_simd PROPERTIES ENVIRONMENT "MULTISCOPE_SIMD=sse2")
+endif()
 
 # Messaging: the protocol's envelopes, replies and keys.
 multiscope_test(test_net net/protocol_test.cpp LINK multiscope::net THREADED)
@@ -140,8 +155,10 @@ multiscope_test(test_nodes nodes/stage_node_test.cpp nodes/remote_stage_test.cpp
   nodes/operator_node_test.cpp nodes/serve_test.cpp LINK multiscope::nodes multiscope::sim THREADED)
 # The stage node on a real driver, against each stage emulator.
 multiscope_test(test_nodes_devices nodes/stage_node_device_test.cpp LINK multiscope::nodes multiscope::sim THREADED)
-target_compile_definitions(test_nodes_devices PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
-add_dependencies(test_nodes_devices stage-emulator)
+if(TARGET test_nodes_devices)
+  target_compile_definitions(test_nodes_devices PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
+  add_dependencies(test_nodes_devices stage-emulator)
+endif()
 # The vision node on real cameras: file views and a GigE camera (the fake on
 # 127.0.0.1:3956, one process at a time) unplugged and plugged in again.
 multiscope_test(test_nodes_cameras nodes/vision_node_cameras_test.cpp LINK multiscope::nodes opencv_imgcodecs THREADED
@@ -161,7 +178,9 @@ add_subdirectory(web)
 # The error classes through the binary and main()'s mapping (docs/errors.md).
 multiscope_test(test_cli_errors cli/errors_test.cpp ${PROJECT_SOURCE_DIR}/apps/multiscope/exit_status.cpp
   LINK CLI11::CLI11 opencv_core)
-target_include_directories(test_cli_errors PRIVATE ${PROJECT_SOURCE_DIR}/apps/multiscope ${PROJECT_SOURCE_DIR}/src)
+if(TARGET test_cli_errors)
+  target_include_directories(test_cli_errors PRIVATE ${PROJECT_SOURCE_DIR}/apps/multiscope ${PROJECT_SOURCE_DIR}/src)
+endif()
 
 # The module graph of docs/architecture.md holds every include of the library,
 # and a planted upward include is caught.

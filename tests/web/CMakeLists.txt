@@ -5,6 +5,7 @@ set(MULTISCOPE_WEB_TEST_ENV
   MULTISCOPE_BIN=$<TARGET_FILE:multiscope>
   MULTISCOPE_WEB_NODE_MODULES=${MULTISCOPE_WEB_NODE_MODULES}
   MULTISCOPE_WEB_ARTIFACTS=${CMAKE_CURRENT_BINARY_DIR}/web-artifacts)
+if(NOT MULTISCOPE_TEST_BINARIES OR "test_web_e2e" IN_LIST MULTISCOPE_TEST_BINARIES)
 foreach(suite stage views centre)
   add_test(NAME test_web_e2e_${suite}
     COMMAND ${MULTISCOPE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
@@ -12,5 +13,6 @@ foreach(suite stage views centre)
     # Browser and nodes take most of the two cores.
     RUN_SERIAL TRUE LABELS threaded)
 endforeach()
+endif()
 
 multiscope_test(test_web web_units_test.cpp LINK multiscope::web THREADED)
