@@ -89,6 +89,32 @@ bool found_truth(const std::vector<ms::match::Match>& found, const mb::PhotoScen
          std::abs(ms::match::wrap_deg(found[0].angle_deg - s.angle_deg)) <= 1.0;
 }
 
+// The search timed with the model built once, beside cv::matchTemplate on
+// the same scene; found = 1 when the best match is the truth.
+void search_once_built(benchmark::State& st, const mb::PhotoScene& s, bool rotate, double min_score) {
+  ms::match::ModelOptions mo;
+  ms::match::SearchOptions so;
+  if (rotate) mo.angles = so.angles = {-180, 180};
+  so.min_score = min_score;
+  const auto model = ms::match::NccModel::create(s.model, {}, mo);
+  std::vector<double> t;
+  bool ok = true;
+  ms::match::SearchStats stats;
+  for (auto _ : st) {
+    const auto t0 = Clock::now();
+    auto found = ms::match::find_matches(model, s.image, so, &stats);
+    t.push_back(ms_since(t0));
+    ok = ok && found_truth(found, s);
+    benchmark::DoNotOptimize(found);
+  }
+  const double ours = median(t), peer = peer_ms(s.image, s.model);
+  st.counters["median_ms"] = ours;
+  st.counters["matchTemplate_ms"] = peer;
+  st.counters["x_faster"] = peer / ours;
+  st.counters["found"] = ok ? 1 : 0;
+  stats_counters(st, stats);
+}
+
 const mb::PhotoScene& cached_scene(int which, bool rotate) {
   static std::map<std::pair<int, bool>, mb::PhotoScene> scenes;
   auto it = scenes.find({which, rotate});
@@ -108,27 +134,7 @@ void BM_Photo_find(benchmark::State& st) {
     st.SkipWithError("photograph absent: run `make testdata`");
     return;
   }
-  ms::match::ModelOptions mo;
-  ms::match::SearchOptions so;
-  if (rotate) mo.angles = so.angles = {-180, 180};
-  so.min_score = double(st.range(2));
-  const auto model = ms::match::NccModel::create(s.model, {}, mo);
-  std::vector<double> t;
-  bool ok = true;
-  ms::match::SearchStats stats;
-  for (auto _ : st) {
-    const auto t0 = Clock::now();
-    auto found = ms::match::find_matches(model, s.image, so, &stats);
-    t.push_back(ms_since(t0));
-    ok = ok && found_truth(found, s);
-    benchmark::DoNotOptimize(found);
-  }
-  const double ours = median(t), peer = peer_ms(s.image, s.model);
-  st.counters["median_ms"] = ours;
-  st.counters["matchTemplate_ms"] = peer;
-  st.counters["x_faster"] = peer / ours;
-  st.counters["found"] = ok ? 1 : 0;
-  stats_counters(st, stats);
+  search_once_built(st, s, rotate, double(st.range(2)));
   st.SetLabel(c.label);
 }
 
@@ -208,27 +214,7 @@ void BM_Photo_find_itk(benchmark::State& st) {
   s.x = c * px - sn * py + 110.5 + (rotate ? 13.0002 : 13.0);
   s.y = sn * px + c * py + 128.5 + (rotate ? 16.0007 : 17.0);
   s.angle_deg = -a * 180.0 / 3.14159265358979323846;
-  ms::match::ModelOptions mo;
-  ms::match::SearchOptions so;
-  if (rotate) mo.angles = so.angles = {-180, 180};
-  so.min_score = double(st.range(1));
-  const auto model = ms::match::NccModel::create(s.model, {}, mo);
-  std::vector<double> t;
-  bool ok = true;
-  ms::match::SearchStats stats;
-  for (auto _ : st) {
-    const auto t0 = Clock::now();
-    auto found = ms::match::find_matches(model, s.image, so, &stats);
-    t.push_back(ms_since(t0));
-    ok = ok && found_truth(found, s);
-    benchmark::DoNotOptimize(found);
-  }
-  const double ours = median(t), peer = peer_ms(s.image, s.model);
-  st.counters["median_ms"] = ours;
-  st.counters["matchTemplate_ms"] = peer;
-  st.counters["x_faster"] = peer / ours;
-  st.counters["found"] = ok ? 1 : 0;
-  stats_counters(st, stats);
+  search_once_built(st, s, rotate, double(st.range(1)));
   st.SetLabel("brain 100x100 in 221x257 (ITK)");
 }
 

@@ -8,7 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "common/cli_runner.h"
+#include "common/cli_fixture.h"
 #include "multiscope/record/ome_tiff_reader.h"
 #include "multiscope/rig/rig_config.h"
 
@@ -18,20 +18,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class RecordCli : public ::testing::Test {
+class RecordCli : public CliTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("multiscope_record_cli_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  CliResult run(const std::vector<std::string>& args) const { return run_cli(args, dir_); }
   std::string path(const std::string& name) const { return (dir_ / name).string(); }
 
   void expect_input_error(const std::vector<std::string>& args, const std::string& names) const {
@@ -43,8 +31,6 @@ class RecordCli : public ::testing::Test {
     EXPECT_NE(r.err.find(names), std::string::npos) << line << "\nstderr should name '" << names << "': " << r.err;
     EXPECT_TRUE(r.out.empty()) << line << "\nstdout: " << r.out;
   }
-
-  fs::path dir_;
 };
 
 TEST_F(RecordCli, RecordsTheSimulatorsCamerasWithTheStagePosition) {

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "common/cli_runner.h"
+#include "common/cli_fixture.h"
 #include "multiscope/db/parts_db.h"
 #include "multiscope/db/teach_part.h"
 #include "track/photo_sequence.h"
@@ -21,21 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-class TrackCli : public ::testing::Test {
+class TrackCli : public CliTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("multiscope_track_cli_" + std::string(info->name()) + "_" + std::to_string(getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  CliResult run(const std::vector<std::string>& args) const { return run_cli(args, dir_); }
-
   // The sequence's frames as dir/NAME/frame_NNN.png; its file: pattern.
   std::string write_frames(const PhotoSequence& q, const std::string& name) const {
     fs::create_directories(dir_ / name);
@@ -56,8 +43,6 @@ class TrackCli : public ::testing::Test {
     EXPECT_NE(r.err.find(names), std::string::npos) << line << "\nstderr should name '" << names << "': " << r.err;
     EXPECT_TRUE(r.out.empty()) << line << "\nstdout: " << r.out;
   }
-
-  fs::path dir_;
 };
 
 struct Score {

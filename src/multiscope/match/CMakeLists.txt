@@ -1,6 +1,7 @@
 add_library(multiscope_match
   angle_range.cpp
   scale_range.cpp
+  range_text.cpp
   corr_kernel.cpp
   template_variant.cpp
   rotated_score.cpp

@@ -4,17 +4,9 @@
 #include <cstdlib>
 
 #include "multiscope/common/error.h"
+#include "multiscope/match/range_text.h"
 
 namespace multiscope::match {
-
-namespace {
-bool parse_number(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(out);
-}
-}  // namespace
 
 double wrap_deg(double a) {
   a = std::fmod(a, 360.0);
@@ -32,13 +24,8 @@ void validate(const AngleRange& r, const std::string& what) {
 
 AngleRange parse_angle_range(const std::string& text, const std::string& what) {
   AngleRange r;
-  const auto colon = text.find(':');
-  if (colon == std::string::npos) {
-    if (!parse_number(text, r.min_deg)) throw InputError(what + ": expected MIN:MAX in degrees, got '" + text + "'");
-    r.max_deg = r.min_deg;
-  } else if (!parse_number(text.substr(0, colon), r.min_deg) || !parse_number(text.substr(colon + 1), r.max_deg)) {
+  if (!parse_range_text(text, r.min_deg, r.max_deg))
     throw InputError(what + ": expected MIN:MAX in degrees, got '" + text + "'");
-  }
   validate(r, what);
   return r;
 }

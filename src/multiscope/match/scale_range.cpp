@@ -5,17 +5,9 @@
 #include <sstream>
 
 #include "multiscope/common/error.h"
+#include "multiscope/match/range_text.h"
 
 namespace multiscope::match {
-
-namespace {
-bool parse_number(const std::string& s, double& out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && std::isfinite(out);
-}
-}  // namespace
 
 void validate(const ScaleRange& r, const std::string& what) {
   if (!std::isfinite(r.min) || !std::isfinite(r.max)) throw InputError(what + ": scales must be finite numbers");
@@ -26,13 +18,8 @@ void validate(const ScaleRange& r, const std::string& what) {
 
 ScaleRange parse_scale_range(const std::string& text, const std::string& what) {
   ScaleRange r;
-  const auto colon = text.find(':');
-  if (colon == std::string::npos) {
-    if (!parse_number(text, r.min)) throw InputError(what + ": expected MIN:MAX (e.g. 0.9:1.1), got '" + text + "'");
-    r.max = r.min;
-  } else if (!parse_number(text.substr(0, colon), r.min) || !parse_number(text.substr(colon + 1), r.max)) {
+  if (!parse_range_text(text, r.min, r.max))
     throw InputError(what + ": expected MIN:MAX (e.g. 0.9:1.1), got '" + text + "'");
-  }
   validate(r, what);
   return r;
 }

@@ -292,9 +292,7 @@ void DeviceStage::idle_poll() {
 }
 
 void DeviceStage::set_velocity(double um_s) {
-  if (!(um_s > 0) || um_s > limits_.max_speed_um_s)
-    throw InputError("stage velocity: " + std::to_string(um_s) + " um/s is outside (0, " +
-                     std::to_string(limits_.max_speed_um_s) + "]");
+  check_velocity(limits_, um_s);
   std::lock_guard<std::mutex> lock(mu_);
   velocity_um_s_ = um_s;
 }

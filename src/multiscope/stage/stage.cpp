@@ -3,6 +3,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "multiscope/common/error.h"
+
 namespace multiscope::stage {
 
 std::string to_string(MoveStatus s) {
@@ -25,6 +27,12 @@ std::future<MoveResult> Stage::move_by(double dx_um, double dy_um, double dz_um,
   r.target = {p.x_um + dx_um, p.y_um + dy_um, p.z_um + dz_um};
   r.speed_um_s = speed_um_s;
   return move_to(r);
+}
+
+void check_velocity(const StageTravel& limits, double um_s) {
+  if (!(um_s > 0) || um_s > limits.max_speed_um_s)
+    throw InputError("stage velocity: " + std::to_string(um_s) + " um/s is outside (0, " +
+                     std::to_string(limits.max_speed_um_s) + "]");
 }
 
 std::string refusal_reason(const StageTravel& t, const MoveRequest& r) {

@@ -51,5 +51,7 @@ class Stage {
 // Why a request would be refused ("" when it is acceptable): a target outside
 // travel or a speed above the limit, naming the axis and the values.
 std::string refusal_reason(const StageTravel& limits, const MoveRequest& r);
+// InputError unless 0 < um_s <= the travel's maximum speed (set_velocity).
+void check_velocity(const StageTravel& limits, double um_s);
 
 }  // namespace multiscope::stage
