@@ -77,7 +77,7 @@ TEST(DepthFromFocus, ASweepMeasuresTheIcTopAndThePlate) {
   ASSERT_EQ(stacks[2].frames.size(), z.size());
   const DepthMap m = depth_from_focus(stacks[2]);
   // The top, shrunk away from its edges; the plate, away from the part.
-  const geometry::ViewGeometry& high = s.true_views()[2];
+  const geometry::ViewGeometry high = s.true_views()[2];  // a copy: true_views() returns by value
   const auto top = target_regions({high}, {0, 0}, 20, {1200, 600}, 0.7)[0];
   const auto part = target_regions({high}, {0, 0}, 20, {1500, 1000}, 1.0)[0];
   ASSERT_TRUE(top && part);

@@ -31,7 +31,7 @@ struct Regions {
   cv::Rect top, leads, plate;
 };
 Regions regions(const MicroscopeSimulator& s, int v) {
-  const geometry::ViewGeometry& g = s.true_views()[size_t(v)];
+  const geometry::ViewGeometry g = s.true_views()[size_t(v)];  // a copy: true_views() returns by value
   auto px_rect = [&](double x0, double y0, double x1, double y1) {
     const cv::Point2d a = g.to_px({x0, y0}), b = g.to_px({x1, y1});
     return cv::Rect(cv::Point(int(std::min(a.x, b.x)), int(std::min(a.y, b.y))),
