@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "bench_timing.h"
 #include "multiscope/filter/fft.h"
 #include "multiscope/filter/notch.h"
 #include "multiscope/filter/pipeline.h"
@@ -24,11 +25,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kPi = 3.14159265358979323846;
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+using multiscope::bench::median;
+using multiscope::bench::ms_since;
 
 // A 640x480 view with two gratings of amplitude 20 and sensor noise, as the
 // simulator's noisy cameras see it; `seed` varies texture and gratings.

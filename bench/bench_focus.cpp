@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_timing.h"
 #include "multiscope/focus/measures.h"
 #include "multiscope/image/synthetic.h"
 #include "multiscope/match/corr_kernel.h"
@@ -19,11 +20,8 @@ namespace {
 namespace focus = multiscope::focus;
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+using multiscope::bench::median;
+using multiscope::bench::ms_since;
 
 // range(0): the measure (index into all_measures()); range(1): 1 = through a mask.
 void BM_Focus_measure_640x480(benchmark::State& st) {

@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_timing.h"
 #include "multiscope/match/corr_kernel.h"
 #include "multiscope/match/ncc_search.h"
 #include "photo_scenes.h"
@@ -23,18 +24,10 @@ namespace mb = multiscope::bench;
 namespace {
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+using multiscope::bench::median;
+using multiscope::bench::ms_since;
 
-// The last search's candidates: at the top level and scored at full resolution.
-void stats_counters(benchmark::State& st, const ms::match::SearchStats& s) {
-  st.counters["top"] = s.top_level;
-  st.counters["cand_top"] = s.candidates.empty() ? 0 : s.candidates.back();
-  st.counters["cand_l0"] = s.candidates.empty() ? 0 : s.candidates.front();
-}
+using multiscope::bench::stats_counters;
 
 // The photographs of the table in docs/match.md: a 128x128 model each.
 struct PhotoCase {

@@ -15,6 +15,7 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_timing.h"
 #include "multiscope/track/sequence_tracker.h"
 #include "track/photo_sequence.h"
 
@@ -23,11 +24,7 @@ namespace ms = multiscope;
 namespace {
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using multiscope::bench::median;
 
 void BM_SequenceTrack_one_target_640x480(benchmark::State& state) {
   cv::setNumThreads(1);
