@@ -13,6 +13,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_timing.h"
 #include "experiments/world.h"
 #include "multiscope/camera/memory_source.h"
 #include "multiscope/rig/rig_cameras.h"
@@ -55,30 +56,12 @@ const TrackBench& bench_data() {
   return b;
 }
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+// Per target and view, the model rotated to each degree of the tracker's
+// angle window: the peer's templates, made once.
+using PeerTemplates = std::vector<std::vector<std::vector<cv::Mat>>>;
 
-void BM_Track_three_targets_three_views(benchmark::State& state) {
-  cv::setNumThreads(1);  // one thread: OpenCV's own pool would add a second core
-  const TrackBench& b = bench_data();
-  // The rig's cameras replaying the rendered frames: what is timed is each
-  // camera's pipeline, not the rendering.
-  std::vector<std::unique_ptr<ms::camera::FrameSource>> sources;
-  for (size_t v = 0; v < b.raw.size(); ++v)
-    sources.push_back(std::make_unique<ms::camera::MemorySource>(b.raw[v], b.rig.rig.cameras[v].name, true));
-  ms::camera::CameraSet cameras = ms::rig::rig_cameras(b.rig.rig, std::move(sources));
-  ms::track::MultiViewTracker tracker(b.rig.views);
-  tracker.add_target(b.models[0], cv::Point2d(-450, 300), 35);
-  tracker.add_target(b.models[1], cv::Point2d(650, -350), -20);
-  tracker.add_target(b.models[2], cv::Point2d(-1000, 1250), 0);
-  // The peer's inputs: each target's unrotated model image, searched over the
-  // window the tracker would search (model + 2 x window) around the truth.
-  const double window_px = ms::track::TrackerOptions{}.window_px;
-  const double angle_window = ms::track::TrackerOptions{}.angle_window_deg;
-  // Rotated templates for the peer, made once.
-  std::vector<std::vector<std::vector<cv::Mat>>> rotated(b.models.size());
+PeerTemplates peer_templates(const TrackBench& b, double angle_window) {
+  PeerTemplates rotated(b.models.size());
   for (size_t k = 0; k < b.models.size(); ++k) {
     rotated[k].resize(b.rig.views.size());
     for (size_t v = 0; v < b.rig.views.size(); ++v) {
@@ -93,6 +76,55 @@ void BM_Track_three_targets_three_views(benchmark::State& state) {
       }
     }
   }
+  return rotated;
+}
+
+// The peer on the same filtered frames, over the window the tracker searched
+// around each tracked target: the unrotated template only, or every angle.
+double time_peer(const TrackBench& b, const PeerTemplates& rotated, const std::vector<cv::Mat>& f,
+                 const ms::track::TrackFrame& tf, double window_px, bool with_angles) {
+  const auto p0 = Clock::now();
+  for (size_t k = 0; k < tf.targets.size(); ++k)
+    for (size_t v = 0; v < f.size(); ++v) {
+      const auto& m = b.models[k].per_view[v];
+      if (!m || !tf.targets[k].tracked) continue;
+      const cv::Point2d c = tf.targets[k].px[v];
+      const int w = m->width() + 2 * int(window_px), h = m->height() + 2 * int(window_px);
+      const cv::Rect roi = cv::Rect(int(c.x) - w / 2, int(c.y) - h / 2, w, h) & cv::Rect(0, 0, f[v].cols, f[v].rows);
+      if (roi.width < m->width() || roi.height < m->height()) continue;
+      const size_t mid = rotated[k][v].size() / 2;
+      for (size_t r = with_angles ? 0 : mid; r < (with_angles ? rotated[k][v].size() : mid + 1); ++r) {
+        cv::Mat res;
+        cv::matchTemplate(f[v](roi), rotated[k][v][r], res, cv::TM_CCOEFF_NORMED);
+        double mx;
+        cv::Point loc;
+        cv::minMaxLoc(res, nullptr, &mx, nullptr, &loc);
+        benchmark::DoNotOptimize(loc);
+      }
+    }
+  return ms::bench::ms_since(p0);
+}
+
+ms::track::MultiViewTracker three_target_tracker(const TrackBench& b) {
+  ms::track::MultiViewTracker tracker(b.rig.views);
+  tracker.add_target(b.models[0], cv::Point2d(-450, 300), 35);
+  tracker.add_target(b.models[1], cv::Point2d(650, -350), -20);
+  tracker.add_target(b.models[2], cv::Point2d(-1000, 1250), 0);
+  return tracker;
+}
+
+void BM_Track_three_targets_three_views(benchmark::State& state) {
+  cv::setNumThreads(1);  // one thread: OpenCV's own pool would add a second core
+  const TrackBench& b = bench_data();
+  // The rig's cameras replaying the rendered frames: what is timed is each
+  // camera's pipeline, not the rendering.
+  std::vector<std::unique_ptr<ms::camera::FrameSource>> sources;
+  for (size_t v = 0; v < b.raw.size(); ++v)
+    sources.push_back(std::make_unique<ms::camera::MemorySource>(b.raw[v], b.rig.rig.cameras[v].name, true));
+  ms::camera::CameraSet cameras = ms::rig::rig_cameras(b.rig.rig, std::move(sources));
+  ms::track::MultiViewTracker tracker = three_target_tracker(b);
+  const double window_px = ms::track::TrackerOptions{}.window_px;
+  const PeerTemplates rotated = peer_templates(b, ms::track::TrackerOptions{}.angle_window_deg);
   std::vector<double> ours, ours_track, peer, peer_angles;
   double t = 0;
   int tracked = 0, frames = 0;
@@ -101,41 +133,18 @@ void BM_Track_three_targets_three_views(benchmark::State& state) {
     const std::vector<cv::Mat> f = cameras.capture().filtered;
     const auto tm = Clock::now();
     const ms::track::TrackFrame tf = tracker.update(f, t);
-    const auto t1 = Clock::now();
+    ours.push_back(ms::bench::ms_since(t0));
+    ours_track.push_back(ms::bench::ms_since(tm));
     benchmark::DoNotOptimize(tf);
     for (const auto& s : tf.targets) tracked += s.tracked ? 1 : 0;
     frames += 3;
-    ours.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    ours_track.push_back(std::chrono::duration<double, std::milli>(t1 - tm).count());
-    // The peer on the same filtered frames (its filtering is not counted).
-    state.PauseTiming();
-    for (const bool with_angles : {false, true}) {
-      const auto p0 = Clock::now();
-      for (size_t k = 0; k < tf.targets.size(); ++k)
-        for (size_t v = 0; v < f.size(); ++v) {
-          const auto& m = b.models[k].per_view[v];
-          if (!m || !tf.targets[k].tracked) continue;
-          const cv::Point2d c = tf.targets[k].px[v];
-          const int w = m->width() + 2 * int(window_px), h = m->height() + 2 * int(window_px);
-          const cv::Rect roi =
-              cv::Rect(int(c.x) - w / 2, int(c.y) - h / 2, w, h) & cv::Rect(0, 0, f[v].cols, f[v].rows);
-          if (roi.width < m->width() || roi.height < m->height()) continue;
-          const size_t mid = rotated[k][v].size() / 2;
-          for (size_t r = with_angles ? 0 : mid; r < (with_angles ? rotated[k][v].size() : mid + 1); ++r) {
-            cv::Mat res;
-            cv::matchTemplate(f[v](roi), rotated[k][v][r], res, cv::TM_CCOEFF_NORMED);
-            double mx;
-            cv::Point loc;
-            cv::minMaxLoc(res, nullptr, &mx, nullptr, &loc);
-            benchmark::DoNotOptimize(loc);
-          }
-        }
-      (with_angles ? peer_angles : peer)
-          .push_back(std::chrono::duration<double, std::milli>(Clock::now() - p0).count());
-    }
+    state.PauseTiming();  // the peer's filtering is not counted
+    peer.push_back(time_peer(b, rotated, f, tf, window_px, false));
+    peer_angles.push_back(time_peer(b, rotated, f, tf, window_px, true));
     state.ResumeTiming();
     t += 1.0 / 30;
   }
+  using ms::bench::median;
   state.counters["median_ms"] = median(ours);  // filters + tracking: the <= 5 ms target
   // The mean also pays each notch filter's full search, every tenth frame.
   double sum = 0;

@@ -165,58 +165,73 @@ std::vector<std::string> web_args(const ServeArgs& a, const nlohmann::json& stag
   return args;
 }
 
-void run_serve(const ServeArgs& a) {
-  const std::atomic<bool>& stop = install_stop_signals();
+struct NodeEndpoints {
+  nlohmann::json stage, vision, op, web;
+};
+
+std::vector<std::string> vision_args(const ServeArgs& a, const nlohmann::json& stage, const std::string& stage_state,
+                                     const std::string& vision_state) {
+  std::vector<std::string> args = {"node",
+                                   "vision",
+                                   "--rig",
+                                   a.rig,
+                                   "--state",
+                                   vision_state,
+                                   "--stage-state",
+                                   stage_state,
+                                   "--stage",
+                                   stage.at("commands").get<std::string>(),
+                                   "--stage-telemetry",
+                                   stage.at("telemetry").get<std::string>(),
+                                   "--fps",
+                                   std::to_string(a.fps),
+                                   "--json"};
+  if (!a.db.empty()) args.insert(args.end(), {"--db", a.db});
+  if (!a.record.empty()) args.insert(args.end(), {"--record", a.record});
+  for (const auto& p : a.place) args.insert(args.end(), {"--place", p});
+  return args;
+}
+
+NodeEndpoints start_all(const ServeArgs& a, std::vector<Child>& children, const std::atomic<bool>& stop) {
   const std::string stage_state = (std::filesystem::path(a.state_dir) / "stage").string();
   const std::string vision_state = (std::filesystem::path(a.state_dir) / "vision").string();
-  std::vector<Child> children;
+  NodeEndpoints e;
   // The stage node first: with a rig without keys it makes the keys the others use.
-  const nlohmann::json stage =
-      start_node(children, "stage", {"node", "stage", "--rig", a.rig, "--state", stage_state, "--json"}, stop);
-  std::vector<std::string> vargs = {"node",
-                                    "vision",
-                                    "--rig",
-                                    a.rig,
-                                    "--state",
-                                    vision_state,
-                                    "--stage-state",
-                                    stage_state,
-                                    "--stage",
-                                    stage.at("commands").get<std::string>(),
-                                    "--stage-telemetry",
-                                    stage.at("telemetry").get<std::string>(),
-                                    "--fps",
-                                    std::to_string(a.fps),
-                                    "--json"};
-  if (!a.db.empty()) vargs.insert(vargs.end(), {"--db", a.db});
-  if (!a.record.empty()) vargs.insert(vargs.end(), {"--record", a.record});
-  for (const auto& p : a.place) vargs.insert(vargs.end(), {"--place", p});
-  const nlohmann::json vision = start_node(children, "vision", vargs, stop);
-  const nlohmann::json op = start_node(children, "operator",
-                                       {"node", "operator", "--rig", a.rig, "--stage-state", stage_state, "--stage",
-                                        stage.at("commands").get<std::string>(), "--vision",
-                                        vision.at("commands").get<std::string>(), "--master", a.master, "--json"},
-                                       stop);
-  nlohmann::json web;
-  if (!a.no_web) web = start_node(children, "web", web_args(a, stage, vision, stage_state), stop);
+  e.stage = start_node(children, "stage", {"node", "stage", "--rig", a.rig, "--state", stage_state, "--json"}, stop);
+  e.vision = start_node(children, "vision", vision_args(a, e.stage, stage_state, vision_state), stop);
+  e.op = start_node(children, "operator",
+                    {"node", "operator", "--rig", a.rig, "--stage-state", stage_state, "--stage",
+                     e.stage.at("commands").get<std::string>(), "--vision", e.vision.at("commands").get<std::string>(),
+                     "--master", a.master, "--json"},
+                    stop);
+  if (!a.no_web) e.web = start_node(children, "web", web_args(a, e.stage, e.vision, stage_state), stop);
+  return e;
+}
+
+void print_endpoints(const ServeArgs& a, const NodeEndpoints& e) {
   if (a.json) {
-    nlohmann::json all{{"stage", stage}, {"vision", vision}, {"operator", op}, {"state_dir", a.state_dir}};
-    if (!a.no_web) all["web"] = web;
+    nlohmann::json all{{"stage", e.stage}, {"vision", e.vision}, {"operator", e.op}, {"state_dir", a.state_dir}};
+    if (!a.no_web) all["web"] = e.web;
     std::cout << all.dump() << std::endl;
-  } else {
-    std::printf("multiscope serve (rig %s, state %s)\n", a.rig.c_str(), a.state_dir.c_str());
-    std::printf("  stage     commands %s  telemetry %s  (pid %d)\n", stage.at("commands").get<std::string>().c_str(),
-                stage.at("telemetry").get<std::string>().c_str(), stage.at("pid").get<int>());
-    std::printf("  vision    commands %s  telemetry %s  (pid %d)\n", vision.at("commands").get<std::string>().c_str(),
-                vision.at("telemetry").get<std::string>().c_str(), vision.at("pid").get<int>());
-    std::printf("  operator  commands %s  master %s  (pid %d)\n", op.at("commands").get<std::string>().c_str(),
-                op.at("master").get<std::string>().c_str(), op.at("pid").get<int>());
-    if (!a.no_web)
-      std::printf("  web       the operator page: open %s  (pid %d)\n", web.at("url").get<std::string>().c_str(),
-                  web.at("pid").get<int>());
-    std::printf("  stop with Ctrl-C\n");
-    std::fflush(stdout);
+    return;
   }
+  const auto text = [](const nlohmann::json& j, const char* key) { return j.at(key).get<std::string>(); };
+  std::printf("multiscope serve (rig %s, state %s)\n", a.rig.c_str(), a.state_dir.c_str());
+  std::printf("  stage     commands %s  telemetry %s  (pid %d)\n", text(e.stage, "commands").c_str(),
+              text(e.stage, "telemetry").c_str(), e.stage.at("pid").get<int>());
+  std::printf("  vision    commands %s  telemetry %s  (pid %d)\n", text(e.vision, "commands").c_str(),
+              text(e.vision, "telemetry").c_str(), e.vision.at("pid").get<int>());
+  std::printf("  operator  commands %s  master %s  (pid %d)\n", text(e.op, "commands").c_str(),
+              text(e.op, "master").c_str(), e.op.at("pid").get<int>());
+  if (!a.no_web)
+    std::printf("  web       the operator page: open %s  (pid %d)\n", text(e.web, "url").c_str(),
+                e.web.at("pid").get<int>());
+  std::printf("  stop with Ctrl-C\n");
+  std::fflush(stdout);
+}
+
+// Passes on what the nodes print until a stop signal or until one dies; returns how many died.
+int supervise(std::vector<Child>& children, const std::atomic<bool>& stop) {
   int died = 0;
   while (!stop && !died) {
     std::vector<pollfd> fds;
@@ -242,6 +257,14 @@ void run_serve(const ServeArgs& a) {
       }
     }
   }
+  return died;
+}
+
+void run_serve(const ServeArgs& a) {
+  const std::atomic<bool>& stop = install_stop_signals();
+  std::vector<Child> children;
+  print_endpoints(a, start_all(a, children, stop));
+  const int died = supervise(children, stop);
   stop_all(children);
   if (died) {
     std::fflush(stdout);
