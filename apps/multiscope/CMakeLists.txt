@@ -1,5 +1,5 @@
 add_executable(multiscope main.cpp exit_status.cpp stop_signals.cpp cmd_match.cpp cmd_example.cpp cmd_rig.cpp cmd_simulate.cpp cmd_calibrate.cpp
-  cmd_filter.cpp cmd_histogram.cpp cmd_spectrum.cpp cmd_focus.cpp gnuplot.cpp)
+  cmd_filter.cpp cmd_histogram.cpp cmd_spectrum.cpp cmd_focus.cpp gnuplot.cpp output_dir.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::library CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(multiscope PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # The nodes and their keys (ZeroMQ + protobuf, docs/net.md).

@@ -11,6 +11,7 @@
 #include "multiscope/camera/camera_list.h"
 #include "multiscope/camera/frame_source.h"
 #include "multiscope/common/error.h"
+#include "output_dir.h"
 #include "progress.h"
 
 namespace multiscope::cli {
@@ -81,20 +82,10 @@ void run_info(const CameraArgs& a) {
   if (i.gain) std::printf("  gain %g (%g .. %g)\n", *i.gain, i.gain_range->first, i.gain_range->second);
 }
 
-std::filesystem::path output_dir(const std::string& out) {
-  const std::filesystem::path dir(out);
-  std::error_code ec;
-  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
-    throw InputError("--out " + out + ": exists and is not a directory");
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw RuntimeFailure("--out " + out + ": cannot create the directory: " + ec.message());
-  return dir;
-}
-
 void run_grab(const CameraArgs& a) {
   if (a.frames < 1) throw InputError("--frames " + std::to_string(a.frames) + ": must be at least 1");
   std::unique_ptr<camera::FrameSource> src = camera::open_source(a.source);
-  const std::filesystem::path dir = output_dir(a.out);
+  const std::filesystem::path dir = make_output_dir(a.out);
   const auto progress = progress_printer("grab");
   int n = 0;
   double t_first = 0, t_last = 0;

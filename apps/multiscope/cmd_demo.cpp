@@ -22,6 +22,7 @@
 #include "multiscope/db/teach_part.h"
 #include "multiscope/record/recorder.h"
 #include "multiscope/rig/rig_cameras.h"
+#include "output_dir.h"
 
 namespace multiscope::cli {
 
@@ -216,21 +217,13 @@ nlohmann::json close_recording(record::Recorder& recorder, const ex::DemoResult&
           {"events", s.events}};
 }
 
-std::filesystem::path output_dir(const std::string& dir) {
-  const std::filesystem::path out(dir);
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (!std::filesystem::is_directory(out)) throw InputError("--out " + dir + ": cannot create the directory");
-  return out;
-}
-
 void run_demo_command(const DemoArgs& a) {
   if (a.cycles < 0) throw InputError("demo: --cycles must be 0 or more");
   ex::RigSetup setup;
   setup.rig = a.rig;
   setup.calibrate = ex::calibrate_from_string(a.calibrate);
   setup.seed = a.seed;
-  const std::filesystem::path out = output_dir(a.out);
+  const std::filesystem::path out = make_output_dir(a.out);
   const bool text = !a.json;
   const ex::ExperimentRig rig = ex::make_rig(setup);
   if (text) print_rig(rig);

@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "multiscope/common/error.h"
 #include "multiscope/image/synthetic.h"
+#include "output_dir.h"
 
 namespace multiscope::cli {
 
@@ -21,9 +22,7 @@ struct ExampleArgs {
 };
 
 void run_example(const ExampleArgs& a) {
-  std::error_code ec;
-  std::filesystem::create_directories(a.out, ec);
-  if (ec) throw InputError(a.out + ": cannot create directory (" + ec.message() + ")");
+  make_output_dir(a.out);
   const cv::Mat texture = image::random_texture({800, 800}, a.seed, 2.0);
   // The model is the 128x128 patch around (400, 400); its centre is (63.5, 63.5).
   const cv::Mat model = texture(cv::Rect(336, 336, 128, 128)).clone();

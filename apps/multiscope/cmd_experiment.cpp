@@ -16,6 +16,7 @@
 #include "experiments/results_json.h"
 #include "gnuplot.h"
 #include "multiscope/common/error.h"
+#include "output_dir.h"
 #include "progress.h"
 
 namespace multiscope::cli {
@@ -267,11 +268,7 @@ void run_experiment(const ExperimentArgs& a) {
   setup.seed = a.seed;
   const bool plots = !a.no_plots;
   const std::filesystem::path out(a.out);
-  if (plots) {
-    std::error_code ec;
-    std::filesystem::create_directories(out, ec);
-    if (!std::filesystem::is_directory(out)) throw InputError("--out " + a.out + ": cannot create the directory");
-  }
+  if (plots) make_output_dir(a.out);
   const ex::ExperimentRig rig = ex::make_rig(setup);
   nlohmann::json j = {{"rig", ex::rig_json(rig)}};
   const bool all = a.name == "all";

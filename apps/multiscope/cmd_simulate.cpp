@@ -13,6 +13,7 @@
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/microscope.h"
 #include "multiscope/sim/truth.h"
+#include "output_dir.h"
 #include "sim_scenes.h"
 
 namespace multiscope::cli {
@@ -36,9 +37,7 @@ void run_simulate(const SimulateArgs& a) {
   if (size_t(simulator.camera_count()) != r.cameras.size())
     throw InputError(a.rig + ": the rig has " + std::to_string(r.cameras.size()) + " cameras, the simulator " +
                      std::to_string(simulator.camera_count()));
-  std::error_code ec;
-  std::filesystem::create_directories(a.out, ec);
-  if (ec) throw InputError(a.out + ": cannot create directory (" + ec.message() + ")");
+  make_output_dir(a.out);
 
   const auto t0 = std::chrono::steady_clock::now();
   double render_ms = 0;

@@ -21,6 +21,7 @@
 #include "multiscope/record/replay_source.h"
 #include "multiscope/rig/rig_cameras.h"
 #include "multiscope/track/sequence_tracker.h"
+#include "output_dir.h"
 #include "quiet_stderr.h"
 
 namespace multiscope::cli {
@@ -174,12 +175,7 @@ void run_track(const TrackArgs& a) {
   cv::Mat frame = pipeline.apply(f->image);
   Setup setup = make_tracker(a, src, frame);
   fs::path out;
-  if (!a.out.empty()) {
-    out = a.out;
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (!fs::is_directory(out)) throw InputError("--out " + a.out + ": cannot create the directory");
-  }
+  if (!a.out.empty()) out = make_output_dir(a.out);
   nlohmann::json frames = nlohmann::json::array();
   double total_ms = 0;
   int lost = 0;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <fstream>
 #include <opencv2/core.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -89,6 +90,24 @@ TEST_F(ErrorsCli, ANodeThatDoesNotAnswerIsARuntimeFailure) {
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_EQ(testing::count_lines(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("no reply"), std::string::npos) << r.err;
+}
+
+// Every command's --out folder is made the same way: a file in the way is the
+// user's mistake, a folder the file system will not make is a runtime failure.
+TEST_F(ErrorsCli, AnOutputFolderInTheWayOrImpossibleGetsItsOwnExitCode) {
+  const std::string file = (dir_ / "a_file").string();
+  std::ofstream(file) << "x";
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"example", "--out", file}, {"simulate", "--frames", "1", "--out", file + "/sub"}}) {
+    const auto r = run(args);
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_EQ(testing::count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("--out " + args.back()), std::string::npos) << r.err;
+  }
+  // procfs refuses new folders, even to root.
+  const auto r = run({"example", "--out", "/proc/self/multiscope-out"});
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_NE(r.err.find("cannot create the directory"), std::string::npos) << r.err;
 }
 
 }  // namespace
