@@ -14,6 +14,7 @@ option(MULTISCOPE_TSAN "Build with ThreadSanitizer" OFF)
 option(MULTISCOPE_WERROR "Warnings are errors (the presets, and so CI, turn this on)" OFF)
 option(MULTISCOPE_BUILD_TESTS "Build the tests" ON)
 option(MULTISCOPE_BUILD_BENCH "Build the benchmarks" ON)
+option(MULTISCOPE_UNITY_APP "Compile the multiscope command's files in batches (CLI11 is compiled once per batch)" ON)
 
 add_compile_options(-Wall -Wextra -Wshadow -Wnon-virtual-dtor)
 if(MULTISCOPE_WERROR)

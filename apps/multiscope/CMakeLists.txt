@@ -22,3 +22,8 @@ target_link_libraries(multiscope PRIVATE multiscope::web)
 target_sources(multiscope PRIVATE cmd_stage.cpp cmd_devices.cpp)
 # Cameras: list, info, grab (docs/camera.md).
 target_sources(multiscope PRIVATE cmd_camera.cpp)
+# CLI11 2.1 is header-only and costs about ten seconds of compiling in every
+# file that includes it, more than most subcommands' own code: batches of
+# files pay it a few times instead of once per subcommand. A file's
+# file-local names must therefore differ from those of the other subcommands.
+set_target_properties(multiscope PROPERTIES UNITY_BUILD ${MULTISCOPE_UNITY_APP} UNITY_BUILD_BATCH_SIZE 7)
