@@ -28,10 +28,10 @@ FinalPose::FinalPose(const NccModel& model, int top, const cv::Mat& work, const 
   }
 }
 
-std::optional<Pose> FinalPose::refine_from(const Pose& start, double max_shift_px, const Pose& cell,
-                                           bool keep_cell) const {
-  const RefineMotion mo{!single_angle_, !single_scale_, max_shift_px, max_turn_deg_, max_log_scale_};
-  auto q = model_.refiner().refine(work_, start, mo);
+std::optional<Pose> FinalPose::refine_from(const Pose& start, double max_shift_px, const Pose& cell, bool keep_cell,
+                                           double give_up_r, bool& gave_up) const {
+  const RefineMotion mo{!single_angle_, !single_scale_, max_shift_px, max_turn_deg_, max_log_scale_, give_up_r};
+  auto q = model_.refiner().refine(work_, start, mo, &gave_up);
   // A climbed pose is the best of its pixel cell's neighbours: the refined
   // optimum belongs in that cell (it leaves it only across a near-tie), so
   // it is kept there and r stays that of the best placement.
@@ -43,15 +43,18 @@ std::optional<Pose> FinalPose::refine_from(const Pose& start, double max_shift_p
   return q;
 }
 
-Pose FinalPose::refine(const Candidate& c, bool fallback) const {
+std::optional<Pose> FinalPose::refine(const Candidate& c, bool fallback, double give_up_r) const {
   const ModelLevel& l0 = model_.level(0);
   Pose p{c.kx + frac_x_ + c.sx, c.ky + frac_y_ + c.sy, c.angle, c.scale};
   if (c.k >= 0 && !single_angle_) p.angle_deg = c.angle + c.sa * l0.angle_step_deg;
   if (c.k >= 0 && !single_scale_) p.scale = c.scale * std::exp(c.ss * l0.scale_step);
   if (single_scale_) p.scale = win_.scales.min;
   const Pose grid{c.kx + frac_x_, c.ky + frac_y_, p.angle_deg, p.scale};
-  if (auto q = refine_from(p, c.predicted ? 2.5 : 1.5, grid, !c.predicted)) {
+  bool gave_up = false;
+  if (auto q = refine_from(p, c.predicted ? 2.5 : 1.5, grid, !c.predicted, give_up_r, gave_up)) {
     p = *q;
+  } else if (gave_up) {
+    return std::nullopt;
   } else if (c.predicted && fallback) {
     // The refiner did not converge from the prediction: the discrete climb
     // with the model turned to the predicted pose, then the refiner again.
@@ -59,7 +62,8 @@ Pose FinalPose::refine(const Candidate& c, bool fallback) const {
     at.scale = p.scale;
     const Candidate d = climb_on_demand(ls0_, at);
     p = Pose{d.kx + frac_x_ + d.sx, d.ky + frac_y_ + d.sy, d.angle, d.scale};
-    if (auto q2 = refine_from(p, 1.5, Pose{d.kx + frac_x_, d.ky + frac_y_, 0, 1}, true)) p = *q2;
+    if (auto q2 = refine_from(p, 1.5, Pose{d.kx + frac_x_, d.ky + frac_y_, 0, 1}, true, give_up_r, gave_up)) p = *q2;
+    if (gave_up) return std::nullopt;
   }
   // The region bounds the reported centre: the pixel containing it.
   const double rx0 = region_.x - 0.5, ry0 = region_.y - 0.5;
@@ -85,8 +89,11 @@ std::optional<double> FinalPose::exact_r(const Pose& p) const {
   return exact_ncc(rm, work_, left, top);
 }
 
-std::optional<Match> FinalPose::finish(const Candidate& c, bool fallback) const {
-  Pose p = subpixel_ ? refine(c, fallback) : Pose{c.kx + frac_x_, c.ky + frac_y_, c.angle, c.scale};
+std::optional<Match> FinalPose::finish(const Candidate& c, bool fallback, double give_up_r) const {
+  std::optional<Pose> refined =
+      subpixel_ ? refine(c, fallback, give_up_r) : Pose{c.kx + frac_x_, c.ky + frac_y_, c.angle, c.scale};
+  if (!refined) return std::nullopt;
+  Pose p = *refined;
   p.angle_deg = wrap_deg(win_.clamp_angle(p.angle_deg));
   if (single_angle_) p.angle_deg = win_.angles.min_deg;
   p.scale = single_scale_ ? win_.scales.min : win_.clamp_scale(p.scale);

@@ -22,12 +22,17 @@ class FinalPose {
   // minimum score is applied; nothing when it cannot be scored. A predicted
   // candidate whose refinement does not converge is climbed discretely with
   // the model turned to its pose, unless `fallback` is false (it is then
-  // scored where it was predicted).
-  std::optional<Match> finish(const Candidate& c, bool fallback = true) const;
+  // scored where it was predicted). A candidate whose refinement stays under
+  // `give_up_r` (PoseRefiner's test, over its pixels) gets nothing: it cannot
+  // beat what the search has found.
+  std::optional<Match> finish(const Candidate& c, bool fallback = true, double give_up_r = -2) const;
 
  private:
-  Pose refine(const Candidate& c, bool fallback) const;
-  std::optional<Pose> refine_from(const Pose& start, double max_shift_px, const Pose& cell, bool keep_cell) const;
+  // The refined pose; nothing when it was given up.
+  std::optional<Pose> refine(const Candidate& c, bool fallback, double give_up_r) const;
+  // Nothing when it does not converge; `gave_up` set when under give_up_r.
+  std::optional<Pose> refine_from(const Pose& start, double max_shift_px, const Pose& cell, bool keep_cell,
+                                  double give_up_r, bool& gave_up) const;
   std::optional<double> exact_r(const Pose& p) const;
 
   const NccModel& model_;

@@ -17,6 +17,10 @@ constexpr double kPi = 3.14159265358979323846;
 // A step below this (px, at the model's rim for turns) ends the iteration:
 // Gauss-Newton converges quadratically, so the error left is far smaller.
 constexpr double kConverged_px = 1e-3;
+// Steps after which a pose under RefineMotion::give_up_r is given up: the
+// first step brings a prediction from the level above (a pixel and a step
+// off at most) to its peak, the second settles it.
+constexpr int kGiveUpAfterSteps = 2;
 
 struct RowSums {
   float m_v, m_vv, t_v, jx_v, jy_v;
@@ -249,6 +253,8 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
     tsum += values32f.at<float>(c.y, c.x);
   }
   t_mean_ = cands.empty() ? 0 : tsum / double(cands.size());
+  t_var_ = 0;
+  for (const float t : t_) t_var_ += (double(t) - t_mean_) * (double(t) - t_mean_);
   reach_ = 0;
   for (std::size_t k = 0; k < dx_.size(); ++k) {
     reach_ = std::max(reach_, std::hypot(double(dx_[k]), double(dy_[k])) + 1.0);
@@ -260,7 +266,9 @@ PoseRefiner::PoseRefiner(const cv::Mat& values32f, const cv::Mat& mask8, double 
   for (int set = 0; set < 4; ++set) h_inv_[set] = sub_inverse(h4, set & 1, set & 2);
 }
 
-std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, const RefineMotion& mo) const {
+std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, const RefineMotion& mo,
+                                        bool* gave_up) const {
+  if (gave_up) *gave_up = false;
   if (!mo.angle && !mo.scale && start.angle_deg == 0.0 && start.scale == 1.0)
     return refine_translation(img8, start, mo.max_shift_px);
   const std::size_t n = dx_.size();
@@ -300,6 +308,10 @@ std::optional<Pose> PoseRefiner::refine(const cv::Mat& img8, const Pose& start, 
       point_sums_portable(base, step, float(tx), float(ty), c, s, points, 0, n, ps);
     const double mi = ps.si / dn, vi = ps.sii - ps.si * mi;
     if (vi <= 1e-9 * dn) return std::nullopt;
+    if (it >= kGiveUpAfterSteps && (ps.sti - mi * t_mean_ * dn) < mo.give_up_r * std::sqrt(vi * t_var_)) {
+      if (gave_up) *gave_up = true;
+      return std::nullopt;
+    }
     // Least-squares gain and offset mapping the image samples onto the model.
     const double alpha = (ps.sti - mi * t_mean_ * dn) / vi, beta = t_mean_ - alpha * mi;
     const double sji[4] = {ps.sjx, ps.sjy, ps.sjt, ps.sjs};

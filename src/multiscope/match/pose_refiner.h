@@ -23,6 +23,9 @@ struct RefineMotion {
   double max_shift_px = 1.5;
   double max_turn_deg = 0;
   double max_log_scale = 0;  // |ln(scale / start scale)|
+  // A pose whose r over the selected pixels is still under this after the
+  // first steps is given up (a candidate that cannot beat the matches found).
+  double give_up_r = -2;
 };
 
 class PoseRefiner {
@@ -35,7 +38,9 @@ class PoseRefiner {
   // nothing when it does not converge, leaves the image, or wanders further
   // than the motion's limits from the start (then the caller keeps its
   // discrete estimate).
-  std::optional<Pose> refine(const cv::Mat& img8, const Pose& start, const RefineMotion& motion) const;
+  // `gave_up` (when given) says whether it stopped under motion.give_up_r.
+  std::optional<Pose> refine(const cv::Mat& img8, const Pose& start, const RefineMotion& motion,
+                             bool* gave_up = nullptr) const;
   std::optional<Pose> refine(const cv::Mat& img8, const Pose& start, bool with_angle, double max_shift_px,
                              double max_turn_deg) const {
     return refine(img8, start, RefineMotion{with_angle, false, max_shift_px, max_turn_deg, 0});
@@ -61,6 +66,7 @@ class PoseRefiner {
   // row (x, y, turn, log scale).
   std::vector<float> dx_, dy_, t_, jx_, jy_, jt_, js_;
   double t_mean_ = 0;
+  double t_var_ = 0;                                          // sum of (t - t_mean)^2 over the selected pixels
   double reach_ = 0;                                          // farthest selected pixel from the centre, + 1 px
   double dx_min_ = 0, dx_max_ = 0, dy_min_ = 0, dy_max_ = 0;  // box of the selected offsets
   double sum_j_[4] = {0, 0, 0, 0};                            // sum of each steepest-descent column

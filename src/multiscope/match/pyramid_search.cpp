@@ -43,6 +43,14 @@ constexpr double kFinishSlack = 0.05;
 constexpr double kSharpTopMinR = 0.5;
 // Predicted candidates this far under the bar get no discrete fallback.
 constexpr double kFallbackSlack = 0.1;
+// Once the bar is at least kGiveUpMinBar, a candidate whose refinement stays
+// kGiveUpSlack under it (r over the refiner's high-gradient pixels, after its
+// first steps) is given up. Over the test suite and the photograph
+// benchmarks, a candidate that ended at r >= 0.8 had an r there at most 0.05
+// under its final r; weaker ones lag by up to 0.36 (their pixels' poses are
+// still off), so a lower bar gives nothing up.
+constexpr double kGiveUpMinBar = 0.8;
+constexpr double kGiveUpSlack = 0.15;
 
 class PyramidSearch {
  public:
@@ -213,7 +221,7 @@ bool PyramidSearch::probed_pose(const Candidate& c, int l) const {
 }
 
 void PyramidSearch::finish(const Candidate& c, bool fallback) {
-  auto m = final_->finish(c, fallback);
+  auto m = final_->finish(c, fallback, bar_ >= kGiveUpMinBar ? bar_ - kGiveUpSlack : -2.0);
   if (stats_) ++stats_->candidates[0];
   if (!m || m->score + 1e-9 < opt_.min_score) return;
   found_.push_back(*m);
