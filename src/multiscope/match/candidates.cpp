@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "multiscope/match/placement_scan.h"
 
@@ -30,6 +32,10 @@ class ScoreVolume {
         m_(v_.size(), float(kInvalid)),
         rows_(size_t(gw_) * gh_, float(kInvalid)) {}
   float& at(int i, int kx, int ky) { return v_[index(i, kx, ky)]; }
+  float at(int i, int kx, int ky) const { return v_[index(i, kx, ky)]; }
+  // Row ky of variant i's plane (of r, of max3) from key kx on.
+  const float* row(int i, int kx, int ky) const { return &v_[index(i, kx, ky)]; }
+  const float* max_row(int i, int kx, int ky) const { return &m_[index(i, kx, ky)]; }
   // The greatest r of the 3x3 keys round (kx, ky) in variant i's plane
   // (once make_max(i) has run).
   float max3(int i, int kx, int ky) const { return m_[index(i, kx, ky)]; }
@@ -67,12 +73,38 @@ std::array<int, 4> neighbours(const LevelSearch& ls, int i) {
   if (j + 1 < ns) n[3] = k + nk * (j + 1);
   return n;
 }
+// flags[x] = 1 where v[x] is at least floor_r, its own plane's max3 m[x] and
+// the neighbouring planes' q[.][x]: a peak. Branch-free, so it vectorises.
+void peak_flags(const float* v, const float* m, const std::array<const float*, 4>& q, float floor_r, int n,
+                uint8_t* flags) {
+  const float *q0 = q[0], *q1 = q[1], *q2 = q[2], *q3 = q[3];
+  for (int x = 0; x < n; ++x) {
+    const float r = v[x];
+    flags[x] = uint8_t(r >= floor_r) & uint8_t(r >= m[x]) & uint8_t(r >= q0[x]) & uint8_t(r >= q1[x]) &
+               uint8_t(r >= q2[x]) & uint8_t(r >= q3[x]);
+  }
+}
+
+// The candidate of the peak at (kx, ky) of variant i, with its parabolic
+// sub-step offsets on every axis that has neighbours.
+Candidate peak_at(const ScoreVolume& vol, const LevelSearch& ls, int i, const std::array<int, 4>& nb, int kx, int ky) {
+  const int nk = ls.angles();
+  const ModelLevel& ml = ls.level();
+  const float r = vol.at(i, kx, ky);
+  Candidate c;
+  c.kx = kx, c.ky = ky, c.k = i % nk, c.j = i / nk, c.r = r;
+  c.angle = ml.angles_deg[size_t(c.k)], c.scale = ml.scales[size_t(c.j)];
+  c.sx = parabola_peak(vol.at(i, kx - 1, ky), r, vol.at(i, kx + 1, ky));
+  c.sy = parabola_peak(vol.at(i, kx, ky - 1), r, vol.at(i, kx, ky + 1));
+  if (nb[0] >= 0 && nb[1] >= 0) c.sa = parabola_peak(vol.at(nb[0], kx, ky), r, vol.at(nb[1], kx, ky));
+  if (nb[2] >= 0 && nb[3] >= 0) c.ss = parabola_peak(vol.at(nb[2], kx, ky), r, vol.at(nb[3], kx, ky));
+  return c;
+}
 }  // namespace
 
 std::vector<Candidate> search_top(const LevelSearch& ls, const std::vector<const TemplateVariant*>& variants,
                                   const cv::Mat& img8, float floor_r) {
   const int nk = ls.angles(), n = int(variants.size());
-  const ModelLevel& ml = ls.level();
   auto usable = [&](int i) { return ls.angle_ok(i % nk) && ls.scale_ok(i / nk); };
   // Scores indexed by centre key; keys span the level image (plus slack).
   int kx_min = 1 << 30, kx_max = -(1 << 30), ky_min = 1 << 30, ky_max = -(1 << 30);
@@ -107,30 +139,30 @@ std::vector<Candidate> search_top(const LevelSearch& ls, const std::vector<const
     vol.make_max(i);
   }
   // A peak: no neighbour in its own plane or the neighbouring angles' and
-  // scales' (3x3 keys each) holds a greater r.
+  // scales' (3x3 keys each) holds a greater r. Each row's test runs without
+  // branches (it vectorises), and the rare peaks are read off its flags.
+  const int nx = kx_max - kx_min + 1;
+  std::vector<uint8_t> flags(size_t(nx + 7) / 8 * 8, 0);
   for (int i = 0; i < n; ++i) {
     if (!usable(i)) continue;
     const std::array<int, 4> nb = neighbours(ls, i);
-    for (int ky = ky_min; ky <= ky_max; ++ky)
-      for (int kx = kx_min; kx <= kx_max; ++kx) {
-        const float r = vol.at(i, kx, ky);
-        if (r < floor_r || r < vol.max3(i, kx, ky)) continue;
-        bool peak = true;
-        for (int q : nb) peak = peak && (q < 0 || r >= vol.max3(q, kx, ky));
-        if (!peak) continue;
-        Candidate c;
-        c.kx = kx, c.ky = ky, c.k = i % nk, c.j = i / nk, c.r = r;
-        c.angle = ml.angles_deg[size_t(c.k)], c.scale = ml.scales[size_t(c.j)];
-        c.sx = parabola_peak(vol.at(i, kx - 1, ky), r, vol.at(i, kx + 1, ky));
-        c.sy = parabola_peak(vol.at(i, kx, ky - 1), r, vol.at(i, kx, ky + 1));
-        if (nb[0] >= 0 && nb[1] >= 0) c.sa = parabola_peak(vol.at(nb[0], kx, ky), r, vol.at(nb[1], kx, ky));
-        if (nb[2] >= 0 && nb[3] >= 0) c.ss = parabola_peak(vol.at(nb[2], kx, ky), r, vol.at(nb[3], kx, ky));
-        out.push_back(c);
+    for (int ky = ky_min; ky <= ky_max; ++ky) {
+      const float* v = vol.row(i, kx_min, ky);
+      const float* m = vol.max_row(i, kx_min, ky);
+      std::array<const float*, 4> q;
+      for (size_t a = 0; a < 4; ++a) q[a] = nb[a] < 0 ? m : vol.max_row(nb[a], kx_min, ky);
+      peak_flags(v, m, q, floor_r, nx, flags.data());
+      for (int x8 = 0; x8 < nx; x8 += 8) {
+        uint64_t word;
+        std::memcpy(&word, &flags[size_t(x8)], sizeof word);
+        if (word == 0) continue;
+        for (int x = x8; x < std::min(nx, x8 + 8); ++x)
+          if (flags[size_t(x)]) out.push_back(peak_at(vol, ls, i, nb, kx_min + x, ky));
       }
+    }
   }
   return out;
 }
-
 void prune(std::vector<Candidate>& cs, double thresh, int max_results, double margin, double angle_step,
            double scale_step, bool weak_quota) {
   std::sort(cs.begin(), cs.end(), [](const Candidate& a, const Candidate& b) { return a.r > b.r; });
