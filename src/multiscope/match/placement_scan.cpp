@@ -63,6 +63,26 @@ void scan_row_portable(const ScanImage& img, const TemplateVariant& v, int x0, i
 }
 
 #if defined(__x86_64__)
+// finish() for 32 positions, four at a time in double (the same operations;
+// the scalar divisions and square roots were the scan's largest cost).
+__attribute__((target("avx2,fma"))) void finish_avx2(const TemplateVariant& v, double cvar_sqrt, const float* dot,
+                                                     const int32_t* s1, const int32_t* s2, float* out) {
+  const __m256d cnt = _mm256_set1_pd(double(v.count)), csum = _mm256_set1_pd(double(v.coef_sum));
+  const __m256d cv = _mm256_set1_pd(cvar_sqrt), zero = _mm256_setzero_pd();
+  const __m256d cv_ok = _mm256_cmp_pd(cv, zero, _CMP_GT_OQ);
+  for (int i = 0; i < 32; i += 4) {
+    const __m256d t = _mm256_cvtps_pd(_mm_load_ps(dot + i));
+    const __m256d a = _mm256_cvtepi32_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(s1 + i)));
+    const __m256d q = _mm256_cvtepi32_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(s2 + i)));
+    const __m256d d = _mm256_sub_pd(_mm256_mul_pd(cnt, q), _mm256_mul_pd(a, a));
+    const __m256d num = _mm256_sub_pd(_mm256_mul_pd(cnt, t), _mm256_mul_pd(csum, a));
+    const __m256d r = _mm256_div_pd(num, _mm256_mul_pd(cv, _mm256_sqrt_pd(_mm256_max_pd(d, zero))));
+    // 0 on a flat patch (and no inf or NaN from its division).
+    const __m256d ok = _mm256_and_pd(_mm256_cmp_pd(d, zero, _CMP_GT_OQ), cv_ok);
+    _mm_storeu_ps(out + i, _mm256_cvtpd_ps(_mm256_and_pd(r, ok)));
+  }
+}
+
 // 32 positions per pass: four 8-lane accumulators share each broadcast
 // coefficient. Sums of I and I^2 over one row's run fit int32 exactly.
 __attribute__((target("avx2,fma"))) void scan_row_avx2(const ScanImage& img, const TemplateVariant& v, int x0, int n,
@@ -102,7 +122,11 @@ __attribute__((target("avx2,fma"))) void scan_row_avx2(const ScanImage& img, con
       _mm256_store_si256(reinterpret_cast<__m256i*>(s2 + 8 * j), q[j]);
     }
     const int m = std::min(32, n - b0);
-    for (int i = 0; i < m; ++i) out[b0 + i] = finish(v, cvar_sqrt, dot[i], s1[i], s2[i]);
+    if (m == 32) {
+      finish_avx2(v, cvar_sqrt, dot, s1, s2, out + b0);
+    } else {
+      for (int i = 0; i < m; ++i) out[b0 + i] = finish(v, cvar_sqrt, dot[i], s1[i], s2[i]);
+    }
   }
 }
 #endif
