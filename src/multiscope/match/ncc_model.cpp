@@ -117,19 +117,81 @@ struct NccModel::Data {
   RotatedScorer scorer;
 };
 
+namespace {
+// The model's grey image and its mask (255 = model pixel), checked.
+void read_model_image(const cv::Mat& image_in, const cv::Mat& mask_in, cv::Mat& image, cv::Mat& mask) {
+  image = image::to_grey8(image_in, "model");
+  if (mask_in.empty()) {
+    mask = cv::Mat(image.size(), CV_8UC1, cv::Scalar(255));
+    return;
+  }
+  cv::Mat m = image::to_grey8(mask_in, "mask");
+  if (m.size() != image.size())
+    throw InputError("mask: size " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                     " differs from the model's " + std::to_string(image.cols) + "x" + std::to_string(image.rows));
+  cv::threshold(m, mask, 0, 255, cv::THRESH_BINARY);
+}
+
+// The masked box pyramid, as deep as the model keeps a few pixels with
+// contrast, and the levels a search may start from.
+struct ModelPyramid {
+  std::vector<cv::Mat> vals, masks;
+  int auto_top = 0, sharp_top = 0;
+};
+ModelPyramid model_pyramid(const cv::Mat& v0, const cv::Mat& mask0, const Stats& s0) {
+  ModelPyramid p{{v0}, {mask0}};
+  std::vector<Stats> stats{s0};
+  while (p.vals.back().cols >= 4 && p.vals.back().rows >= 4) {
+    cv::Mat v, m;
+    image::masked_box_halve(p.vals.back(), p.masks.back(), v, m);
+    const Stats s = masked_stats(v, m);
+    if (s.count < 4 || s.stddev <= 1e-6) break;
+    p.vals.push_back(v), p.masks.push_back(m), stats.push_back(s);
+  }
+  for (int l = 1; l < int(p.vals.size()); ++l) {
+    const double c = stats[size_t(l)].stddev / s0.stddev;
+    const int64_t n = stats[size_t(l)].count;
+    if (n >= kMinTopPixels && c >= kMinTopContrast) p.auto_top = l;
+    if (n >= kMinSharpTopPixels && double(n) * c * c >= kMinSharpTopSignal) p.sharp_top = l;
+  }
+  return p;
+}
+
+// Level l of the model: its angles and scales and, at a top level (searched
+// exhaustively), every variant in both forms; elsewhere a cache that makes
+// them on first use.
+ModelLevel model_level(const ModelPyramid& p, int l, int top, int sharp_top, const ModelOptions& options,
+                       const std::shared_ptr<std::atomic<int64_t>>& budget) {
+  ModelLevel lv;
+  lv.level = l;
+  lv.values = p.vals[size_t(l)];
+  lv.mask = p.masks[size_t(l)];
+  lv.center_x = image::from_level0((p.vals[0].cols - 1) / 2.0, l);
+  lv.center_y = image::from_level0((p.vals[0].rows - 1) / 2.0, l);
+  // One step moves the model's far edge by about 2 px at this level (at
+  // the largest scale searched), turning or scaling.
+  const double reach = std::max(lv.values.cols, lv.values.rows) * options.scales.max;
+  lv.angle_step_deg = std::atan(2.0 / reach) * 180.0 / kPi;
+  lv.angles_deg = level_angles(options.angles, lv.angle_step_deg, lv.wraps);
+  lv.scale_step = 2.0 / reach;
+  lv.scales = level_scales(options.scales, lv.scale_step);
+  const size_t n = lv.angles_deg.size() * lv.scales.size();
+  lv.on_demand = l == 0 && l<top&& int(n)> kMaxPrecomputedLevel0Angles;
+  if (l == top || l == sharp_top) {
+    for (double sc : lv.scales)
+      for (double a : lv.angles_deg)
+        lv.variants.push_back(
+            make_variant(rotate_model(lv.values, lv.mask, lv.center_x, lv.center_y, a, sc), a, sc, true));
+  } else {
+    lv.cache = std::make_shared<const VariantCache>(n, budget);
+  }
+  return lv;
+}
+}  // namespace
+
 NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const ModelOptions& options) {
   auto d = std::make_shared<Data>();
-  d->image = image::to_grey8(image_in, "model");
-  if (mask_in.empty()) {
-    d->mask = cv::Mat(d->image.size(), CV_8UC1, cv::Scalar(255));
-  } else {
-    cv::Mat m = image::to_grey8(mask_in, "mask");
-    if (m.size() != d->image.size())
-      throw InputError("mask: size " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
-                       " differs from the model's " + std::to_string(d->image.cols) + "x" +
-                       std::to_string(d->image.rows));
-    cv::threshold(m, d->mask, 0, 255, cv::THRESH_BINARY);
-  }
+  read_model_image(image_in, mask_in, d->image, d->mask);
   validate(options.angles, "model angles");
   validate(options.scales, "model scales");
   d->options = options;
@@ -139,61 +201,21 @@ NccModel NccModel::create(const cv::Mat& image_in, const cv::Mat& mask_in, const
   const Stats s0 = masked_stats(v0, d->mask);
   if (s0.count < 4) throw InputError("model: fewer than 4 model pixels (empty mask?)");
   if (s0.stddev <= 1e-6) throw InputError("model: flat model (zero variance), nothing to correlate");
-
-  // Masked box pyramid, as deep as the model keeps a few pixels with contrast.
-  std::vector<cv::Mat> vals{v0}, masks{d->mask};
-  std::vector<Stats> stats{s0};
-  while (vals.back().cols >= 4 && vals.back().rows >= 4) {
-    cv::Mat v, m;
-    image::masked_box_halve(vals.back(), masks.back(), v, m);
-    const Stats s = masked_stats(v, m);
-    if (s.count < 4 || s.stddev <= 1e-6) break;
-    vals.push_back(v), masks.push_back(m), stats.push_back(s);
-  }
-  int auto_top = 0, sharp_top = 0;
-  for (int l = 1; l < int(vals.size()); ++l) {
-    const double c = stats[l].stddev / s0.stddev;
-    if (stats[l].count >= kMinTopPixels && c >= kMinTopContrast) auto_top = l;
-    if (stats[l].count >= kMinSharpTopPixels && double(stats[l].count) * c * c >= kMinSharpTopSignal) sharp_top = l;
-  }
+  const ModelPyramid pyr = model_pyramid(v0, d->mask, s0);
+  const int levels = int(pyr.vals.size());
   if (options.max_level < -1) throw InputError("model max level: must be -1 (automatic) or >= 0");
-  if (options.max_level >= int(vals.size()))
+  if (options.max_level >= levels)
     throw InputError("model max level: " + std::to_string(options.max_level) + " is too coarse for a " +
                      std::to_string(d->image.cols) + "x" + std::to_string(d->image.rows) + " model (at most " +
-                     std::to_string(int(vals.size()) - 1) + ")");
-  d->top = options.max_level >= 0 ? options.max_level : auto_top;
-  d->sharp_top = options.max_level >= 0 ? options.max_level : std::max(auto_top, sharp_top);
+                     std::to_string(levels - 1) + ")");
+  d->top = options.max_level >= 0 ? options.max_level : pyr.auto_top;
+  d->sharp_top = options.max_level >= 0 ? options.max_level : std::max(pyr.auto_top, pyr.sharp_top);
 
-  const double cx0 = (d->image.cols - 1) / 2.0, cy0 = (d->image.rows - 1) / 2.0;
   auto budget = std::make_shared<std::atomic<int64_t>>(kVariantBudgetBytes);
   d->levels.reserve(size_t(d->sharp_top) + 1);  // ModelLevel moves may copy (cv::Mat's move is not noexcept)
-  for (int l = 0; l <= d->sharp_top; ++l) {
-    ModelLevel lv;
-    lv.level = l;
-    lv.values = vals[l];
-    lv.mask = masks[l];
-    lv.center_x = image::from_level0(cx0, l);
-    lv.center_y = image::from_level0(cy0, l);
-    // One step moves the model's far edge by about 2 px at this level (at
-    // the largest scale searched), turning or scaling.
-    const double reach = std::max(lv.values.cols, lv.values.rows) * options.scales.max;
-    lv.angle_step_deg = std::atan(2.0 / reach) * 180.0 / kPi;
-    lv.angles_deg = level_angles(options.angles, lv.angle_step_deg, lv.wraps);
-    lv.scale_step = 2.0 / reach;
-    lv.scales = level_scales(options.scales, lv.scale_step);
-    const size_t n = lv.angles_deg.size() * lv.scales.size();
-    lv.on_demand = l == 0 && l<d->top&& int(n)> kMaxPrecomputedLevel0Angles;
-    if (l == d->top || l == d->sharp_top) {
-      // The top levels are searched exhaustively: every variant, in both forms.
-      for (double sc : lv.scales)
-        for (double a : lv.angles_deg)
-          lv.variants.push_back(
-              make_variant(rotate_model(lv.values, lv.mask, lv.center_x, lv.center_y, a, sc), a, sc, true));
-    } else {
-      lv.cache = std::make_shared<const VariantCache>(n, budget);
-    }
-    d->levels.push_back(std::move(lv));
-  }
+  for (int l = 0; l <= d->sharp_top; ++l)
+    d->levels.push_back(model_level(pyr, l, d->top, d->sharp_top, options, budget));
+  const double cx0 = (d->image.cols - 1) / 2.0, cy0 = (d->image.rows - 1) / 2.0;
   d->refiner = PoseRefiner(v0, d->mask, cx0, cy0);
   d->scorer = RotatedScorer(v0, d->mask, cx0, cy0);
   NccModel m;
