@@ -47,6 +47,7 @@ multiscope_test(test_match
   match/real_images_test.cpp
   match/rotated_score_test.cpp
   match/scale_search_test.cpp
+  match/pose_refiner_test.cpp
   LINK multiscope::match opencv_imgproc opencv_imgcodecs
 )
 multiscope_test(test_cli match/cli_test.cpp LINK multiscope::image opencv_imgcodecs)
