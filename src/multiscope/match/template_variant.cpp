@@ -152,7 +152,9 @@ TemplateVariant make_variant(const RotatedModel& rm, double angle_deg, double sc
         run_start = -1;
       }
       if (!on) continue;
-      const int q = int(std::nearbyint((t[x] - mean) * gain));
+      // cvRound: nearest, ties to even, as nearbyint in the default rounding
+      // mode, but one instruction (nearbyint is a library call per pixel).
+      const int q = cvRound((t[x] - mean) * gain);
       pc[x] = int16_t(q);
       pm[x] = -1;
       if (q != 0 && with_scan_form) v.taps.push_back({x, y, float(q)});
