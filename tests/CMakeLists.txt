@@ -43,6 +43,7 @@ multiscope_test(test_match
   match/corr_kernel_test.cpp
   match/angle_range_test.cpp
   match/ncc_search_test.cpp
+  match/ncc_search_cases_test.cpp
   match/ncc_model_test.cpp
   match/real_images_test.cpp
   match/rotated_score_test.cpp
