@@ -117,13 +117,8 @@ net::RequestClientOptions stage_client(const rig::RigConfig& r, const nodes::Cli
   return o;
 }
 
-// The vision node's cameras. A rig whose cameras are the simulator's gets
-// the ICs of --place on the plate, and a fresh parts database gets the demo
-// part taught from the simulator first (as `multiscope parts init` does).
-nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a, const std::string& parts_db) {
-  const bool simulated =
-      std::any_of(r.cameras.begin(), r.cameras.end(), [](const rig::CameraConfig& c) { return c.source == "sim"; });
-  if (!simulated) return [r](stage::StagePositionFn) { return rig::open_rig_cameras(r); };
+// The simulator's scene: the ICs of --place on the plate.
+sim::Scene sim_scene(const VisionArgs& a) {
   sim::Scene scene = sim::default_scene(a.seed);
   scene.parts.clear();
   for (const auto& text : a.place) {
@@ -133,6 +128,17 @@ nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a
     p.x_um = pose.x, p.y_um = pose.y, p.angle_deg = pose.z;
     scene.parts.push_back(p);
   }
+  return scene;
+}
+
+// The vision node's cameras. A rig whose cameras are the simulator's gets
+// the ICs of --place on the plate, and a fresh parts database gets the demo
+// part taught from the simulator first (as `multiscope parts init` does).
+nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a, const std::string& parts_db) {
+  const bool simulated =
+      std::any_of(r.cameras.begin(), r.cameras.end(), [](const rig::CameraConfig& c) { return c.source == "sim"; });
+  if (!simulated) return [r](stage::StagePositionFn) { return rig::open_rig_cameras(r); };
+  const sim::Scene scene = sim_scene(a);
   const sim::OpticsPreset optics = sim::optics_preset(r.simulator);
   db::PartsDb parts = db::PartsDb::open(parts_db);
   if (experiments::ensure_demo_part(parts, r, sim::MicroscopeSimulator(optics, sim::default_scene(a.seed))))
@@ -145,6 +151,28 @@ nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a
   };
 }
 
+// On the simulator: where the stage's z brings the top of the part nearest
+// the one seen into the high zoom's focal plane (FrameTruth: a surface at
+// world height h is in focus in view v with the stage's z at h - focus_z_um[v]).
+nodes::FocusTruthFn focus_truth(const rig::RigConfig& r, const VisionArgs& a) {
+  const bool simulated =
+      std::any_of(r.cameras.begin(), r.cameras.end(), [](const rig::CameraConfig& c) { return c.source == "sim"; });
+  if (!simulated) return {};
+  sim::Scene scene = sim_scene(a);
+  const sim::MicroscopeSimulator simulator(sim::optics_preset(r.simulator), scene);
+  const size_t high = size_t(r.reference_camera());
+  return [simulator, high](stage::StagePosition at, cv::Point2d part_um) -> std::optional<double> {
+    const sim::FrameTruth t = simulator.truth(cv::Point3d(at.x_um, at.y_um, 0));
+    std::optional<double> z;
+    double nearest = 1e300;
+    for (const sim::ObjectTruth& o : t.objects)
+      for (const sim::SurfaceTruth& f : o.surfaces)
+        if (o.kind == "part" && f.name == "top" && cv::norm(o.world_um - part_um) < nearest)
+          nearest = cv::norm(o.world_um - part_um), z = f.z_um - t.focus_z_um.at(high);
+    return z;
+  };
+}
+
 void run_vision_node(const VisionArgs& a) {
   const rig::RigConfig r = rig::load_rig_or_replay(a.rig);
   // Clients' keys first: with the presets they exist once the stage node has started.
@@ -154,6 +182,7 @@ void run_vision_node(const VisionArgs& a) {
   o.rig = r;
   o.parts_db = a.db.empty() ? r.parts_db : a.db;
   o.open_cameras = vision_cameras(r, a, o.parts_db);
+  o.focus_truth = focus_truth(r, a);
   o.command_endpoint = r.network.vision;
   o.telemetry_endpoint = r.network.vision_telemetry;
   o.curve = true;

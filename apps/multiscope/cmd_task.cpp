@@ -1,6 +1,7 @@
-// multiscope task center: a network client that asks the vision node to run
-// the selective field of view for a part, waits for the end and prints the
-// result with the keys `experiment servo` prints per run.
+// multiscope task center|focus: a network client that asks the vision node
+// to run the selective field of view or autofocus for a part, waits for the
+// end and prints the result (center: the keys `experiment servo` prints per
+// run; focus: z, the error against the simulator's truth, frames, time).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -26,25 +27,26 @@ struct TaskArgs {
   bool json = false;
 };
 
-void run_center(const TaskArgs& a) {
+net::RequestClientOptions vision_client(const TaskArgs& a, const std::string& name) {
   const rig::RigConfig r = rig::load_rig(a.rig);
   const nodes::ClientSecurity keys = nodes::client_security(r.network.security, a.stage_state);
   net::RequestClientOptions o;
   o.endpoint = nodes::local_connect_endpoint(a.vision.empty() ? r.network.vision : a.vision);
-  o.client_name = "task-center";
+  o.client_name = name;
   o.curve = true;
   o.client_keys = keys.client_keys;
   o.server_public_z85 = keys.server_public_z85;
   o.timeout = std::chrono::milliseconds(2000);
   o.attempts = 3;
+  return o;
+}
+
+// Starts the task `e` asks for on the vision node and polls until it ends.
+// A request the node refuses as bad (an unknown part) is an InputError.
+pb::TaskStatus run_task(const TaskArgs& a, const std::string& name, const pb::Envelope& e) {
+  const net::RequestClientOptions o = vision_client(a, name);
   zmq::context_t context(1);
   net::RequestClient client(context, o);
-
-  pb::Envelope e;
-  pb::CenterTarget* c = e.mutable_center_target();
-  c->set_part(a.part);
-  c->set_tolerance_px(a.tolerance_px);
-  c->set_timeout_s(a.timeout_s);
   const pb::Reply started = net::require_reply(client.request(e), o);
   if (!started.ok()) net::throw_reply_error(started, "vision node " + o.endpoint);
   const std::string task_id = started.task().task_id();
@@ -61,10 +63,26 @@ void run_center(const TaskArgs& a) {
     if (!r2.ok()) net::throw_reply_error(r2, "vision node " + o.endpoint);
     s = r2.task();
   }
+  return s;
+}
+
+[[noreturn]] void task_failed(const std::string& what, const TaskArgs& a, const pb::TaskStatus& s) {
+  std::fprintf(stderr, "multiscope: task %s %s: %s: %s\n", what.c_str(), a.part.c_str(),
+               pb::TaskState_Name(s.state()).c_str(), s.reason().c_str());
+  std::exit(1);
+}
+
+void run_center(const TaskArgs& a) {
+  pb::Envelope e;
+  pb::CenterTarget* c = e.mutable_center_target();
+  c->set_part(a.part);
+  c->set_tolerance_px(a.tolerance_px);
+  c->set_timeout_s(a.timeout_s);
+  const pb::TaskStatus s = run_task(a, "task-center", e);
   const bool ok = s.state() == pb::TASK_SUCCEEDED;
   if (a.json) {
     nlohmann::json j{{"part", s.part()},
-                     {"task_id", task_id},
+                     {"task_id", s.task_id()},
                      {"succeeded", ok},
                      {"time_s", s.time_s()},
                      {"residual_px", s.residual_px()},
@@ -78,11 +96,46 @@ void run_center(const TaskArgs& a) {
                 ok ? "centred" : "NOT centred", s.time_s(), s.frames(), s.residual_px(), s.residual_um());
     std::fflush(stdout);
   }
-  if (!ok) {
-    std::fprintf(stderr, "multiscope: task center %s: %s: %s\n", a.part.c_str(), pb::TaskState_Name(s.state()).c_str(),
-                 s.reason().c_str());
-    std::exit(1);
+  if (!ok) task_failed("center", a, s);
+}
+
+void run_focus(const TaskArgs& a) {
+  pb::Envelope e;
+  pb::FocusTarget* f = e.mutable_focus_target();
+  f->set_part(a.part);
+  f->set_timeout_s(a.timeout_s);
+  const pb::TaskStatus s = run_task(a, "task-focus", e);
+  const bool ok = s.state() == pb::TASK_SUCCEEDED;
+  if (a.json) {
+    nlohmann::json j{{"part", s.part()},
+                     {"task_id", s.task_id()},
+                     {"succeeded", ok},
+                     {"z_um", s.z_um()},
+                     {"error_um", s.truth_known() ? nlohmann::json(s.error_um()) : nlohmann::json(nullptr)},
+                     {"frames", s.frames()},
+                     {"time_s", s.time_s()},
+                     {"state", pb::TaskState_Name(s.state())}};
+    if (!ok) j["reason"] = s.reason();
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::printf("part %s: %s at z %.2f um after %.2f s (%d frames)", s.part().c_str(), ok ? "in focus" : "NOT focused",
+                s.z_um(), s.time_s(), s.frames());
+    if (s.truth_known()) std::printf(", %+.2f um from the truth", s.error_um());
+    std::printf("\n");
+    std::fflush(stdout);
   }
+  if (!ok) task_failed("focus", a, s);
+}
+
+// The options every task takes.
+void add_common(CLI::App* c, TaskArgs& a) {
+  c->add_option("--part", a.part, "The part's name in the parts database")->required();
+  c->add_option("--rig", a.rig, "paper, realistic or a rig JSON file: endpoints and keys (default paper)");
+  c->add_option("--vision", a.vision, "The vision node's command endpoint (default: the rig's)");
+  c->add_option("--stage-state", a.stage_state,
+                "The stage node's state folder, where a rig without keys finds them (default .multiscope/stage)");
+  c->add_option("--timeout-s", a.timeout_s, "Give up after (default 60)")->check(CLI::PositiveNumber);
+  c->add_flag("--json", a.json, "Print one JSON object");
 }
 }  // namespace
 
@@ -92,16 +145,14 @@ void add_task_command(CLI::App& app) {
   t->require_subcommand(1);
   CLI::App* c =
       t->add_subcommand("center", "Selective field of view: centre a part in the high zoom through the vision node");
-  c->add_option("--part", a->part, "The part's name in the parts database")->required();
-  c->add_option("--rig", a->rig, "paper, realistic or a rig JSON file: endpoints and keys (default paper)");
-  c->add_option("--vision", a->vision, "The vision node's command endpoint (default: the rig's)");
-  c->add_option("--stage-state", a->stage_state,
-                "The stage node's state folder, where a rig without keys finds them (default .multiscope/stage)");
+  add_common(c, *a);
   c->add_option("--tolerance-px", a->tolerance_px, "Residual in the high zoom (default 0.5)")
       ->check(CLI::PositiveNumber);
-  c->add_option("--timeout-s", a->timeout_s, "Give up after (default 60)")->check(CLI::PositiveNumber);
-  c->add_flag("--json", a->json, "Print one JSON object");
   c->callback([a] { run_center(*a); });
+  CLI::App* f = t->add_subcommand(
+      "focus", "Autofocus: bring a part's top into the high zoom's focus on the stage's z through the vision node");
+  add_common(f, *a);
+  f->callback([a] { run_focus(*a); });
 }
 
 }  // namespace multiscope::cli

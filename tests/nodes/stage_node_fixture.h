@@ -45,8 +45,8 @@ class StageNodeTest : public ::testing::Test {
     std::filesystem::remove_all(dir_);
   }
 
-  void write_rig(const std::string& commands, const std::string& telemetry) {
-    auto j = nlohmann::json::parse(rig::rig_to_json_text(rig::rig_preset("paper")));
+  void write_rig(const std::string& commands, const std::string& telemetry, const std::string& preset = "paper") {
+    auto j = nlohmann::json::parse(rig::rig_to_json_text(rig::rig_preset(preset)));
     j["network"]["stage"] = commands;
     j["network"]["stage_telemetry"] = telemetry;
     j["network"]["security"] = {{"server_secret_key_file", "keys/stage.key"},

@@ -39,7 +39,7 @@ class Search {
   // Captures at z (no reuse), recording the sample; returns its fine-view sharpness.
   double take(double z) {
     r_.time_s += move_z_and_settle(io_, z, o_.move);
-    const camera::CameraCapture c = io_.cameras->capture();
+    const camera::CameraCapture c = capture(io_);
     ++r_.frames;
     FocusSample s{capture_z_um(c, *io_.stage), score_views(c, regions_, o_.measure)};
     r_.samples.push_back(s);
@@ -91,7 +91,7 @@ class Search {
     return g.vertex;
   }
 
-  int fine() const { return o_.fine_view < 0 ? int(io_.cameras->count()) - 1 : o_.fine_view; }
+  int fine() const { return o_.fine_view < 0 ? camera_count(io_) - 1 : o_.fine_view; }
   double lo() const { return lo_; }
   double hi() const { return hi_; }
 
@@ -105,7 +105,7 @@ class Search {
 
 void check_options(const FocusIO& io, const std::vector<std::optional<Region>>& regions, const AutofocusOptions& o) {
   check(io);
-  const int n = int(io.cameras->count());
+  const int n = camera_count(io);
   const int fine = o.fine_view < 0 ? n - 1 : o.fine_view;
   if (o.coarse_view < 0 || o.coarse_view >= n || fine < 0 || fine >= n)
     throw InputError("autofocus: the coarse and fine views must be cameras of the set (0.." + std::to_string(n - 1) +
@@ -114,7 +114,7 @@ void check_options(const FocusIO& io, const std::vector<std::optional<Region>>& 
     throw InputError("autofocus: " + std::to_string(regions.size()) + " regions for " + std::to_string(n) + " cameras");
   if (!regions[size_t(o.coarse_view)] || !regions[size_t(fine)])
     throw InputError("autofocus: the target is not in view " +
-                     io.cameras->name(regions[size_t(o.coarse_view)] ? fine : o.coarse_view));
+                     camera_name(io, regions[size_t(o.coarse_view)] ? fine : o.coarse_view));
   if (!(o.range_um > 0) || !(o.coarse_step_um > 0) || !(o.fine_step_um > 0) || !(o.final_step_um > 0))
     throw InputError("autofocus: range and steps must be positive");
   if (o.max_frames < 6) throw InputError("autofocus: at least 6 frames (3 coarse, 2 fine, 1 at the result)");
@@ -134,7 +134,7 @@ AutofocusResult autofocus(FocusIO& io, const std::vector<std::optional<Region>>&
   search.curve(search.fine(), z, s);
   const double s_max = *std::max_element(s.begin(), s.end()), s_min = *std::min_element(s.begin(), s.end());
   if (!(s_min > 0) || s_max / s_min < kMinContrast) {
-    r.reason = "no focus peak: the target's sharpness in view " + io.cameras->name(search.fine()) +
+    r.reason = "no focus peak: the target's sharpness in view " + camera_name(io, search.fine()) +
                " changes by less than 10 % over the search";
     r.time_s += move_z_and_settle(io, r.start_z_um, o.move);
     r.z_um = r.start_z_um;

@@ -113,11 +113,11 @@ std::vector<FocusStack> sweep_stacks(FocusIO& io, const std::vector<double>& z_u
     if (clamp_to_travel(*io.stage, z_um[k]) != z_um[k])
       throw InputError("sweep: z " + std::to_string(z_um[k]) + " um is outside the stage's z travel");
   }
-  std::vector<FocusStack> stacks(io.cameras->count());
+  std::vector<FocusStack> stacks(size_t(camera_count(io)));
   double t = 0;
   for (double z : z_um) {
     t += move_z_and_settle(io, z, move);
-    const camera::CameraCapture c = io.cameras->capture();
+    const camera::CameraCapture c = capture(io);
     const double at = capture_z_um(c, *io.stage);
     for (size_t v = 0; v < stacks.size(); ++v) {
       stacks[v].z_um.push_back(at);

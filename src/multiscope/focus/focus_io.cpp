@@ -9,7 +9,17 @@
 namespace multiscope::focus {
 
 void check(const FocusIO& io) {
-  if (!io.cameras || !io.stage || !io.wait) throw InputError("focus: cameras, stage and wait are all required");
+  const bool cameras = io.cameras || (io.capture && !io.names.empty());
+  if (!cameras || !io.stage || !io.wait) throw InputError("focus: cameras, stage and wait are all required");
+}
+
+camera::CameraCapture capture(FocusIO& io) { return io.cameras ? io.cameras->capture() : io.capture(); }
+
+int camera_count(const FocusIO& io) { return io.cameras ? int(io.cameras->count()) : int(io.names.size()); }
+
+std::string camera_name(const FocusIO& io, int camera) {
+  if (io.cameras) return io.cameras->name(camera);
+  return camera >= 0 && camera < int(io.names.size()) ? io.names[size_t(camera)] : std::to_string(camera);
 }
 
 double clamp_to_travel(const stage::Stage& stage, double z_um) {

@@ -5,6 +5,7 @@
 // captures every view and scores the target's region in each.
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "multiscope/camera/camera_set.h"
@@ -14,7 +15,11 @@
 namespace multiscope::focus {
 
 struct FocusIO {
+  // The cameras: a set read here, or (where another thread owns the set, as
+  // in the vision node) a capture function and the cameras' names.
   camera::CameraSet* cameras = nullptr;
+  std::function<camera::CameraCapture()> capture;
+  std::vector<std::string> names;
   stage::Stage* stage = nullptr;
   std::function<void(double dt_s)> wait;  // simulated: advance the stage's clock; real: sleep
 };
@@ -26,8 +31,13 @@ struct ZMoveOptions {
   double timeout_s = 10;               // per move
 };
 
-// InputError unless cameras, stage and wait are all set.
+// InputError unless the cameras (a set, or a capture with names), stage and wait are all set.
 void check(const FocusIO& io);
+
+// One capture of every camera, its number and names: the set's, or the capture function's.
+camera::CameraCapture capture(FocusIO& io);
+int camera_count(const FocusIO& io);
+std::string camera_name(const FocusIO& io, int camera);
 
 // z clamped to the stage's travel.
 double clamp_to_travel(const stage::Stage& stage, double z_um);

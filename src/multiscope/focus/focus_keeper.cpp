@@ -61,15 +61,15 @@ double FocusKeeper::update(double t_s, double z_um, double sharpness) {
 KeepFocusResult keep_in_focus(FocusIO& io, track::MultiViewTracker& tracker, int target, int frames,
                               const KeepFocusOptions& o, const std::function<void(const KeptFrame&)>& on_frame) {
   check(io);
-  const int view = o.view < 0 ? int(io.cameras->count()) - 1 : o.view;
-  if (view < 0 || view >= int(io.cameras->count())) throw InputError("keep focus: no such view");
+  const int view = o.view < 0 ? camera_count(io) - 1 : o.view;
+  if (view < 0 || view >= camera_count(io)) throw InputError("keep focus: no such view");
   if (frames < 1) throw InputError("keep focus: at least one frame");
   FocusKeeper keeper(io.stage->position().z_um, o);
   KeepFocusResult res;
   double t = 0;
   int unseen = 0;
   for (int i = 0; i < frames; ++i) {
-    const camera::CameraCapture c = io.cameras->capture();
+    const camera::CameraCapture c = capture(io);
     KeptFrame k;
     k.t_s = t;
     k.z_um = capture_z_um(c, *io.stage);

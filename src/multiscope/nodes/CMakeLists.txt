@@ -11,9 +11,10 @@ add_library(multiscope_nodes
   vision_targets.cpp
   vision_requests.cpp
   vision_task.cpp
+  vision_focus.cpp
   master_device.cpp
   operator_node.cpp
 )
 add_library(multiscope::nodes ALIAS multiscope_nodes)
-target_link_libraries(multiscope_nodes PUBLIC multiscope::net multiscope::rig multiscope::control multiscope::db
+target_link_libraries(multiscope_nodes PUBLIC multiscope::net multiscope::rig multiscope::control multiscope::focus multiscope::db
   PRIVATE nlohmann_json::nlohmann_json opencv_imgcodecs)

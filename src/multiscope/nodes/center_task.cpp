@@ -1,6 +1,9 @@
 #include "multiscope/nodes/center_task.h"
 
+#include <cmath>
+
 #include "multiscope/common/error.h"
+#include "multiscope/focus/target_region.h"
 #include "multiscope/nodes/remote_stage.h"
 
 namespace multiscope::nodes {
@@ -41,6 +44,7 @@ pb::TaskStatus CenterTask::running_status() const {
   pb::TaskStatus s;
   s.set_task_id(spec_.id);
   s.set_state(pb::TASK_RUNNING);
+  s.set_kind(kind_name());
   s.set_part(spec_.part);
   s.set_target_id(spec_.target_id);
   s.set_frames(frame_count_);
@@ -48,13 +52,89 @@ pb::TaskStatus CenterTask::running_status() const {
   return s;
 }
 
-pb::TaskStatus CenterTask::servo(control::ServoIO& io) {
+double CenterTask::elapsed_s() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
+
+FrameHandoff::Frames CenterTask::next_frames() {
+  const std::optional<FrameHandoff::Frames> f = frames_.wait_newer(seen_, 10s);
+  if (!f) throw TaskCancelled{};
+  seen_ = f->frame;
+  return *f;
+}
+
+pb::TaskStatus CenterTask::servo(stage::Stage& st) {
+  stage::StagePosition seen_stage;
+  control::ServoIO io;
+  io.stage = &st;
+  io.capture = [&] {
+    const FrameHandoff::Frames f = next_frames();
+    seen_stage = f.stage;
+    ++frame_count_;
+    return *f.views;
+  };
+  io.frame_stage = [&]() -> std::optional<stage::StagePosition> { return seen_stage; };
+  io.wait = [&](double) {  // the next capture waits for the camera's next frame
+    if (frames_.cancelled()) throw TaskCancelled{};
+  };
   const control::ServoResult r = control::center_target(*tracker_, 0, spec_.high_view, io, spec_.servo);
   pb::TaskStatus s;
   s.set_state(r.succeeded ? pb::TASK_SUCCEEDED : pb::TASK_FAILED);
   s.set_reason(r.reason);
   s.set_residual_px(r.residual_px);
   s.set_residual_um(r.residual_um);
+  return s;
+}
+
+pb::TaskStatus CenterTask::focus(stage::Stage& st) {
+  pb::TaskStatus s;
+  // Where the part is: the task's tracker on the next frames.
+  std::optional<track::TargetState> pose;
+  stage::StagePosition posed_at;
+  for (int i = 0; i < 10 && !pose; ++i) {
+    const FrameHandoff::Frames f = next_frames();
+    ++frame_count_;
+    const track::TrackFrame t = tracker_->update(*f.views, elapsed_s());
+    if (t.targets.at(0).tracked) pose = t.targets[0], posed_at = f.stage;
+  }
+  if (!pose) {
+    s.set_state(pb::TASK_FAILED);
+    s.set_reason("focus: the tracker does not find " + spec_.part + " in " + std::to_string(frame_count_) + " frames");
+    return s;
+  }
+  focus::FocusIO io;
+  io.names = spec_.names;
+  io.stage = &st;
+  io.capture = [&] {
+    // A frame set taken after the move has ended: at the stage's z now (the
+    // loop's camera may render a frame or two behind the stage's telemetry).
+    const double z = st.position().z_um;
+    FrameHandoff::Frames f = next_frames();
+    for (int k = 0; k < 15 && std::abs(f.stage.z_um - z) > 0.5; ++k) f = next_frames();
+    ++frame_count_;
+    camera::CameraCapture c;
+    c.raw = *f.raw;
+    c.filtered = *f.views;
+    for (camera::Frame& r : c.raw)
+      if (!r.stage_um) r.stage_um = cv::Point3d(f.stage.x_um, f.stage.y_um, f.stage.z_um);
+    return c;
+  };
+  io.wait = [&](double dt_s) {
+    if (frames_.cancelled()) throw TaskCancelled{};
+    if (elapsed_s() > spec_.servo.timeout_s)
+      throw RuntimeFailure("focus: timed out after " + std::to_string(spec_.servo.timeout_s) + " s");
+    std::this_thread::sleep_for(std::chrono::duration<double>(dt_s));
+  };
+  const auto regions = focus::target_regions(spec_.views, pose->um, pose->angle_deg, pose->size_um);
+  // The fine pass in the highest zoom that sees the part (the high zoom once it is centred).
+  focus::AutofocusOptions o = spec_.autofocus;
+  for (int v = int(regions.size()) - 1; v > o.coarse_view && o.fine_view < 0; --v)
+    if (regions[size_t(v)]) o.fine_view = v;
+  const focus::AutofocusResult a = focus::autofocus(io, regions, o);
+  s.set_state(a.succeeded ? pb::TASK_SUCCEEDED : pb::TASK_FAILED);
+  s.set_reason(a.reason);
+  s.set_z_um(a.z_um);
+  const std::optional<double> truth = spec_.focus_truth ? spec_.focus_truth(posed_at, pose->um) : std::nullopt;
+  s.set_truth_known(truth.has_value());
+  if (truth) s.set_error_um(a.z_um - *truth);
   return s;
 }
 
@@ -72,23 +152,7 @@ void CenterTask::run() {
   std::unique_ptr<RemoteStage> st;
   try {
     st = std::make_unique<RemoteStage>(spec_.stage, spec_.travel);
-    uint64_t seen = 0;
-    stage::StagePosition seen_stage;
-    control::ServoIO io;
-    io.stage = st.get();
-    io.capture = [&] {
-      const std::optional<FrameHandoff::Frames> f = frames_.wait_newer(seen, 10s);
-      if (!f) throw TaskCancelled{};
-      seen = f->frame;
-      seen_stage = f->stage;
-      ++frame_count_;
-      return *f->views;
-    };
-    io.frame_stage = [&]() -> std::optional<stage::StagePosition> { return seen_stage; };
-    io.wait = [&](double) {  // the next capture waits for the camera's next frame
-      if (frames_.cancelled()) throw TaskCancelled{};
-    };
-    s = servo(io);
+    s = spec_.kind == TaskKind::focus ? focus(*st) : servo(*st);
   } catch (const TaskCancelled&) {
     std::string why;
     {
@@ -104,10 +168,11 @@ void CenterTask::run() {
     stop_stage(s, st.get(), std::string("vision task failed: ") + e.what());
   }
   s.set_task_id(spec_.id);
+  s.set_kind(kind_name());
   s.set_part(spec_.part);
   s.set_target_id(spec_.target_id);
   s.set_frames(frame_count_);
-  s.set_time_s(std::chrono::duration<double>(Clock::now() - started_).count());
+  s.set_time_s(elapsed_s());
   st.reset();
   std::lock_guard<std::mutex> lock(mu_);
   result_ = s;

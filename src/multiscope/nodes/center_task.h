@@ -1,30 +1,49 @@
 #pragma once
-// The selective field of view as the vision node runs it: on a thread of its
-// own, with its own tracker (seeded by the node) and its own RemoteStage,
-// whose move-status polls are the heartbeats that keep the stage node's
-// watchdog quiet. Frames come from the node's loop through a FrameHandoff.
-// Cancelling stops the stage before the thread ends.
+// The vision node's task on the stage: the selective field of view, or
+// autofocus on the stage's z (kind focus: the part's top brought into the
+// high zoom's focal plane, measured over the region the task's tracker gives
+// it in each view). It runs on a thread of its own, with its own tracker
+// (seeded by the node) and its own RemoteStage, whose move-status polls are
+// the heartbeats that keep the stage node's watchdog quiet. Frames come from
+// the node's loop through a FrameHandoff. Cancelling stops the stage before
+// the thread ends.
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "multiscope/control/selective_fov.h"
+#include "multiscope/focus/autofocus.h"
 #include "multiscope/net/protocol.h"
 #include "multiscope/net/request_client.h"
 #include "multiscope/nodes/frame_handoff.h"
 
 namespace multiscope::nodes {
 
+enum class TaskKind { center, focus };
+
+// Where the stage's z brings the top of the part seen at world (x, y) um,
+// with the stage at `stage`, into the high zoom's focal plane, when the
+// cameras know (the simulator's truth).
+using FocusTruthFn = std::function<std::optional<double>(stage::StagePosition stage, cv::Point2d part_um)>;
+
 struct CenterTaskSpec {
+  TaskKind kind = TaskKind::center;
   std::string id;                 // the command id that started it
-  net::pb::CenterTarget request;  // as asked (kept to resume after a take-over)
+  net::pb::CenterTarget request;  // as asked (kept to resume a centring after a take-over)
   std::string part;
   int target_id = 0;
   int high_view = 0;
-  control::ServoOptions servo;
+  control::ServoOptions servo;  // its timeout_s is a focus task's too
+  // Focus: the search, the views' geometry and names, the truth (may be empty).
+  focus::AutofocusOptions autofocus;
+  std::vector<geometry::ViewGeometry> views;
+  std::vector<std::string> names;
+  FocusTruthFn focus_truth;
   net::RequestClientOptions stage;  // the stage node
   stage::StageTravel travel;
 };
@@ -45,10 +64,15 @@ class CenterTask {
   // has taken the result (finish_task_if_done).
   net::pb::TaskStatus running_status() const;
   net::pb::TaskStatus result() const;  // once done()
+  std::string kind_name() const { return spec_.kind == TaskKind::focus ? "focus" : "center"; }
 
  private:
   void run();
-  net::pb::TaskStatus servo(control::ServoIO& io);
+  net::pb::TaskStatus servo(stage::Stage& st);
+  net::pb::TaskStatus focus(stage::Stage& st);
+  // The next frame set from the loop (newer than the last one taken).
+  FrameHandoff::Frames next_frames();
+  double elapsed_s() const;
   void stop_stage(net::pb::TaskStatus& s, stage::Stage* st, const std::string& why);
 
   using Clock = std::chrono::steady_clock;
@@ -56,6 +80,7 @@ class CenterTask {
   std::unique_ptr<track::MultiViewTracker> tracker_;
   FrameHandoff& frames_;
   Clock::time_point started_;
+  uint64_t seen_ = 0;  // the last frame set taken (the task's thread only)
   std::atomic<int> frame_count_{0};
   std::atomic<bool> done_{false};
   mutable std::mutex mu_;  // cancel_reason_ and result_

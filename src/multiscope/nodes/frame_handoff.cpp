@@ -14,12 +14,15 @@ std::string seconds_text(std::chrono::milliseconds t) {
 }
 }  // namespace
 
-void FrameHandoff::publish(const std::vector<cv::Mat>& views, uint64_t frame, stage::StagePosition stage) {
+void FrameHandoff::publish(const std::vector<cv::Mat>& views, uint64_t frame, stage::StagePosition stage,
+                           const std::vector<camera::Frame>& raw) {
   auto copy = std::make_shared<std::vector<cv::Mat>>();
   for (const cv::Mat& m : views) copy->push_back(m.clone());
+  auto raw_copy = std::make_shared<std::vector<camera::Frame>>(raw);
+  for (camera::Frame& f : *raw_copy) f.image = f.image.clone();
   {
     std::lock_guard<std::mutex> lock(mu_);
-    latest_ = Frames{std::move(copy), frame, stage};
+    latest_ = Frames{std::move(copy), std::move(raw_copy), frame, stage};
   }
   cv_.notify_all();
 }

@@ -1,5 +1,5 @@
 #pragma once
-// The newest filtered frames, handed from the vision node's camera loop to
+// The newest filtered frames (and the raw ones they came from), handed from the vision node's camera loop to
 // its task thread: the loop publishes every frame set, the task waits for
 // one newer than the last it used. Wait and cancel share one lock, so a
 // cancel never slips between the task's check and its wait.
@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "multiscope/camera/frame_source.h"
 #include "multiscope/stage/stage.h"
 
 namespace multiscope::nodes {
@@ -19,11 +20,13 @@ class FrameHandoff {
  public:
   struct Frames {
     std::shared_ptr<const std::vector<cv::Mat>> views;
+    std::shared_ptr<const std::vector<camera::Frame>> raw;  // the cameras' frames before their pipelines
     uint64_t frame = 0;
     stage::StagePosition stage;  // where the stage was when they were taken
   };
   // The loop's side: copies of the views (the loop reuses its buffers).
-  void publish(const std::vector<cv::Mat>& views, uint64_t frame, stage::StagePosition stage);
+  void publish(const std::vector<cv::Mat>& views, uint64_t frame, stage::StagePosition stage,
+               const std::vector<camera::Frame>& raw = {});
   // The task's side: the first set newer than `after`; nothing once
   // cancel() was called; RuntimeFailure when none comes within `timeout`.
   std::optional<Frames> wait_newer(uint64_t after, std::chrono::milliseconds timeout);

@@ -199,7 +199,7 @@ void VisionNode::process_frame() {
     for (const camera::Frame& r : latest_.raw)
       if (!r.image.empty() && !seen) seen = r.stage_um;
     task_frames_.publish(latest_.filtered, frame_,
-                         seen ? stage::StagePosition{seen->x, seen->y, seen->z} : telemetry_stage());
+                         seen ? stage::StagePosition{seen->x, seen->y, seen->z} : telemetry_stage(), latest_.raw);
   }
   const track::TrackFrame f = tracker_->update(latest_.filtered, seconds(t0 - start_));
   with_recorder([&](record::Recorder& r) { r.add_track(plane, f); });
@@ -217,13 +217,13 @@ void VisionNode::publish_frame(const track::TrackFrame& f, std::int64_t captured
   vf->set_stage_known(stage_known_);
   for (const auto& c : options_.rig.cameras) vf->add_view_names(c.name);
   last_states_.clear();
-  for (size_t k = 0; k < f.targets.size() && k < targets_.size(); ++k) {
+  for (size_t k = 0; k < f.targets.size() && k < targets_.size(); ++k)
     last_states_.push_back(to_message(f.targets[k], targets_[k].id));
-    *vf->add_targets() = last_states_.back();
-  }
   for (const auto& d : f.distances) *vf->add_distances() = to_message(d);
   for (size_t v = 0; v < latest_.status.size(); ++v)
     to_message(latest_.status[v], cameras_->name(int(v)), vf->add_cameras());
+  add_sharpness(*vf);  // into last_states_ too
+  for (const pb::TargetState& st : last_states_) *vf->add_targets() = st;
   vf->set_captured_unix_ns(captured_ns);
   vf->set_process_ms(seconds(Clock::now() - t0) * 1e3);
   publisher_->publish("vision.frame", std::move(t));

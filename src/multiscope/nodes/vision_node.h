@@ -7,8 +7,10 @@
 // were seen at) at the camera rate. It answers requests (vision_requests.cpp):
 // list, add (by part name, models from the parts database) and remove
 // targets; frames as JPEG (polled, or streamed on "vision.images"); a
-// camera's pipeline; and the selective field of view, which runs as a
-// CenterTask on a thread of its own. The operator may take the stage over
+// camera's pipeline; and the selective field of view or autofocus on the
+// stage's z, which run as a CenterTask on a thread of its own. Each frame
+// also carries each view's sharpness (the `auto` focus measure of the raw
+// frame) and each target's where it lies. The operator may take the stage over
 // (the task stops) and hand back.
 //
 // A camera that fails (a RuntimeFailure of its source, when the rig can
@@ -26,6 +28,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 #include <zmq.hpp>
 
@@ -68,6 +71,9 @@ struct VisionNodeOptions {
   // tasks. The owner closes it after run(); the node stops recording (and
   // says so) when it fails.
   std::shared_ptr<record::Recorder> recorder;
+  // Where a part's top is in focus, for a focus task's error (the simulator
+  // knows; empty elsewhere: the error is reported unknown).
+  FocusTruthFn focus_truth;
 };
 
 class VisionNode {
@@ -99,6 +105,8 @@ class VisionNode {
   // The loop (vision_node.cpp).
   void process_frame();
   void publish_frame(const track::TrackFrame& f, std::int64_t captured_ns, Clock::time_point t0);
+  // Each view's sharpness, and each target's in the views it lies in (vision_focus.cpp).
+  void add_sharpness(net::pb::VisionFrame& vf);
   void publish_stream();
   void read_stage_telemetry();
   // Hands the recorder one thing to record; a failure ends the recording.
@@ -130,13 +138,19 @@ class VisionNode {
   net::pb::Reply stream_frames(const net::pb::Envelope& e);
   net::pb::Reply set_pipeline(const net::pb::Envelope& e);
   net::pb::Reply center_target(const net::pb::Envelope& e);
+  net::pb::Reply focus_target(const net::pb::Envelope& e);
+  // The target a task asks for (by id, or by part name: added when not
+  // tracked yet), or an error reply naming what is wrong.
+  std::variant<int, net::pb::Reply> task_target(const net::pb::Envelope& e, const std::string& what,
+                                                const std::string& part, bool by_id, int target_id);
   net::pb::Reply task_status(const net::pb::Envelope& e);
   net::pb::Reply cancel_task_request(const net::pb::Envelope& e);
   net::pb::Reply take_over(const net::pb::Envelope& e);
   net::pb::Reply hand_back(const net::pb::Envelope& e);
 
   // The task (vision_task.cpp).
-  void start_task(const std::string& task_id, const net::pb::CenterTarget& request, int target_id);
+  void start_task(const std::string& task_id, const net::pb::CenterTarget& request, int target_id,
+                  TaskKind kind = TaskKind::center);
   // Stops the running task (if any) with `why` and waits for its thread.
   void cancel_task(const std::string& why);
   void finish_task_if_done();

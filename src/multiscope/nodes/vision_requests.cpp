@@ -32,6 +32,8 @@ pb::Reply VisionNode::handle(const pb::Envelope& e) {
       return set_pipeline(e);
     case pb::Envelope::kCenterTarget:
       return center_target(e);
+    case pb::Envelope::kFocusTarget:
+      return focus_target(e);
     case pb::Envelope::kGetTaskStatus:
       return task_status(e);
     case pb::Envelope::kCancelTask:
@@ -125,6 +127,24 @@ pb::Reply VisionNode::set_pipeline(const pb::Envelope& e) {
   return net::ok_reply(e.command_id());
 }
 
+std::variant<int, pb::Reply> VisionNode::task_target(const pb::Envelope& e, const std::string& what,
+                                                     const std::string& part, bool by_id, int target_id) {
+  if (by_id) {
+    if (std::none_of(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == target_id; }))
+      return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET,
+                              what + ".target_id: no target " + std::to_string(target_id));
+    return target_id;
+  }
+  if (part.empty()) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, what + ".part: empty");
+  for (const Target& t : targets_)
+    if (t.model.name == part) return t.id;
+  try {
+    return add_tracked(model_of_part(part), std::nullopt, 0);
+  } catch (const InputError& err) {
+    return net::error_reply(e.command_id(), pb::UNKNOWN_PART, err.what());
+  }
+}
+
 pb::Reply VisionNode::center_target(const pb::Envelope& e) {
   const pb::CenterTarget& c = e.center_target();
   if (operator_in_control_)
@@ -133,29 +153,28 @@ pb::Reply VisionNode::center_target(const pb::Envelope& e) {
   if (c.tolerance_px() < 0 || c.timeout_s() < 0 || c.speed_um_s() < 0)
     return net::error_reply(e.command_id(), pb::BAD_ARGUMENT,
                             "center_target: tolerance_px, timeout_s and speed_um_s must not be negative");
-  int id = -1;
-  if (c.by_id()) {
-    id = c.target_id();
-    if (std::none_of(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == id; }))
-      return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET,
-                              "center_target.target_id: no target " + std::to_string(id));
-  } else {
-    if (c.part().empty()) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "center_target.part: empty");
-    for (const Target& t : targets_)
-      if (t.model.name == c.part()) {
-        id = t.id;
-        break;
-      }
-    if (id < 0) {
-      try {
-        id = add_tracked(model_of_part(c.part()), std::nullopt, 0);
-      } catch (const InputError& err) {
-        return net::error_reply(e.command_id(), pb::UNKNOWN_PART, err.what());
-      }
-    }
-  }
-  start_task(e.command_id(), c, id);
-  log("task " + e.command_id() + ": centring target " + std::to_string(id) + " (" + task_->spec().part +
+  const auto id = task_target(e, "center_target", c.part(), c.by_id(), c.target_id());
+  if (const pb::Reply* r = std::get_if<pb::Reply>(&id)) return *r;
+  start_task(e.command_id(), c, std::get<int>(id));
+  log("task " + e.command_id() + ": centring target " + std::to_string(std::get<int>(id)) + " (" + task_->spec().part +
+      ") for client '" + e.client() + "'");
+  return reply_with_task(e.command_id(), task_->running_status());
+}
+
+pb::Reply VisionNode::focus_target(const pb::Envelope& e) {
+  const pb::FocusTarget& f = e.focus_target();
+  if (operator_in_control_)
+    return net::error_reply(e.command_id(), pb::BUSY, "the operator has the stage (until the operator hands back)");
+  if (task_) return net::error_reply(e.command_id(), pb::BUSY, "task " + task_->spec().id + " is running");
+  if (f.timeout_s() < 0)
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "focus_target.timeout_s: must not be negative");
+  const auto id = task_target(e, "focus_target", f.part(), f.by_id(), f.target_id());
+  if (const pb::Reply* r = std::get_if<pb::Reply>(&id)) return *r;
+  pb::CenterTarget c;  // the task's request: the same part and timeout
+  c.set_part(f.part());
+  c.set_timeout_s(f.timeout_s());
+  start_task(e.command_id(), c, std::get<int>(id), TaskKind::focus);
+  log("task " + e.command_id() + ": focusing target " + std::to_string(std::get<int>(id)) + " (" + task_->spec().part +
       ") for client '" + e.client() + "'");
   return reply_with_task(e.command_id(), task_->running_status());
 }
@@ -204,11 +223,14 @@ pb::Reply VisionNode::take_over(const pb::Envelope& e) {
   operator_in_control_ = true;
   pb::Reply r = net::ok_reply(e.command_id());
   if (task_) {
-    // Kept to resume on hand-back: the same request, for the same target.
-    interrupted_ = task_->spec().request;
-    interrupted_->set_part(task_->spec().part);
-    interrupted_->set_by_id(true);
-    interrupted_->set_target_id(task_->spec().target_id);
+    // Kept to resume on hand-back: the same request, for the same target (a
+    // focus is not resumed: the operator may have moved the z).
+    if (task_->spec().kind == TaskKind::center) {
+      interrupted_ = task_->spec().request;
+      interrupted_->set_part(task_->spec().part);
+      interrupted_->set_by_id(true);
+      interrupted_->set_target_id(task_->spec().target_id);
+    }
     const std::string why = e.take_over().reason();
     cancel_task("the operator took over" + (why.empty() ? "" : ": " + why));
     *r.mutable_task() = *last_task_;

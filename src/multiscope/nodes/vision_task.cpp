@@ -9,9 +9,10 @@ namespace multiscope::nodes {
 
 namespace pb = net::pb;
 
-void VisionNode::start_task(const std::string& task_id, const pb::CenterTarget& request, int target_id) {
+void VisionNode::start_task(const std::string& task_id, const pb::CenterTarget& request, int target_id, TaskKind kind) {
   const auto it = std::find_if(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == target_id; });
   CenterTaskSpec spec;
+  spec.kind = kind;
   spec.id = task_id;
   spec.request = request;
   spec.part = it->model.name;
@@ -21,6 +22,11 @@ void VisionNode::start_task(const std::string& task_id, const pb::CenterTarget& 
   spec.servo.timeout_s = request.timeout_s() > 0 ? request.timeout_s() : 60;
   spec.servo.speed_um_s = request.speed_um_s() > 0 ? request.speed_um_s() : options_.rig.stage.max_speed_um_s;
   spec.servo.frame_interval_s = 1.0 / options_.frame_rate_hz;
+  spec.autofocus.move.frame_interval_s = spec.servo.frame_interval_s;
+  spec.autofocus.move.speed_um_s = options_.rig.stage.max_speed_um_s;
+  spec.views = views_;
+  for (const auto& c : options_.rig.cameras) spec.names.push_back(c.name);
+  spec.focus_truth = options_.focus_truth;
   spec.stage = options_.stage;
   spec.travel = options_.rig.stage;
   // The task's own tracker starts where the loop's sees the part, or acquires it.
@@ -41,8 +47,10 @@ void VisionNode::finish_task_if_done() {
   last_task_ = task_->result();
   task_.reset();
   const pb::TaskStatus& s = *last_task_;
-  log("task " + s.task_id() + ": " + pb::TaskState_Name(s.state()) + (s.reason().empty() ? "" : ": " + s.reason()) +
-      " after " + std::to_string(s.frames()) + " frames, residual " + std::to_string(s.residual_px()) + " px");
+  const std::string outcome = s.kind() == "focus" ? "z " + std::to_string(s.z_um()) + " um"
+                                                  : "residual " + std::to_string(s.residual_px()) + " px";
+  log("task " + s.task_id() + " (" + s.kind() + "): " + pb::TaskState_Name(s.state()) +
+      (s.reason().empty() ? "" : ": " + s.reason()) + " after " + std::to_string(s.frames()) + " frames, " + outcome);
   pb::Telemetry t;
   *t.mutable_task_status() = s;
   publisher_->publish("vision.task", std::move(t));
@@ -52,9 +60,10 @@ void VisionNode::publish_task_progress() {
   pb::Telemetry t;
   pb::TaskStatus* s = t.mutable_task_status();
   *s = task_->running_status();
+  if (task_->spec().kind == TaskKind::focus) s->set_z_um(stage_.z_um());
   // The loop's own view of the part: how far it is from the high zoom's centre.
   const pb::TargetState* st = last_state(task_->spec().target_id);
-  if (st && st->tracked() && high_view_ < st->views_size()) {
+  if (task_->spec().kind == TaskKind::center && st && st->tracked() && high_view_ < st->views_size()) {
     const geometry::ViewGeometry& g = views_[size_t(high_view_)];
     const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
     const pb::ViewObservation& o = st->views(high_view_);
