@@ -4,8 +4,10 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "demo_part.h"
 #include "multiscope/common/error.h"
 #include "multiscope/control/selective_fov.h"
+#include "multiscope/focus/target_region.h"
 #include "multiscope/stage/simulated_stage.h"
 #include "multiscope/track/teach.h"
 
@@ -75,77 +77,134 @@ void step_stage(stage::SimulatedStage& st, const stage::StageTravel& travel, cv:
   st.move_to(mr);
   st.advance(dt);
 }
-}  // namespace
 
-sim::PartSpec demo_part_spec() { return ic_part(7, {0, 0}, 0).spec; }
-
-DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
-  if (o.sweep_cycles < 0 || !(o.sweep_period_s > 0) || !(o.frame_rate_hz > 0) || !(o.sweep_amplitude_um >= 0))
-    throw InputError("demo: sweep cycles, period, amplitude and frame rate must be positive");
-  const size_t nv = rig.views.size();
-  const int high = rig.rig.reference_camera();
-  const sim::PartSpec spec = demo_part_spec();
-  track::TargetModel ic = o.part_model ? *o.part_model : teach_part(rig, spec);
-  ic.name = spec.name;
+// The demo's world: its models, the scene of two ICs and the gripper, the
+// stage and the cameras rendering where it is.
+struct DemoWorld {
+  track::TargetModel ic, ic2, grip;
   sim::Gripper gripper;
-  gripper.x_um = o.gripper.x, gripper.y_um = o.gripper.y, gripper.angle_deg = o.gripper.z;
-  const track::TargetModel grip = teach_gripper(rig, gripper);
+  sim::MicroscopeSimulator scene;
+  stage::SimulatedStage st;
+  camera::CameraSet cams;
+  const DemoOptions& o;
+  uint64_t frame = 0;  // the last capture's
 
-  std::vector<sim::PlacedPart> parts(2);
-  parts[0].spec = parts[1].spec = spec;
-  parts[0].x_um = o.target.x, parts[0].y_um = o.target.y, parts[0].angle_deg = o.target.z;
-  parts[1].x_um = o.other.x, parts[1].y_um = o.other.y, parts[1].angle_deg = o.other.z;
-  const sim::MicroscopeSimulator scene = simulator_with(rig, parts, gripper);
-  stage::SimulatedStage st(rig.rig.stage);
-  camera::CameraSet cams = sim_cameras(rig, scene, [&st] { return st.position(); });
-  uint64_t frame = 0;
-  auto capture = [&] {
+  DemoWorld(const ExperimentRig& rig, const DemoOptions& options)
+      : gripper(gripper_at(options.gripper)),
+        scene(demo_scene(rig, options, gripper)),
+        st(rig.rig.stage),
+        cams(sim_cameras(rig, scene, [this] { return st.position(); })),
+        o(options) {
+    ic = o.part_model ? *o.part_model : teach_part(rig, demo_part_spec());
+    ic.name = demo_part_spec().name;
+    ic2 = ic;
+    ic2.name = "IC-2";
+    grip = teach_gripper(rig, gripper);
+  }
+  camera::CameraCapture capture() {
     camera::CameraCapture c = cams.capture();
     frame = c.raw[0].sequence;
     if (o.on_capture) o.on_capture(c);
     return c;
-  };
+  }
+  static sim::Gripper gripper_at(cv::Point3d pose) {
+    sim::Gripper g;
+    g.x_um = pose.x, g.y_um = pose.y, g.angle_deg = pose.z;
+    return g;
+  }
+  static sim::MicroscopeSimulator demo_scene(const ExperimentRig& rig, const DemoOptions& o, const sim::Gripper& g) {
+    std::vector<sim::PlacedPart> parts(2);
+    parts[0].spec = parts[1].spec = demo_part_spec();
+    parts[0].x_um = o.target.x, parts[0].y_um = o.target.y, parts[0].angle_deg = o.target.z;
+    parts[1].x_um = o.other.x, parts[1].y_um = o.other.y, parts[1].angle_deg = o.other.z;
+    return simulator_with(rig, parts, g);
+  }
+};
+
+// 1. Selective field of view on "IC". The operator points at the part in
+// the low zoom (a click a few pixels off its centre): of the two identical
+// ICs, this one is to be centred.
+ServoRun centre(DemoWorld& w, const ExperimentRig& rig, track::MultiViewTracker& tracker, int& target) {
   control::ServoIO io;
-  io.stage = &st;
-  io.capture = [&] { return capture().filtered; };
-  io.wait = [&](double dt) { st.advance(dt); };
-
-  // 1. Selective field of view on "IC".
-  track::MultiViewTracker tracker(rig.views);
-  // The operator points at the part in the low zoom (a click a few pixels
-  // off its centre): of the two identical ICs, this one is to be centred.
-  const sim::FrameTruth before = scene.truth({0, 0}, 0);
+  io.stage = &w.st;
+  io.capture = [&] { return w.capture().filtered; };
+  io.wait = [&](double dt) { w.st.advance(dt); };
+  const int high = rig.rig.reference_camera();
+  const sim::FrameTruth before = w.scene.truth({0, 0}, 0);
   const cv::Point2d click_px = before.objects[0].views[0].center_px + cv::Point2d(3, -2);
-  const int target = tracker.add_target_near(ic, rig.views[0].to_um(click_px), 0.5 * spec.length_um);
-  const control::ServoResult sr = control::center_target(tracker, target, high, io, o.servo);
-  DemoResult r;
-  r.servo = servo_run(sr, o, rig, scene, st.position(), frame, high);
-  if (!sr.succeeded) return r;
+  target = tracker.add_target_near(w.ic, rig.views[0].to_um(click_px), 0.5 * demo_part_spec().length_um);
+  const control::ServoResult sr = control::center_target(tracker, target, high, io, w.o.servo);
+  return servo_run(sr, w.o, rig, w.scene, w.st.position(), w.frame, high);
+}
 
-  // 2. The other IC and the gripper join; the stage sweeps along x about
-  // where the part was centred, so the part leaves the high zoom and returns.
-  track::TargetModel ic2 = ic;
-  ic2.name = "IC-2";
-  tracker.add_target(ic2);
-  tracker.add_target(grip);
-  const std::vector<track::TargetModel> models = {ic, ic2, grip};
-  const control::SineTrajectory sine = sweep_about(st.position(), rig.rig.stage, o);
+// The target's match score in the high zoom on the next frame (0: not found there).
+double high_score(DemoWorld& w, track::MultiViewTracker& tracker, int target, int high, double t_s,
+                  track::TargetState* state = nullptr) {
+  const track::TrackFrame f = tracker.update(w.capture().filtered, t_s);
+  const track::TargetState& s = f.targets.at(size_t(target));
+  if (state) *state = s;
+  const track::ViewObservation& ob = s.views.at(size_t(high));
+  return s.tracked && ob.found ? ob.score : 0.0;
+}
+
+// 2. Autofocus on the centred part's top, over its body where the tracker
+// sees it; its high-zoom score before and after.
+DemoFocus focus_part(DemoWorld& w, const ExperimentRig& rig, track::MultiViewTracker& tracker, int target, double t_s) {
+  const int high = rig.rig.reference_camera();
+  DemoFocus d;
+  d.run = true;
+  track::TargetState s;
+  d.high_score_before = high_score(w, tracker, target, high, t_s, &s);
+  d.start_z_um = d.z_um = w.st.position().z_um;
+  if (!s.tracked) {
+    d.reason = "the tracker lost the part";
+    return d;
+  }
+  focus::FocusIO io;
+  io.capture = [&] { return w.capture(); };
+  for (const auto& g : rig.views) io.names.push_back(g.name);
+  io.stage = &w.st;
+  io.wait = [&](double dt) { w.st.advance(dt); };
+  const focus::AutofocusResult a =
+      focus::autofocus(io, focus::target_regions(rig.views, s.um, s.angle_deg, s.size_um), w.o.autofocus);
+  d.succeeded = a.succeeded;
+  d.reason = a.reason;
+  d.z_um = a.z_um;
+  d.frames = a.frames;
+  d.time_s = a.time_s;
+  // The truth: the part's top is in focus in the high zoom with the stage's z at its height less the focal plane's.
+  const sim::FrameTruth t = w.scene.truth({0, 0});
+  for (const sim::SurfaceTruth& f : t.objects.at(0).surfaces)
+    if (f.name == "top") d.error_um = a.z_um - (f.z_um - t.focus_z_um.at(size_t(high)));
+  d.high_score_after = high_score(w, tracker, target, high, t_s + a.time_s);
+  return d;
+}
+
+// 3. The other IC and the gripper join; the stage sweeps along x about
+// where the part was centred, so the part leaves the high zoom and returns.
+void sweep(DemoWorld& w, const ExperimentRig& rig, track::MultiViewTracker& tracker, double t0, DemoResult& r) {
+  const DemoOptions& o = w.o;
+  const size_t nv = rig.views.size();
+  const int high = rig.rig.reference_camera();
+  tracker.add_target(w.ic2);
+  tracker.add_target(w.grip);
+  const std::vector<track::TargetModel> models = {w.ic, w.ic2, w.grip};
+  const control::SineTrajectory sine = sweep_about(w.st.position(), rig.rig.stage, o);
   const double dt = 1.0 / o.frame_rate_hz;
   const int total = int(std::lround(o.sweep_cycles * o.sweep_period_s * o.frame_rate_hz));
   r.targets.resize(3);
   for (size_t k = 0; k < 3; ++k) r.targets[k].name = models[k].name, r.targets[k].view_frames.assign(nv, 0);
   bool was_in_high = true, out_shot = false;
   double wall_ms = 0;
-  const double t0 = sr.time_s;
   for (int i = 0; i <= total; ++i) {
     const double t = i * dt;
     const auto w0 = std::chrono::steady_clock::now();
-    const stage::StagePosition s = st.position();
-    const camera::CameraCapture c = capture();
+    const stage::StagePosition s = w.st.position();
+    const camera::CameraCapture c = w.capture();
     const std::vector<cv::Mat>& views = c.filtered;
     const track::TrackFrame f = tracker.update(views, t0 + t);
     wall_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();
-    const sim::FrameTruth truth = scene.truth({s.x_um, s.y_um}, frame);
+    const sim::FrameTruth truth = w.scene.truth({s.x_um, s.y_um}, w.frame);
     score_frame(r, f, truth);
     const bool in_high = f.targets[0].views[size_t(high)].found;
     if (in_high && !was_in_high) ++r.targets[0].handoffs;
@@ -155,11 +214,31 @@ DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
     if (i == total && o.on_snapshot) o.on_snapshot("end", views, f);
     if (o.on_frame) o.on_frame(f, truth);
     if (i == total) break;
-    step_stage(st, rig.rig.stage, sine.at(t + dt), dt);
+    step_stage(w.st, rig.rig.stage, sine.at(t + dt), dt);
   }
   r.frames = total + 1;
   r.sim_time_s = total * dt;
   r.mean_frame_ms = wall_ms / r.frames;
+}
+}  // namespace
+
+sim::PartSpec demo_part_spec() { return ic_part(7, {0, 0}, 0).spec; }
+
+DemoResult run_demo(const ExperimentRig& rig, const DemoOptions& o) {
+  if (o.sweep_cycles < 0 || !(o.sweep_period_s > 0) || !(o.frame_rate_hz > 0) || !(o.sweep_amplitude_um >= 0))
+    throw InputError("demo: sweep cycles, period, amplitude and frame rate must be positive");
+  DemoWorld w(rig, o);
+  track::MultiViewTracker tracker(rig.views);
+  int target = 0;
+  DemoResult r;
+  r.servo = centre(w, rig, tracker, target);
+  if (!r.servo.succeeded) return r;
+  double t0 = r.servo.time_s;
+  if (o.focus) {
+    r.focus = focus_part(w, rig, tracker, target, t0);
+    t0 += r.focus.time_s + 2 / o.frame_rate_hz;  // and the frames before and after
+  }
+  sweep(w, rig, tracker, t0, r);
   return r;
 }
 

@@ -2,7 +2,8 @@
 // The main job on the built-in simulator, as an operator would run it: two
 // ICs and the gripper under the microscope; the part "IC" chosen from the
 // catalogue is found in the low zoom and centred in the high zoom
-// (selective field of view); then the stage sweeps the plate to and fro
+// (selective field of view), and its top brought into the high zoom's focus
+// (autofocus on the stage's z, docs/focus.md); then the stage sweeps the plate to and fro
 // while every target is tracked in every view (the part leaves the high zoom
 // and is handed back to it), and per frame the paper's Algorithm #4 output
 // is produced: positions, angles, sizes, scores, views, distances.
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "multiscope/focus/autofocus.h"
 #include "servo_runs.h"
 #include "world.h"
 
@@ -24,6 +26,8 @@ struct DemoOptions {
   int sweep_cycles = 3;
   double frame_rate_hz = 30;
   control::ServoOptions servo;
+  bool focus = true;  // autofocus on the part's top after centring it
+  focus::AutofocusOptions autofocus;
   // The part's models (e.g. from the parts database); taught from a render
   // of the part alone when not given. The demo's ICs are demo_part_spec().
   std::optional<track::TargetModel> part_model;
@@ -44,8 +48,22 @@ struct DemoTargetSummary {
   int handoffs = 0;              // times it came back into the high zoom
 };
 
+// Autofocus on the centred part, and its match score in the high zoom on a
+// frame before and after (the tracker's, 0-100).
+struct DemoFocus {
+  bool run = false;  // tried (the option is on and the part was centred)
+  bool succeeded = false;
+  std::string reason;
+  double start_z_um = 0, z_um = 0;
+  double error_um = 0;  // against the truth: where the part's top is in the high zoom's focus
+  int frames = 0;
+  double time_s = 0;  // stage clock
+  double high_score_before = 0, high_score_after = 0;
+};
+
 struct DemoResult {
   ServoRun servo;  // selective field of view on "IC"
+  DemoFocus focus;
   int frames = 0;  // of the tracking run
   double sim_time_s = 0;
   std::vector<DemoTargetSummary> targets;

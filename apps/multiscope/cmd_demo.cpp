@@ -1,8 +1,9 @@
 // multiscope demo: the main job on the built-in simulator. The part "IC" is
 // found in the low zoom and centred in the high zoom (selective field of
-// view); then the stage sweeps while both ICs and the gripper are tracked in
-// every view. Prints the steps and per-second tracking lines, writes the
-// annotated views, plots and a JSON log into --out.
+// view), and its top focused in the high zoom (autofocus on the stage's z:
+// the high-zoom scores before and after are printed); then the stage sweeps while both ICs and the gripper are tracked
+// in every view. Prints the steps and per-second tracking lines, writes the annotated views, plots and a JSON log into
+// --out.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -120,7 +121,7 @@ struct DemoLog {
     if (!text) return;
     if (!header) {
       std::printf(
-          "2. tracking IC, IC-2 and the gripper in every view while the stage sweeps x by +-%.0f um "
+          "3. tracking IC, IC-2 and the gripper in every view while the stage sweeps x by +-%.0f um "
           "(scores per view low/mid/high; - = not in that view)\n",
           amplitude_um);
       header = true;
@@ -165,9 +166,22 @@ nlohmann::json result_json(const ex::ExperimentRig& rig, const ex::DemoResult& r
                        {"max_error_um", t.max_error_um},
                        {"view_frames", t.view_frames},
                        {"handoffs", t.handoffs}});
+  const ex::DemoFocus& f = r.focus;
+  nlohmann::json focus = nullptr;
+  if (f.run)
+    focus = {{"succeeded", f.succeeded},
+             {"reason", f.reason},
+             {"start_z_um", f.start_z_um},
+             {"z_um", f.z_um},
+             {"error_um", f.error_um},
+             {"frames", f.frames},
+             {"time_s", f.time_s},
+             {"high_score_before", f.high_score_before},
+             {"high_score_after", f.high_score_after}};
   return {{"rig", ex::rig_json(rig)},
           {"part", "IC"},
           {"servo", ex::to_json(r.servo)},
+          {"focus", focus},
           {"tracking",
            {{"frames", r.frames},
             {"sim_time_s", r.sim_time_s},
@@ -183,8 +197,16 @@ void print_summary(const ex::DemoResult& r, const nlohmann::json& j) {
       "(truth %.3f px)\n",
       s.succeeded ? "  " : "  FAILED:", s.succeeded ? "centred" : s.reason.c_str(), s.time_s, s.frames, s.residual_px,
       s.residual_um, s.true_residual_px);
+  const ex::DemoFocus& f = r.focus;
+  if (f.run && f.succeeded)
+    std::printf(
+        "  IC's top in focus at z %.1f um (%+.2f um from the truth) in %.2f s of stage time (%d frames): "
+        "high-zoom score %.0f before, %.0f after\n",
+        f.z_um, f.error_um, f.time_s, f.frames, f.high_score_before, f.high_score_after);
+  else if (f.run)
+    std::printf("  IC not focused (%s): high-zoom score %.0f\n", f.reason.c_str(), f.high_score_before);
   if (s.succeeded) {
-    std::printf("3. summary: %d frames (%.1f s), %.2f ms per frame triple (render + filters + tracking)\n", r.frames,
+    std::printf("4. summary: %d frames (%.1f s), %.2f ms per frame triple (render + filters + tracking)\n", r.frames,
                 r.sim_time_s, r.mean_frame_ms);
     for (const auto& t : r.targets) {
       std::printf("  %-8s tracked %d/%d frames, worst error %.2f um, frames per view", t.name.c_str(), t.tracked_frames,
@@ -242,7 +264,9 @@ void run_demo_command(const DemoArgs& a) {
   if (recorder) o.on_capture = [&](const camera::CameraCapture& c) { plane = recorder->add_capture(c.raw); };
   o.part_model = demo_part_model(rig, a.db.empty() ? rig.rig.parts_db : a.db, text);
   if (text) {
-    std::printf("1. selective field of view: find IC in the low zoom and centre it in the high zoom\n");
+    std::printf(
+        "1. selective field of view: find IC in the low zoom and centre it in the high zoom; "
+        "2. focus its top in the high zoom\n");
     std::fflush(stdout);
   }
   std::vector<std::string> written;

@@ -105,6 +105,24 @@ TEST_F(DemoCli, CentresTheIcFromTheDatabaseAndTracksEverything) {
   EXPECT_TRUE(std::filesystem::exists(db));  // the IC was taught into the database
 }
 
+// The realistic rig: the high zoom's 250 um depth of field blurs the IC's
+// top, 300 um above the plate, until the demo focuses it.
+TEST_F(DemoCli, FocusesTheCentredIcOnTheRealisticRig) {
+  const std::string out = (dir_ / "demo").string(), db = (dir_ / "parts.sqlite").string();
+  const CliResult r = run({"demo", "--cycles", "0", "--out", out, "--db", db, "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j["servo"]["succeeded"].get<bool>());
+  const auto& f = j["focus"];
+  std::cout << "[ figures  ] demo focus: " << f.dump() << "\n";
+  ASSERT_TRUE(f["succeeded"].get<bool>()) << f["reason"];
+  EXPECT_LE(std::abs(f["error_um"].get<double>()), 5.0);
+  EXPECT_LE(f["frames"].get<int>(), 20);
+  EXPECT_NEAR(f["z_um"].get<double>(), 300, 5);  // the IC's top, 300 um above the plate
+  EXPECT_GT(f["high_score_before"].get<double>(), 0);
+  EXPECT_GT(f["high_score_after"].get<double>(), 0);
+}
+
 TEST_F(DemoCli, BadInputIsOneLineAndExit2) {
   expect_input_error({"demo", "--cycles", "-1", "--out", (dir_ / "o").string()}, "--cycles");
   expect_input_error({"demo", "--calibrate", "maybe", "--out", (dir_ / "o").string()}, "maybe");
