@@ -33,9 +33,9 @@ export function writeTestRig(dir, preset = 'paper') {
   return file;
 }
 
-export async function startRig({ token, vision = true, fps } = {}) {
+export async function startRig({ token, vision = true, fps, preset = 'paper', place } = {}) {
   const dir = mkdtempSync(join(tmpdir(), 'multiscope-web-'));
-  const rig = writeTestRig(dir);
+  const rig = writeTestRig(dir, preset);
   const state = join(dir, 'stage-state');
   const running = [];
   try {
@@ -49,6 +49,7 @@ export async function startRig({ token, vision = true, fps } = {}) {
       const visionArgs = ['node', 'vision', '--rig', rig, '--state', join(dir, 'vision-state'), '--stage-state', state,
         '--stage', stage.info.commands, '--stage-telemetry', stage.info.telemetry, '--db', parts];
       if (fps) visionArgs.push('--fps', String(fps));
+      if (place) visionArgs.push('--place', place);
       const v = await startNode('vision', visionArgs, dir);
       running.push(v.child);
       webArgs.push('--vision', v.info.commands, '--vision-telemetry', v.info.telemetry);

@@ -31,10 +31,11 @@ export class LiveView {
     this.blackValue = el('output', {}, '0');
     this.whiteValue = el('output', {}, '255');
     this.fps = el('span', { class: 'small', 'data-testid': `fps-${i}` });
+    this.sharpness = el('span', { class: 'small', 'data-testid': `sharpness-${i}`, title: 'focus (auto measure): the selected part where it is in this view, else the whole frame' });
     const histogram = el('div', { class: 'histogram', 'data-testid': `histogram-${i}` });
     const plot = el('div', { class: 'track-plot', 'data-testid': `track-${i}` });
     parent.append(el('div', { class: 'view' },
-      el('h2', {}, el('span', {}, `${view.name} ×${view.zoom}`), this.fps),
+      el('h2', {}, el('span', {}, `${view.name} ×${view.zoom}`), this.sharpness, this.fps),
       this.canvas,
       el('div', { class: 'levels' },
         el('label', {}, 'black'), this.black, this.blackValue,
@@ -53,6 +54,17 @@ export class LiveView {
       const y = ((e.clientY - r.top) * this.canvas.height) / r.height;
       this.callbacks.onClick?.(this.view.index, x, y);
     });
+  }
+
+  // The selected part's sharpness where it is found in this view, else the frame's.
+  showSharpness(meta) {
+    const part = this.callbacks.selectedPart?.();
+    const t = (meta.targets || []).find((x) => x.part === part && x.found && x.sharpness > 0);
+    const value = t ? t.sharpness : meta.sharpness;
+    if (value === undefined) return;
+    this.sharpness.dataset.value = value;
+    this.sharpness.dataset.of = t ? part : 'frame';
+    this.sharpness.textContent = `sharpness ${(+value).toPrecision(3)}${t ? ` (${part})` : ''}`;
   }
 
   setLevels(levels) {
@@ -101,6 +113,7 @@ export class LiveView {
         this.canvas.dataset.frames = this.frames;
         this.canvas.dataset.targets = JSON.stringify(meta.targets || []);
         this.setLevels(meta.levels);
+        this.showSharpness(meta);
         this.plot.add(meta);
         windowFrames += 1;
         const now = performance.now();

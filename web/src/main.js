@@ -1,5 +1,6 @@
-// The operator page: three live views, stage control, parts and the
-// selective field of view, all through the web node's HTTP API.
+// The operator page: three live views (each with its sharpness), stage
+// control, parts, the selective field of view and autofocus, all through
+// the web node's HTTP API.
 import { getJson, postJson, sleep } from './api.js';
 import { LiveView } from './live_view.js';
 
@@ -76,22 +77,27 @@ async function loadParts() {
 function showTask(t) {
   const task = $('task');
   task.dataset.state = t.state;
+  task.dataset.kind = t.kind || 'center';
   const r = t.result;
+  const focus = t.kind === 'focus';
   if (t.state === 'running' || !r) {
-    task.textContent = `${t.part}: centring… ${t.progress || ''}`;
+    task.textContent = `${t.part}: ${focus ? 'focusing' : 'centring'}… ${t.progress || ''}`;
     return;
   }
-  task.textContent = `${t.part}: ${t.state}, residual ${(+r.residual_px).toFixed(2)} px / ${(+r.residual_um).toFixed(2)} µm`
-    + ` in ${(+r.time_s).toFixed(2)} s${t.reason ? ` (${t.reason})` : ''}`;
+  const outcome = focus
+    ? `z ${(+r.z_um).toFixed(1)} µm${r.error_um === null || r.error_um === undefined ? '' : ` (${(+r.error_um).toFixed(2)} µm from the truth)`}, ${r.frames} frames`
+    : `residual ${(+r.residual_px).toFixed(2)} px / ${(+r.residual_um).toFixed(2)} µm`;
+  task.textContent = `${t.part}: ${t.state}, ${outcome} in ${(+r.time_s).toFixed(2)} s${t.reason ? ` (${t.reason})` : ''}`;
 }
 
-async function centre(view, x, y) {
+// Starts a task (its first status from `path`) and follows it to its end.
+async function runTask(what, path, body) {
   if (!selectedPart) {
     status('select a part first');
     return;
   }
   try {
-    showTask(await postJson('/api/center', { part: selectedPart, view, x_px: x, y_px: y }));
+    showTask(await postJson(path, { part: selectedPart, ...body }));
     for (;;) {
       await sleep(200);
       const t = await getJson('/api/task');
@@ -99,18 +105,22 @@ async function centre(view, x, y) {
       if (t.state !== 'running') break;
     }
   } catch (e) {
-    status(`centre: ${e.message}`, true);
+    status(`${what}: ${e.message}`, true);
   }
 }
+
+const centre = (view, x, y) => runTask('centre', '/api/center', { view, x_px: x, y_px: y });
 
 async function main() {
   const config = await getJson('/api/config');
   $('rig-name').textContent = `rig ${config.rig}`;
   setupStage(config);
   loadParts();
+  $('focus').addEventListener('click', () => runTask('focus', '/api/focus', {}));
   const views = config.views.map((v) => new LiveView($('views'), v, config, {
     onStatus: status,
     onClick: (index, x, y) => index === config.low_zoom_view && centre(index, x, y),
+    selectedPart: () => selectedPart,
   }));
   views.find((v) => v.view.index === config.low_zoom_view)?.canvas.classList.add('clickable');
   document.body.dataset.ready = 'true';

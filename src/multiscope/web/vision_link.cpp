@@ -126,6 +126,7 @@ void VisionLink::on_images(const pb::FrameImages& images) {
     if (frame) {
       meta["time_s"] = frame->t_s();
       if (frame->stage_known()) meta["stage_um"] = {frame->stage().x_um(), frame->stage().y_um()};
+      if (v < frame->sharpness_size()) meta["sharpness"] = frame->sharpness(v);
       for (const pb::TargetState& t : frame->targets()) {
         if (v >= t.views_size()) continue;
         const pb::ViewObservation& o = t.views(v);
@@ -137,6 +138,7 @@ void VisionLink::on_images(const pb::FrameImages& images) {
              {"part", t.name()},
              {"found", o.found()},
              {"score", o.score()},
+             {"sharpness", o.sharpness()},
              {"center_px", {x, y}},
              {"corners_px", box_corners(x, y, angle, t.length_um() / g.um_per_px(), t.width_um() / g.um_per_px())}});
       }
@@ -234,22 +236,42 @@ std::string VisionLink::center_part(const std::string& part, double x_um, double
   return task_id;
 }
 
+std::string VisionLink::focus_part(const std::string& part) {
+  pb::Envelope f;
+  f.set_command_id(net::new_command_id());
+  const std::string task_id = f.command_id();
+  f.mutable_focus_target()->set_part(part);
+  const pb::Reply r = call(std::move(f));
+  if (!r.ok()) net::throw_reply_error(r, "vision node");
+  std::lock_guard<std::mutex> lock(mu_);
+  if (r.has_task()) task_ = r.task();
+  return task_id;
+}
+
 json VisionLink::task() const {
   std::lock_guard<std::mutex> lock(mu_);
   if (!task_) return json::object();
   const pb::TaskStatus& t = *task_;
+  const bool focus = t.kind() == "focus";
+  json result{{"succeeded", t.state() == pb::TASK_SUCCEEDED}, {"time_s", t.time_s()}, {"frames", t.frames()}};
+  if (focus) {
+    result["z_um"] = t.z_um();
+    result["error_um"] = t.truth_known() ? json(t.error_um()) : json(nullptr);
+  } else {
+    result["residual_px"] = t.residual_px();
+    result["residual_um"] = t.residual_um();
+  }
+  const std::string progress =
+      std::to_string(t.frames()) + " frames, " +
+      (focus ? "z " + std::to_string(t.z_um()) + " um" : "residual " + std::to_string(t.residual_px()) + " px");
   return {{"task_id", t.task_id()},
+          {"kind", focus ? "focus" : "center"},
           {"state", task_state_name(t.state())},
           {"part", t.part()},
           {"target_id", t.target_id()},
-          {"progress", std::to_string(t.frames()) + " frames, residual " + std::to_string(t.residual_px()) + " px"},
+          {"progress", progress},
           {"reason", t.reason()},
-          {"result",
-           {{"succeeded", t.state() == pb::TASK_SUCCEEDED},
-            {"time_s", t.time_s()},
-            {"frames", t.frames()},
-            {"residual_px", t.residual_px()},
-            {"residual_um", t.residual_um()}}}};
+          {"result", result}};
 }
 
 }  // namespace multiscope::web

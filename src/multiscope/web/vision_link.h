@@ -63,6 +63,9 @@ class VisionLink {
   // The selective field of view on the part nearest to (x_um, y_um) (world):
   // tracks it (unless already tracked there) and centres it; returns the task id.
   std::string center_part(const std::string& part, double x_um, double y_um, double radius_um);
+  // Autofocus on the part (the vision node tracks it, or acquires it);
+  // returns the task id.
+  std::string focus_part(const std::string& part);
   // The newest task's status as JSON ({} before the first task).
   nlohmann::json task() const;
 

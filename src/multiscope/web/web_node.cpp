@@ -254,6 +254,18 @@ void WebNode::add_view_routes() {
       t = {{"task_id", task_id}, {"state", "running"}, {"part", part}};
     reply_json(res, t);
   });
+  // Autofocus on a part: its top into the high zoom's focus on the stage's z.
+  s.Post("/api/focus", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    const std::string part = body_of(req).value("part", std::string());
+    if (part.empty()) throw InputError("focus: part is required");
+    const std::string task_id = vision_->focus_part(part);
+    log("focus " + part + ": task " + task_id);
+    json t = vision_->task();
+    if (t.empty() || t.value("task_id", "") != task_id)
+      t = {{"task_id", task_id}, {"kind", "focus"}, {"state", "running"}, {"part", part}};
+    reply_json(res, t);
+  });
   s.Get("/api/task", [this](const httplib::Request&, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
     reply_json(res, vision_->task());
