@@ -1,5 +1,5 @@
 add_executable(multiscope main.cpp exit_status.cpp stop_signals.cpp cmd_match.cpp cmd_example.cpp cmd_rig.cpp cmd_simulate.cpp cmd_calibrate.cpp
-  cmd_filter.cpp cmd_histogram.cpp cmd_spectrum.cpp cmd_focus.cpp gnuplot.cpp)
+  cmd_filter.cpp cmd_histogram.cpp cmd_spectrum.cpp cmd_focus.cpp gnuplot.cpp output_dir.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::library CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(multiscope PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # The nodes and their keys (ZeroMQ + protobuf, docs/net.md).
@@ -22,3 +22,8 @@ target_link_libraries(multiscope PRIVATE multiscope::web)
 target_sources(multiscope PRIVATE cmd_stage.cpp cmd_devices.cpp)
 # Cameras: list, info, grab (docs/camera.md).
 target_sources(multiscope PRIVATE cmd_camera.cpp)
+# CLI11 2.1 is header-only and costs about ten seconds of compiling in every
+# file that includes it, more than most subcommands' own code: batches of
+# files pay it a few times instead of once per subcommand. A file's
+# file-local names must therefore differ from those of the other subcommands.
+set_target_properties(multiscope PROPERTIES UNITY_BUILD ${MULTISCOPE_UNITY_APP} UNITY_BUILD_BATCH_SIZE 7)
