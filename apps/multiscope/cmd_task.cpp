@@ -99,7 +99,7 @@ void run_center(const TaskArgs& a) {
   if (!ok) task_failed("center", a, s);
 }
 
-void run_focus(const TaskArgs& a) {
+void run_focus_task(const TaskArgs& a) {
   pb::Envelope e;
   pb::FocusTarget* f = e.mutable_focus_target();
   f->set_part(a.part);
@@ -152,7 +152,7 @@ void add_task_command(CLI::App& app) {
   CLI::App* f = t->add_subcommand(
       "focus", "Autofocus: bring a part's top into the high zoom's focus on the stage's z through the vision node");
   add_common(f, *a);
-  f->callback([a] { run_focus(*a); });
+  f->callback([a] { run_focus_task(*a); });
 }
 
 }  // namespace multiscope::cli
