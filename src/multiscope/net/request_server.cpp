@@ -105,17 +105,10 @@ pb::Reply RequestServer::handle_guarded(const pb::Envelope& e, const Handler& ha
   return error_reply(e.command_id(), code, why);
 }
 
-void RequestServer::answer(std::vector<zmq::message_t>& frames, const Handler& handle, const Observer& observe) {
-  // [identity, (empty delimiter from REQ), body]: the reply echoes all but the body.
-  if (frames.size() < 2) return;         // an identity alone: nothing to answer
-  zmq::message_t& body = frames.back();  // gets() is not const in cppzmq
-  std::string peer = "?";
-  try {
-    peer = body.gets("Peer-Address");
-  } catch (const zmq::error_t&) {
-  }
+pb::Reply RequestServer::respond(const void* data, std::size_t size, const std::string& peer, const Handler& handle,
+                                 const Observer& observe) {
   pb::Reply reply;
-  ParsedRequest parsed = parse_request(body.data(), body.size());
+  ParsedRequest parsed = parse_request(data, size);
   if (!parsed.envelope) {
     ++counters_.rejected;
     reply = parsed.error;
@@ -138,6 +131,19 @@ void RequestServer::answer(std::vector<zmq::message_t>& frames, const Handler& h
       if (!options_.remembered || options_.remembered(e)) store_.put(reply);
     }
   }
+  return reply;
+}
+
+void RequestServer::answer(std::vector<zmq::message_t>& frames, const Handler& handle, const Observer& observe) {
+  // [identity, (empty delimiter from REQ), body]: the reply echoes all but the body.
+  if (frames.size() < 2) return;         // an identity alone: nothing to answer
+  zmq::message_t& body = frames.back();  // gets() is not const in cppzmq
+  std::string peer = "?";
+  try {
+    peer = body.gets("Peer-Address");
+  } catch (const zmq::error_t&) {
+  }
+  const pb::Reply reply = respond(body.data(), body.size(), peer, handle, observe);
   const std::string bytes = serialize(reply);
   for (size_t i = 0; i + 1 < frames.size(); ++i) socket_.send(frames[i], zmq::send_flags::sndmore);
   socket_.send(zmq::buffer(bytes), zmq::send_flags::none);

@@ -49,6 +49,12 @@ class RequestServer {
   // Waits up to `timeout` for a request, then answers every waiting one.
   // Returns how many it answered.
   int serve_for(std::chrono::milliseconds timeout, const Handler& handle, const Observer& observe = {});
+  // One request's bytes as the socket received them from `peer`: parsed,
+  // deduplicated and handled (what serve_for does with each request, without
+  // the socket, so that the nodes' request handling can be fuzzed). The
+  // reply to send; never throws on bad bytes.
+  pb::Reply respond(const void* data, std::size_t size, const std::string& peer, const Handler& handle,
+                    const Observer& observe = {});
   const RequestServerCounters& counters() const { return counters_; }
   const ReplyStore& replies() const { return store_; }
 

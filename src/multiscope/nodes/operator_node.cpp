@@ -65,16 +65,22 @@ void OperatorNode::run(const std::atomic<bool>& stop) {
     const auto now = Clock::now();
     if (next < now) next = now;
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next - now);
-    server_->serve_for(left, [this](const pb::Envelope& e) {
-      if (!e.has_get_operator_status())
-        return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD,
-                                "the operator node serves get_operator_status only");
-      pb::Reply r = net::ok_reply(e.command_id());
-      *r.mutable_operator_status() = status();
-      return r;
-    });
+    server_->serve_for(left, [this](const pb::Envelope& e) { return handle(e); });
   }
   if (moving_) stop_motion(quit_ ? "the operator quit" : "operator node stopped");
+}
+
+pb::Reply OperatorNode::handle(const pb::Envelope& e) const {
+  if (!e.has_get_operator_status())
+    return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD, "the operator node serves get_operator_status only");
+  pb::Reply r = net::ok_reply(e.command_id());
+  *r.mutable_operator_status() = status();
+  return r;
+}
+
+pb::Reply OperatorNode::answer(const std::string& request_bytes) {
+  return server_->respond(request_bytes.data(), request_bytes.size(), "in-process",
+                          [this](const pb::Envelope& e) { return handle(e); });
 }
 
 pb::OperatorStatus OperatorNode::status() const {

@@ -55,10 +55,14 @@ class OperatorNode {
   // Runs until `stop`, or the master asks to quit.
   void run(const std::atomic<bool>& stop);
   net::pb::OperatorStatus status() const;
+  // One request's bytes as the command socket receives them, answered as
+  // run() does, without the socket (the fuzz target feeds it arbitrary bytes).
+  net::pb::Reply answer(const std::string& request_bytes);
 
  private:
   using Clock = std::chrono::steady_clock;
   void turn();
+  net::pb::Reply handle(const net::pb::Envelope& e) const;
   void take_over();
   void hand_back(bool resume);
   void command_motion(const cv::Point3d& v_um_s);

@@ -98,12 +98,19 @@ void StageNode::run(const std::atomic<bool>& stop) {
   while (!stop) turn(std::chrono::milliseconds(1));
 }
 
+void StageNode::observe(const pb::Envelope& e) {
+  if (move_ && e.client() == controller_) last_heard_ = Clock::now();
+}
+
+pb::Reply StageNode::answer(const std::string& request_bytes) {
+  return server_->respond(
+      request_bytes.data(), request_bytes.size(), "in-process", [this](const pb::Envelope& e) { return handle(e); },
+      [this](const pb::Envelope& e) { observe(e); });
+}
+
 void StageNode::turn(std::chrono::milliseconds max_wait) {
   server_->serve_for(
-      max_wait, [this](const pb::Envelope& e) { return handle(e); },
-      [this](const pb::Envelope& e) {
-        if (move_ && e.client() == controller_) last_heard_ = Clock::now();
-      });
+      max_wait, [this](const pb::Envelope& e) { return handle(e); }, [this](const pb::Envelope& e) { observe(e); });
   const auto now = Clock::now();
   if (sim_) sim_->advance(std::chrono::duration<double>(now - last_advance_).count());
   last_advance_ = now;

@@ -56,6 +56,10 @@ class StageNode {
   // One turn of the loop: serve requests for up to `max_wait`, advance the
   // stage by the wall clock, finish moves, watchdog, telemetry.
   void turn(std::chrono::milliseconds max_wait);
+  // One request's bytes as the command socket receives them: parsed,
+  // deduplicated and handled as turn() does, without the socket (the fuzz
+  // target feeds it arbitrary bytes). The reply.
+  net::pb::Reply answer(const std::string& request_bytes);
   stage::StagePosition position() const { return stage_->position(); }
   const net::RequestServerCounters& counters() const { return server_->counters(); }
   long watchdog_stops() const { return watchdog_stops_; }
@@ -68,6 +72,7 @@ class StageNode {
   };
 
   net::pb::Reply handle(const net::pb::Envelope& e);
+  void observe(const net::pb::Envelope& e);  // the watchdog hears its client
   net::pb::Reply start_move(const net::pb::Envelope& e, std::future<stage::MoveResult> f);
   void collect_finished_move();
   void check_watchdog(Clock::time_point now);

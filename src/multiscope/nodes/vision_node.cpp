@@ -121,12 +121,19 @@ void VisionNode::run(const std::atomic<bool>& stop) {
       with_recorder([&](record::Recorder& r) { r.add_event("task", message_json(*last_task_)); });
     }
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(next_frame_ - Clock::now());
-    server_->serve_for(std::clamp(left, 0ms, 5ms), [this](const pb::Envelope& e) {
-      pb::Reply r = handle(e);
-      if (options_.recorder && changes_node(e)) record_command(e, r);
-      return r;
-    });
+    server_->serve_for(std::clamp(left, 0ms, 5ms), [this](const pb::Envelope& e) { return handle_and_record(e); });
   }
+}
+
+pb::Reply VisionNode::handle_and_record(const pb::Envelope& e) {
+  pb::Reply r = handle(e);
+  if (options_.recorder && changes_node(e)) record_command(e, r);
+  return r;
+}
+
+pb::Reply VisionNode::answer(const std::string& request_bytes) {
+  return server_->respond(request_bytes.data(), request_bytes.size(), "in-process",
+                          [this](const pb::Envelope& e) { return handle_and_record(e); });
 }
 
 void VisionNode::read_stage_telemetry() {

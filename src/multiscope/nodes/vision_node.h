@@ -79,6 +79,12 @@ class VisionNode {
   size_t cameras() const { return cameras_->count(); }
   // Runs until `stop` (looked at every few milliseconds).
   void run(const std::atomic<bool>& stop);
+  // One request's bytes as the command socket receives them: parsed,
+  // deduplicated, handled and recorded as run() does, without the socket
+  // (the fuzz target feeds it arbitrary bytes). The reply.
+  net::pb::Reply answer(const std::string& request_bytes);
+  // One frame set taken, tracked and published, as run() does at the camera rate.
+  void step_frame() { process_frame(); }
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -123,6 +129,7 @@ class VisionNode {
 
   // Requests, one handler each (vision_requests.cpp).
   net::pb::Reply handle(const net::pb::Envelope& e);
+  net::pb::Reply handle_and_record(const net::pb::Envelope& e);
   net::pb::Reply list_targets(const net::pb::Envelope& e);
   net::pb::Reply add_target(const net::pb::Envelope& e);
   net::pb::Reply remove_target(const net::pb::Envelope& e);
