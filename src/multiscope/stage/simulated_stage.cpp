@@ -25,9 +25,9 @@ std::future<MoveResult> SimulatedStage::move_to(const MoveRequest& request) {
   const std::string why = refusal_reason(limits_, r);
   if (!why.empty()) return ready({MoveStatus::refused, why, pos_, 0});
   if (move_) finish(MoveStatus::stopped, "superseded by a new move");
-  move_.emplace();
-  move_->request = r;
-  move_->started_s = clock_s_;
+  // Built whole, not emplace()d: clang takes Move (a nested class with member
+  // initialisers) for not default-constructible inside std::optional.
+  move_ = Move{r, {}, clock_s_, 0};
   return move_->done.get_future();
 }
 
