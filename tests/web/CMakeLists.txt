@@ -15,4 +15,4 @@ foreach(suite stage views centre)
 endforeach()
 endif()
 
-multiscope_test(test_web web_units_test.cpp LINK multiscope::web THREADED)
+multiscope_test(test_web web_units_test.cpp api_requests_test.cpp LINK multiscope::web THREADED)

@@ -6,6 +6,7 @@ pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(multiscope_web
   access.cpp
+  api_requests.cpp
   levels_text.cpp
   vision_link.cpp
   page_config.cpp
@@ -14,4 +15,4 @@ add_library(multiscope_web
 )
 add_library(multiscope::web ALIAS multiscope_web)
 target_link_libraries(multiscope_web PUBLIC multiscope::nodes multiscope::db
-  PRIVATE PkgConfig::CPPHTTPLIB nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json PRIVATE PkgConfig::CPPHTTPLIB)

@@ -2,7 +2,6 @@
 
 #include <httplib.h>
 
-#include <charconv>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -10,6 +9,7 @@
 
 #include "multiscope/common/error.h"
 #include "multiscope/db/parts_db.h"
+#include "multiscope/web/api_requests.h"
 #include "multiscope/web/page_config.h"
 
 namespace multiscope::web {
@@ -27,40 +27,12 @@ void reply_error(httplib::Response& res, int status, const std::string& why) {
   reply_json(res, {{"error", why}}, status);
 }
 
-json body_of(const httplib::Request& req) {
-  if (req.body.empty()) return json::object();
-  json j = json::parse(req.body, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw InputError("request body: not a JSON object");
-  return j;
-}
-
-double number_field(const json& j, const char* key, double fallback) {
-  if (!j.contains(key)) return fallback;
-  if (!j.at(key).is_number()) throw InputError(std::string(key) + ": not a number");
-  return j.at(key).get<double>();
-}
-
-// A whole non-negative integer, or InputError naming where it came from.
-std::uint64_t whole_number(const std::string& text, const std::string& what) {
-  std::uint64_t v = 0;
-  const char* end = text.data() + text.size();
-  const auto [p, ec] = std::from_chars(text.data(), end, v);
-  if (text.empty() || ec != std::errc() || p != end)
-    throw InputError(what + ": '" + text + "' is not a whole non-negative number");
-  return v;
-}
-
 std::uint64_t query_number(const httplib::Request& req, const char* name, std::uint64_t fallback) {
-  if (!req.has_param(name)) return fallback;
-  return whole_number(req.get_param_value(name), std::string("query parameter ") + name);
+  return web::query_number(req.params, name, fallback);
 }
 
 // The view index of a /api/views/N/... path.
-int view_of(const httplib::Request& req) {
-  const std::uint64_t v = whole_number(req.matches[1], "view");
-  if (v > 1000) throw InputError("view " + std::string(req.matches[1]) + ": no such view");
-  return int(v);
-}
+int view_of(const httplib::Request& req) { return view_index(req.matches[1]); }
 
 json parts_json(const std::string& path) {
   json out = json::array();
@@ -169,21 +141,19 @@ void WebNode::add_routes() {
   });
   s.Post("/api/stage/jog", [this](const httplib::Request& req, httplib::Response& res) {
     if (!stage_) return reply_error(res, 503, "no stage node");
-    const json b = body_of(req);
-    stage_->jog(number_field(b, "dx_um", 0), number_field(b, "dy_um", 0));
+    const JogRequest j = parse_jog(req.body);
+    stage_->jog(j.dx_um, j.dy_um);
     reply_json(res, {{"ok", true}});
   });
   s.Post("/api/stage/move_to", [this](const httplib::Request& req, httplib::Response& res) {
     if (!stage_) return reply_error(res, 503, "no stage node");
-    const json b = body_of(req);
-    if (!b.contains("x_um") || !b.contains("y_um")) throw InputError("move_to: x_um and y_um are required");
-    stage_->move_to(number_field(b, "x_um", 0), number_field(b, "y_um", 0));
+    const MoveToRequest m = parse_move_to(req.body);
+    stage_->move_to(m.x_um, m.y_um);
     reply_json(res, {{"ok", true}});
   });
   s.Post("/api/stage/stop", [this](const httplib::Request& req, httplib::Response& res) {
     if (!stage_) return reply_error(res, 503, "no stage node");
-    const json b = body_of(req);
-    stage_->stop(b.value("reason", std::string("stop from the web page")));
+    stage_->stop(parse_stop_reason(req.body));
     log("stop from " + req.remote_addr);
     reply_json(res, {{"ok", true}});
   });
@@ -225,24 +195,19 @@ void WebNode::add_view_routes() {
   });
   s.Post(R"(/api/views/(\d+)/levels)", [this](const httplib::Request& req, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
-    const json b = body_of(req);
-    if (!b.contains("black") || !b.contains("white")) throw InputError("levels: black and white are required");
+    const LevelsRequest l = parse_levels(req.body);
     const int view = view_of(req);
-    const std::string pipeline = vision_->set_levels(view, number_field(b, "black", 0), number_field(b, "white", 255));
+    const std::string pipeline = vision_->set_levels(view, l.black, l.white);
     log("camera " + std::to_string(view) + " pipeline: " + pipeline);
     reply_json(res, {{"ok", true}, {"pipeline", pipeline}});
   });
   // Click-to-centre: a part and a pixel of one view.
   s.Post("/api/center", [this](const httplib::Request& req, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
-    const json b = body_of(req);
-    const std::string part = b.value("part", std::string());
-    if (part.empty()) throw InputError("center: part is required");
-    const int view = int(number_field(b, "view", 0));
-    if (view < 0 || std::size_t(view) >= options_.rig.cameras.size())
-      throw InputError("center: no view " + std::to_string(view));
-    const geometry::ViewGeometry& g = options_.rig.cameras[std::size_t(view)].geometry;
-    const cv::Point2d um = g.to_um({number_field(b, "x_px", 0), number_field(b, "y_px", 0)});
+    const CenterRequest c = parse_center(req.body, options_.rig.cameras.size());
+    const std::string& part = c.part;
+    const geometry::ViewGeometry& g = options_.rig.cameras[std::size_t(c.view)].geometry;
+    const cv::Point2d um = g.to_um({c.x_px, c.y_px});
     // Near enough: within the part's own length of the click.
     double radius_um = 500;
     for (const json& p : parts_json(options_.parts_db))

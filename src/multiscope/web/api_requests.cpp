@@ -1,0 +1,80 @@
+#include "multiscope/web/api_requests.h"
+
+#include <charconv>
+
+#include "multiscope/common/error.h"
+
+namespace multiscope::web {
+
+using nlohmann::json;
+
+json request_body(const std::string& body) {
+  if (body.empty()) return json::object();
+  json j = json::parse(body, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw InputError("request body: not a JSON object");
+  return j;
+}
+
+double number_field(const json& body, const char* key, double fallback) {
+  if (!body.contains(key)) return fallback;
+  if (!body.at(key).is_number()) throw InputError(std::string(key) + ": not a number");
+  return body.at(key).get<double>();
+}
+
+std::uint64_t whole_number(const std::string& text, const std::string& what) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [p, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc() || p != end)
+    throw InputError(what + ": '" + text + "' is not a whole non-negative number");
+  return v;
+}
+
+std::uint64_t query_number(const std::multimap<std::string, std::string>& params, const std::string& name,
+                           std::uint64_t fallback) {
+  const auto it = params.find(name);
+  if (it == params.end()) return fallback;
+  return whole_number(it->second, "query parameter " + name);
+}
+
+int view_index(const std::string& text) {
+  const std::uint64_t v = whole_number(text, "view");
+  if (v > 1000) throw InputError("view " + text + ": no such view");
+  return int(v);
+}
+
+JogRequest parse_jog(const std::string& body) {
+  const json b = request_body(body);
+  return {number_field(b, "dx_um", 0), number_field(b, "dy_um", 0)};
+}
+
+MoveToRequest parse_move_to(const std::string& body) {
+  const json b = request_body(body);
+  if (!b.contains("x_um") || !b.contains("y_um")) throw InputError("move_to: x_um and y_um are required");
+  return {number_field(b, "x_um", 0), number_field(b, "y_um", 0)};
+}
+
+std::string parse_stop_reason(const std::string& body) {
+  const json b = request_body(body);
+  return b.value("reason", std::string("stop from the web page"));
+}
+
+LevelsRequest parse_levels(const std::string& body) {
+  const json b = request_body(body);
+  if (!b.contains("black") || !b.contains("white")) throw InputError("levels: black and white are required");
+  return {number_field(b, "black", 0), number_field(b, "white", 255)};
+}
+
+CenterRequest parse_center(const std::string& body, std::size_t views) {
+  const json b = request_body(body);
+  CenterRequest c;
+  c.part = b.value("part", std::string());
+  if (c.part.empty()) throw InputError("center: part is required");
+  c.view = int(number_field(b, "view", 0));
+  if (c.view < 0 || std::size_t(c.view) >= views) throw InputError("center: no view " + std::to_string(c.view));
+  c.x_px = number_field(b, "x_px", 0);
+  c.y_px = number_field(b, "y_px", 0);
+  return c;
+}
+
+}  // namespace multiscope::web

@@ -1,0 +1,49 @@
+#pragma once
+// The web API's requests read from their text: the JSON bodies of the POST
+// routes and the numbers of the query strings and paths, as pure functions
+// (no server, no socket), so that web_node.cpp stays the routes and the
+// parsing can be tested and fuzzed on its own. Every bad request is an
+// InputError naming the field (the route answers 400).
+#include <cstdint>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace multiscope::web {
+
+// A request body: empty is {}; anything but a JSON object is an InputError.
+nlohmann::json request_body(const std::string& body);
+// The number `key` of a body, `fallback` when absent; InputError when it is
+// not a finite number.
+double number_field(const nlohmann::json& body, const char* key, double fallback);
+// A whole non-negative number in decimal, or InputError naming `what`.
+std::uint64_t whole_number(const std::string& text, const std::string& what);
+// A query parameter that is a whole number (fallback when absent).
+std::uint64_t query_number(const std::multimap<std::string, std::string>& params, const std::string& name,
+                           std::uint64_t fallback);
+// The N of /api/views/N/...: at most 1000 (the route then asks the vision link).
+int view_index(const std::string& text);
+
+struct JogRequest {
+  double dx_um = 0, dy_um = 0;
+};
+struct MoveToRequest {
+  double x_um = 0, y_um = 0;
+};
+struct LevelsRequest {
+  double black = 0, white = 255;
+};
+struct CenterRequest {
+  std::string part;
+  int view = 0;
+  double x_px = 0, y_px = 0;
+};
+
+JogRequest parse_jog(const std::string& body);
+MoveToRequest parse_move_to(const std::string& body);  // x_um and y_um required
+std::string parse_stop_reason(const std::string& body);
+LevelsRequest parse_levels(const std::string& body);  // black and white required
+// part required; view one of `views` views.
+CenterRequest parse_center(const std::string& body, std::size_t views);
+
+}  // namespace multiscope::web

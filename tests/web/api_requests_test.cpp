@@ -1,0 +1,47 @@
+// The web API's requests read from their text (web/api_requests.h): what
+// each route accepts, and the clear error for what it does not, including
+// the inputs the fuzzer (fuzz/fuzz_web_api.cpp) found crashing.
+#include "multiscope/web/api_requests.h"
+
+#include <gtest/gtest.h>
+
+#include "multiscope/common/error.h"
+
+namespace multiscope::web {
+
+TEST(WebApiRequests, ReadsEachRoutesBody) {
+  EXPECT_EQ(parse_jog(R"({"dx_um": 10, "dy_um": -2.5})").dy_um, -2.5);
+  EXPECT_EQ(parse_jog("").dx_um, 0);
+  EXPECT_EQ(parse_move_to(R"({"x_um": 100, "y_um": 50})").x_um, 100);
+  EXPECT_EQ(parse_stop_reason(""), "stop from the web page");
+  EXPECT_EQ(parse_stop_reason(R"({"reason": "operator"})"), "operator");
+  EXPECT_EQ(parse_levels(R"({"black": 20, "white": 220})").white, 220);
+  const CenterRequest c = parse_center(R"({"part": "IC", "view": 2, "x_px": 320, "y_px": 240})", 3);
+  EXPECT_EQ(c.part, "IC");
+  EXPECT_EQ(c.view, 2);
+  EXPECT_EQ(c.y_px, 240);
+}
+
+TEST(WebApiRequests, BadBodiesAreInputErrorsNamingTheField) {
+  EXPECT_THROW(parse_jog("[1, 2]"), InputError);
+  EXPECT_THROW(parse_jog("{"), InputError);
+  EXPECT_THROW(parse_jog(R"({"dx_um": "ten"})"), InputError);
+  EXPECT_THROW(parse_move_to(R"({"x_um": 1})"), InputError);
+  EXPECT_THROW(parse_levels(R"({"black": 1})"), InputError);
+  EXPECT_THROW(parse_center(R"({"view": 0})", 3), InputError);
+  EXPECT_THROW(parse_center(R"({"part": "IC", "view": 3})", 3), InputError);
+  EXPECT_THROW(parse_center(R"({"part": "IC", "view": -1})", 3), InputError);
+}
+
+TEST(WebApiRequests, QueryAndPathNumbersAreWholeAndBounded) {
+  EXPECT_EQ(query_number({{"after", "17"}}, "after", 0), 17u);
+  EXPECT_EQ(query_number({}, "after", 5), 5u);
+  EXPECT_THROW(query_number({{"after", "-1"}}, "after", 0), InputError);
+  EXPECT_THROW(query_number({{"after", "1x"}}, "after", 0), InputError);
+  EXPECT_THROW(query_number({{"after", "99999999999999999999999"}}, "after", 0), InputError);
+  EXPECT_EQ(view_index("2"), 2);
+  EXPECT_THROW(view_index("1001"), InputError);
+  EXPECT_THROW(view_index(""), InputError);
+}
+
+}  // namespace multiscope::web
