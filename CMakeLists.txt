@@ -12,6 +12,7 @@ endif()
 option(MULTISCOPE_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(MULTISCOPE_TSAN "Build with ThreadSanitizer" OFF)
 option(MULTISCOPE_WERROR "Warnings are errors (the presets, and so CI, turn this on)" OFF)
+option(MULTISCOPE_FUZZ "Build the libFuzzer targets (fuzz/; clang, ASan + UBSan)" OFF)
 option(MULTISCOPE_BUILD_TESTS "Build the tests" ON)
 option(MULTISCOPE_BUILD_BENCH "Build the benchmarks" ON)
 
@@ -24,6 +25,13 @@ if(MULTISCOPE_SANITIZE)
   # sanitizers' instrumentation (GCC documents the warning as unreliable there).
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
                       -Wno-maybe-uninitialized)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MULTISCOPE_FUZZ)
+  # The library gets libFuzzer's coverage hooks without its main(); each
+  # target in fuzz/ links the fuzzer itself (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(MULTISCOPE_TSAN)
@@ -47,6 +55,9 @@ add_subdirectory(experiments)
 add_subdirectory(apps/multiscope)
 add_subdirectory(web)  # the operator page (npm + esbuild), docs/web.md
 
+if(MULTISCOPE_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(MULTISCOPE_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

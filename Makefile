@@ -5,6 +5,10 @@ JOBS ?= $(shell nproc)
 BUILD := build/release
 ASAN := build/asan
 TSAN := build/tsan
+FUZZ := build/fuzz
+# make fuzz: seconds per libFuzzer target (scripts/fuzz.sh); CI's form is short.
+FUZZ_SECONDS ?= 60
+CI_FUZZ_SECONDS := 10
 BIN := $(BUILD)/bin/multiscope
 # The tests of the threaded code (ctest label "threaded"): what ThreadSanitizer runs.
 TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_nodes_devices test_nodes_cameras test_web \
@@ -28,7 +32,7 @@ TSAN_ENV = MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata \
   TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1 second_deadlock_stack=1"
 FORMATTED := $(shell git ls-files '*.cpp' '*.h' 2>/dev/null)
 
-.PHONY: run test build bench deps testdata test-asan test-tsan ci-asan ci-tsan format check-format clean docs-figures
+.PHONY: run test build bench deps testdata test-asan test-tsan ci-asan ci-tsan fuzz ci-fuzz format check-format clean docs-figures
 
 deps:
 	@scripts/install-deps.sh
@@ -70,6 +74,18 @@ ci-tsan: deps testdata
 	@cmake --preset tsan -DMULTISCOPE_TEST_BINARIES="$(call list,$(TSAN_CI_TESTS))" >/dev/null
 	@cmake --build $(TSAN) -j $(JOBS)
 	@$(TSAN_ENV) ctest --test-dir $(TSAN) -L threaded -j $(JOBS) --output-on-failure
+
+# libFuzzer on every parser and request handler (fuzz/, docs/reliability.md):
+# clang-14 with ASan and UBSan, only the libraries the targets need, each
+# target run FUZZ_SECONDS from a scratch copy of its seeds. CI's form runs
+# each for CI_FUZZ_SECONDS.
+fuzz: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build $(FUZZ) -j $(JOBS) --target fuzz_targets
+	@scripts/fuzz.sh $(FUZZ) $(FUZZ_SECONDS)
+
+ci-fuzz:
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(CI_FUZZ_SECONDS)
 
 # Formatting (.clang-format, Debian's clang-format).
 format:

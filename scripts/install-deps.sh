@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   g++ cmake ninja-build make pkg-config python3
   clang-format           # make check-format (CI)
+  clang-14 libclang-rt-14-dev  # make fuzz: libFuzzer with ASan and UBSan (the fuzz preset)
   libopencv-dev          # images, I/O, warps, DFT
   libcli11-dev           # command line
   nlohmann-json3-dev     # JSON output and files
