@@ -164,6 +164,11 @@ endif()
 multiscope_test(test_nodes_cameras nodes/vision_node_cameras_test.cpp LINK multiscope::nodes opencv_imgcodecs THREADED
   PROPERTIES RESOURCE_LOCK gige_loopback_camera)
 
+# Faults injected into the running station: the vision and web nodes killed
+# mid-task, a lossy link (an in-test TCP proxy), web clients that never read.
+pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+multiscope_test(test_nodes_faults nodes/fault_test.cpp LINK multiscope::nodes PkgConfig::CPPHTTPLIB THREADED)
+
 # The paper's experiments (experiments/), at full size, and their CLI.
 multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp LINK multiscope::experiments)
 multiscope_test(test_experiment_cli experiments/cli_experiment_test.cpp)

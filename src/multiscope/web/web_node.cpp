@@ -1,6 +1,8 @@
 #include "multiscope/web/web_node.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 
 #include <chrono>
 #include <filesystem>
@@ -58,6 +60,20 @@ WebNode::WebNode(WebNodeOptions options) : options_(std::move(options)) {
   const int threads = options_.http_threads;
   server_->new_task_queue = [threads] { return new httplib::ThreadPool(std::size_t(threads)); };
   server_->set_payload_max_length(64 * 1024);
+  // cpp-httplib's write timeout only bounds the wait for a socket to become
+  // writable; its send() then blocks until the whole response is taken, for
+  // ever when the client never reads. A send timeout on the listening
+  // socket (accepted ones inherit it on Linux) bounds the send itself.
+  server_->set_write_timeout(options_.write_timeout);
+  server_->set_keep_alive_timeout(options_.idle_timeout_s);
+  server_->set_read_timeout(options_.idle_timeout_s, 0);
+  const std::chrono::milliseconds send_timeout = options_.write_timeout;
+  server_->set_socket_options([send_timeout](int sock) {
+    httplib::default_socket_options(sock);
+    const auto us = std::chrono::duration_cast<std::chrono::microseconds>(send_timeout).count();
+    const timeval tv{time_t(us / 1000000), suseconds_t(us % 1000000)};
+    setsockopt(sock, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+  });
   add_routes();
   if (!server_->set_mount_point("/", options_.assets_dir))
     throw InputError("--assets " + options_.assets_dir + ": not a folder");

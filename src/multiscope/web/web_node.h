@@ -4,6 +4,7 @@
 // their network interfaces (the stage node through a StageLink). See
 // docs/web.md for the routes.
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -30,6 +31,13 @@ struct WebNodeOptions {
   std::optional<VisionLinkOptions> vision;  // none: no views (the view routes answer 503)
   std::string parts_db;                     // "" or a missing file: no parts
   int http_threads = 16;                    // each open view holds one during its long poll
+  // Each connection holds a request thread while the server waits for it
+  // (cpp-httplib: a thread per connection). A client that does not take a
+  // response in `write_timeout` loses its connection, and one that sends
+  // nothing for `idle_timeout_s` too (the library's defaults, 5 s each, let
+  // connections that never read starve every other client of frames).
+  std::chrono::milliseconds write_timeout{250};
+  int idle_timeout_s = 1;  // keep-alive and request read (whole seconds: the library's unit)
   net::LogFn log;
 };
 
