@@ -9,6 +9,9 @@ namespace multiscope::nodes {
 namespace pb = net::pb;
 
 namespace {
+// A stream's limits: a frame at least every 100 s, at most the camera loop's
+// rate, and a lease the client renews at least every hour.
+constexpr double kMinStreamFps = 0.01, kMaxStreamFps = 1000, kMaxStreamLease_s = 3600;
 pb::Reply reply_with_task(const std::string& id, const pb::TaskStatus& t) {
   pb::Reply r = net::ok_reply(id);
   *r.mutable_task() = t;
@@ -183,8 +186,17 @@ pb::Reply VisionNode::stream_frames(const pb::Envelope& e) {
   st.quality = s.jpeg_quality() == 0 ? 80 : s.jpeg_quality();
   if (st.quality < 1 || st.quality > 100)
     return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "stream_frames.jpeg_quality: must be 1-100");
+  // Bounded so that a period (1 / max_fps) and a lease are durations the
+  // clock can hold (a rate of 1e-115 fps overflowed it, as the fuzzer found).
+  if (s.max_fps() != 0 && !(s.max_fps() >= kMinStreamFps && s.max_fps() <= kMaxStreamFps))
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT,
+                            "stream_frames.max_fps: " + std::to_string(s.max_fps()) + " is outside [" +
+                                std::to_string(kMinStreamFps) + ", " + std::to_string(kMaxStreamFps) + "] (0: 10)");
   st.max_fps = s.max_fps() > 0 ? s.max_fps() : 10;
-  if (s.lease_s() < 0) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "stream_frames.lease_s: negative");
+  if (!(s.lease_s() >= 0 && s.lease_s() <= kMaxStreamLease_s))
+    return net::error_reply(e.command_id(), pb::BAD_ARGUMENT,
+                            "stream_frames.lease_s: " + std::to_string(s.lease_s()) + " is outside [0, " +
+                                std::to_string(kMaxStreamLease_s) + "] s (0: 10)");
   st.raw = s.raw();
   st.until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                 std::chrono::duration<double>(s.lease_s() > 0 ? s.lease_s() : 10));
