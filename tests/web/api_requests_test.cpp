@@ -44,4 +44,11 @@ TEST(WebApiRequests, QueryAndPathNumbersAreWholeAndBounded) {
   EXPECT_THROW(view_index(""), InputError);
 }
 
+// Found by fuzz_web_api: a body whose "part" (or "reason") is not a string
+// escaped as nlohmann::json's type_error, an internal error (500).
+TEST(WebApiRequests, FuzzFoundAPartThatIsNotAStringIsAnInputError) {
+  EXPECT_THROW(parse_center(R"({"part": 240})", 3), InputError);
+  EXPECT_THROW(parse_stop_reason(R"({"reason": [1]})"), InputError);
+}
+
 }  // namespace multiscope::web

@@ -21,6 +21,15 @@ double number_field(const json& body, const char* key, double fallback) {
   return body.at(key).get<double>();
 }
 
+// json::value() throws json's own type_error for a value of another type
+// (an internal error, 500): {"part": 240} reached the page as one, as the
+// fuzzer found.
+std::string string_field(const json& body, const char* key, const std::string& fallback) {
+  if (!body.contains(key)) return fallback;
+  if (!body.at(key).is_string()) throw InputError(std::string(key) + ": not a string");
+  return body.at(key).get<std::string>();
+}
+
 std::uint64_t whole_number(const std::string& text, const std::string& what) {
   std::uint64_t v = 0;
   const char* end = text.data() + text.size();
@@ -56,7 +65,7 @@ MoveToRequest parse_move_to(const std::string& body) {
 
 std::string parse_stop_reason(const std::string& body) {
   const json b = request_body(body);
-  return b.value("reason", std::string("stop from the web page"));
+  return string_field(b, "reason", "stop from the web page");
 }
 
 LevelsRequest parse_levels(const std::string& body) {
@@ -68,7 +77,7 @@ LevelsRequest parse_levels(const std::string& body) {
 CenterRequest parse_center(const std::string& body, std::size_t views) {
   const json b = request_body(body);
   CenterRequest c;
-  c.part = b.value("part", std::string());
+  c.part = string_field(b, "part", "");
   if (c.part.empty()) throw InputError("center: part is required");
   c.view = int(number_field(b, "view", 0));
   if (c.view < 0 || std::size_t(c.view) >= views) throw InputError("center: no view " + std::to_string(c.view));

@@ -16,6 +16,9 @@ nlohmann::json request_body(const std::string& body);
 // The number `key` of a body, `fallback` when absent; InputError when it is
 // not a finite number.
 double number_field(const nlohmann::json& body, const char* key, double fallback);
+// The string `key` of a body, `fallback` when absent; InputError when it is
+// not a string.
+std::string string_field(const nlohmann::json& body, const char* key, const std::string& fallback);
 // A whole non-negative number in decimal, or InputError naming `what`.
 std::uint64_t whole_number(const std::string& text, const std::string& what);
 // A query parameter that is a whole number (fallback when absent).
