@@ -51,4 +51,12 @@ TEST(WebApiRequests, FuzzFoundAPartThatIsNotAStringIsAnInputError) {
   EXPECT_THROW(parse_stop_reason(R"({"reason": [1]})"), InputError);
 }
 
+// Seen beside that finding: a view too large for an int was converted first
+// (undefined behaviour), a fractional one silently truncated.
+TEST(WebApiRequests, AViewOutsideTheIntegersIsAnInputError) {
+  EXPECT_THROW(parse_center(R"({"part": "IC", "view": 1e300})", 3), InputError);
+  EXPECT_THROW(parse_center(R"({"part": "IC", "view": -1e300})", 3), InputError);
+  EXPECT_THROW(parse_center(R"({"part": "IC", "view": 1.5})", 3), InputError);
+}
+
 }  // namespace multiscope::web

@@ -1,6 +1,7 @@
 #include "multiscope/web/api_requests.h"
 
 #include <charconv>
+#include <cmath>
 
 #include "multiscope/common/error.h"
 
@@ -79,8 +80,11 @@ CenterRequest parse_center(const std::string& body, std::size_t views) {
   CenterRequest c;
   c.part = string_field(b, "part", "");
   if (c.part.empty()) throw InputError("center: part is required");
-  c.view = int(number_field(b, "view", 0));
-  if (c.view < 0 || std::size_t(c.view) >= views) throw InputError("center: no view " + std::to_string(c.view));
+  // Checked as a double: a view of 1e300 converted to int first is undefined.
+  const double view = number_field(b, "view", 0);
+  if (!(view >= 0 && view < double(views)) || view != std::floor(view))
+    throw InputError("center: no view " + b.at("view").dump());
+  c.view = int(view);
   c.x_px = number_field(b, "x_px", 0);
   c.y_px = number_field(b, "y_px", 0);
   return c;
