@@ -77,12 +77,13 @@ ci-tsan: deps testdata
 
 # libFuzzer on every parser and request handler (fuzz/, docs/reliability.md):
 # clang-14 with ASan and UBSan, only the libraries the targets need, each
-# target run FUZZ_SECONDS from a scratch copy of its seeds. CI's form runs
-# each for CI_FUZZ_SECONDS.
+# target run FUZZ_SECONDS from a scratch copy of its seeds (FUZZ_TARGETS:
+# only these, e.g. FUZZ_TARGETS="fuzz_web_api fuzz_rig_json"). CI's form
+# runs each for CI_FUZZ_SECONDS.
 fuzz: deps
 	@cmake --preset fuzz >/dev/null
-	@cmake --build $(FUZZ) -j $(JOBS) --target fuzz_targets
-	@scripts/fuzz.sh $(FUZZ) $(FUZZ_SECONDS)
+	@cmake --build $(FUZZ) -j $(JOBS) --target $(or $(FUZZ_TARGETS),fuzz_targets)
+	@scripts/fuzz.sh $(FUZZ) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 ci-fuzz:
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(CI_FUZZ_SECONDS)
