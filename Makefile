@@ -5,6 +5,12 @@ JOBS ?= $(shell nproc)
 BUILD := build/release
 ASAN := build/asan
 TSAN := build/tsan
+FUZZ := build/fuzz
+# make fuzz: seconds per libFuzzer target (scripts/fuzz.sh); CI's form is short.
+FUZZ_SECONDS ?= 60
+CI_FUZZ_SECONDS := 10
+FUZZ_PARSERS := fuzz_filter_pipeline fuzz_model_file fuzz_stage_replies fuzz_ome_tiff fuzz_rig_json \
+  fuzz_master_script fuzz_web_api
 BIN := $(BUILD)/bin/multiscope
 # The tests of the threaded code (ctest label "threaded"): what ThreadSanitizer runs.
 TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_nodes_devices test_nodes_cameras test_web \
@@ -17,7 +23,8 @@ TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_nodes_de
 # browser tests. ThreadSanitizer: the threaded code (messaging, nodes, stage
 # drivers, cameras, the recorder's writer, the web node).
 ASAN_CI_TESTS := test_geometry test_image test_match test_cli test_sim test_rig test_camera test_stage test_track \
-  test_record test_control test_focus test_filter test_filter_cli test_net test_db test_cli_errors test_nodes test_web
+  test_record test_control test_focus test_filter test_filter_cli test_net test_db test_cli_errors test_nodes \
+  test_nodes_requests test_web
 TSAN_CI_TESTS := test_net test_stage test_camera test_camera_gige test_record test_nodes test_nodes_devices \
   test_nodes_cameras test_web
 empty :=
@@ -28,7 +35,7 @@ TSAN_ENV = MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata \
   TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1 second_deadlock_stack=1"
 FORMATTED := $(shell git ls-files '*.cpp' '*.h' 2>/dev/null)
 
-.PHONY: run test build bench deps testdata test-asan test-tsan ci-asan ci-tsan format check-format clean docs-figures
+.PHONY: run test build bench deps testdata test-asan test-tsan ci-asan ci-tsan fuzz ci-fuzz format check-format clean docs-figures
 
 deps:
 	@scripts/install-deps.sh
@@ -70,6 +77,21 @@ ci-tsan: deps testdata
 	@cmake --preset tsan -DMULTISCOPE_TEST_BINARIES="$(call list,$(TSAN_CI_TESTS))" >/dev/null
 	@cmake --build $(TSAN) -j $(JOBS)
 	@$(TSAN_ENV) ctest --test-dir $(TSAN) -L threaded -j $(JOBS) --output-on-failure
+
+# libFuzzer on every parser and request handler (fuzz/, docs/reliability.md):
+# clang-14 with ASan and UBSan, only the libraries the targets need, each
+# target run FUZZ_SECONDS from a scratch copy of its seeds (FUZZ_TARGETS:
+# only these, e.g. FUZZ_TARGETS="fuzz_web_api fuzz_rig_json"). CI's form
+# runs each for CI_FUZZ_SECONDS.
+fuzz: deps
+	@cmake --preset fuzz >/dev/null
+	@cmake --build $(FUZZ) -j $(JOBS) --target $(or $(FUZZ_TARGETS),fuzz_targets)
+	@scripts/fuzz.sh $(FUZZ) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
+# CI's form: the parsers' targets only (the nodes' handlers would build the
+# whole library a fourth time in CI), each for CI_FUZZ_SECONDS.
+ci-fuzz:
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(CI_FUZZ_SECONDS) FUZZ_TARGETS="$(FUZZ_PARSERS)"
 
 # Formatting (.clang-format, Debian's clang-format).
 format:

@@ -155,6 +155,8 @@ multiscope_test(test_net net/protocol_test.cpp LINK multiscope::net THREADED)
 # The stage, vision and operator nodes, serve and task center (real processes on loopback).
 multiscope_test(test_nodes nodes/stage_node_test.cpp nodes/remote_stage_test.cpp nodes/vision_node_test.cpp
   nodes/operator_node_test.cpp nodes/serve_test.cpp nodes/vision_focus_test.cpp LINK multiscope::nodes multiscope::sim THREADED)
+# The nodes' request handling in process, with the inputs the fuzzers found crashing.
+multiscope_test(test_nodes_requests nodes/request_regressions_test.cpp LINK multiscope::nodes THREADED)
 # The stage node on a real driver, against each stage emulator.
 multiscope_test(test_nodes_devices nodes/stage_node_device_test.cpp LINK multiscope::nodes multiscope::sim THREADED)
 if(TARGET test_nodes_devices)
@@ -165,6 +167,11 @@ endif()
 # 127.0.0.1:3956, one process at a time) unplugged and plugged in again.
 multiscope_test(test_nodes_cameras nodes/vision_node_cameras_test.cpp LINK multiscope::nodes opencv_imgcodecs THREADED
   PROPERTIES RESOURCE_LOCK gige_loopback_camera)
+
+# Faults injected into the running station: the vision and web nodes killed
+# mid-task, a lossy link (an in-test TCP proxy), web clients that never read.
+pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+multiscope_test(test_nodes_faults nodes/fault_test.cpp LINK multiscope::nodes PkgConfig::CPPHTTPLIB THREADED)
 
 # The paper's experiments (experiments/), at full size, and their CLI.
 multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp LINK multiscope::experiments)
