@@ -11,7 +11,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1 || size > 8192) return 0;
   namespace w = multiscope::web;
-  const uint8_t route = data[0] % 7;
+  const uint8_t route = data[0] % 8;
   const std::string text = multiscope::fuzz::text_of(data + 1, size - 1);
   multiscope::fuzz::expect_only_input_errors([&] {
     switch (route) {
@@ -38,6 +38,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         w::query_number(params, "after", 0);
         break;
       }
+      case 6:
+        w::parse_focus_part(text);
+        break;
       default:
         w::view_index(text);
         break;

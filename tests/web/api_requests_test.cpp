@@ -20,6 +20,7 @@ TEST(WebApiRequests, ReadsEachRoutesBody) {
   EXPECT_EQ(c.part, "IC");
   EXPECT_EQ(c.view, 2);
   EXPECT_EQ(c.y_px, 240);
+  EXPECT_EQ(parse_focus_part(R"({"part": "IC"})"), "IC");
 }
 
 TEST(WebApiRequests, BadBodiesAreInputErrorsNamingTheField) {
@@ -31,6 +32,9 @@ TEST(WebApiRequests, BadBodiesAreInputErrorsNamingTheField) {
   EXPECT_THROW(parse_center(R"({"view": 0})", 3), InputError);
   EXPECT_THROW(parse_center(R"({"part": "IC", "view": 3})", 3), InputError);
   EXPECT_THROW(parse_center(R"({"part": "IC", "view": -1})", 3), InputError);
+  EXPECT_THROW(parse_focus_part("{}"), InputError);
+  EXPECT_THROW(parse_focus_part(R"({"part": 240})"), InputError);
+  EXPECT_THROW(parse_focus_part("IC"), InputError);
 }
 
 TEST(WebApiRequests, QueryAndPathNumbersAreWholeAndBounded) {

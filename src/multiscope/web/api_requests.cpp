@@ -75,6 +75,12 @@ LevelsRequest parse_levels(const std::string& body) {
   return {number_field(b, "black", 0), number_field(b, "white", 255)};
 }
 
+std::string parse_focus_part(const std::string& body) {
+  const std::string part = string_field(request_body(body), "part", "");
+  if (part.empty()) throw InputError("focus: part is required");
+  return part;
+}
+
 CenterRequest parse_center(const std::string& body, std::size_t views) {
   const json b = request_body(body);
   CenterRequest c;

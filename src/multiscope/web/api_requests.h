@@ -48,5 +48,7 @@ std::string parse_stop_reason(const std::string& body);
 LevelsRequest parse_levels(const std::string& body);  // black and white required
 // part required; view one of `views` views.
 CenterRequest parse_center(const std::string& body, std::size_t views);
+// POST /api/focus: the part's name, required.
+std::string parse_focus_part(const std::string& body);
 
 }  // namespace multiscope::web

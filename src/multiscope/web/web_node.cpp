@@ -238,8 +238,7 @@ void WebNode::add_view_routes() {
   // Autofocus on a part: its top into the high zoom's focus on the stage's z.
   s.Post("/api/focus", [this](const httplib::Request& req, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
-    const std::string part = body_of(req).value("part", std::string());
-    if (part.empty()) throw InputError("focus: part is required");
+    const std::string part = parse_focus_part(req.body);
     const std::string task_id = vision_->focus_part(part);
     log("focus " + part + ": task " + task_id);
     json t = vision_->task();
