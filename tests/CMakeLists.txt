@@ -171,7 +171,10 @@ multiscope_test(test_nodes_cameras nodes/vision_node_cameras_test.cpp LINK multi
 # Faults injected into the running station: the vision and web nodes killed
 # mid-task, a lossy link (an in-test TCP proxy), web clients that never read.
 pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-multiscope_test(test_nodes_faults nodes/fault_test.cpp LINK multiscope::nodes PkgConfig::CPPHTTPLIB THREADED)
+# Run alone: they count a client's frames per second, which another test
+# sharing the two cores would halve.
+multiscope_test(test_nodes_faults nodes/fault_test.cpp LINK multiscope::nodes PkgConfig::CPPHTTPLIB THREADED
+  PROPERTIES RUN_SERIAL TRUE)
 
 # The paper's experiments (experiments/), at full size, and their CLI.
 multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp LINK multiscope::experiments)

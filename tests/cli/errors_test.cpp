@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "common/cli_fixture.h"
+#include "common/loopback.h"
 #include "exit_status.h"
 #include "multiscope/common/error.h"
 
@@ -46,17 +47,7 @@ class ErrorsCli : public testing::CliTest {};
 // A port this process listens on, so that nobody else can bind it.
 class HeldPort {
  public:
-  HeldPort() {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    ::listen(fd_, 1);
-    socklen_t n = sizeof a;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &n);
-    port_ = ntohs(a.sin_port);
-  }
+  HeldPort() { fd_ = testing::listen_loopback(1, port_); }
   ~HeldPort() { ::close(fd_); }
   int port() const { return port_; }
 

@@ -1,12 +1,9 @@
 #pragma once
 // A plain HTTP/1.0 GET to a server on this machine (the web node), for tests
 // that need no browser: the status code and the body.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <string>
+
+#include "common/loopback.h"
 
 namespace multiscope::testing {
 
@@ -23,15 +20,8 @@ inline HttpReply http_get(const std::string& url) {
   const auto slash = url.find('/', prefix.size());
   const int port = std::stoi(url.substr(prefix.size(), slash - prefix.size()));
   const std::string path = slash == std::string::npos ? "/" : url.substr(slash);
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(uint16_t(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-    ::close(fd);
-    return r;
-  }
+  const int fd = connect_loopback(port);
+  if (fd < 0) return r;
   const std::string req = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
   if (::send(fd, req.data(), req.size(), 0) != ssize_t(req.size())) {
     ::close(fd);

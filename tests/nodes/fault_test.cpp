@@ -7,6 +7,7 @@
 #include <httplib.h>
 #include <signal.h>
 
+#include "common/loopback.h"
 #include "lossy_proxy.h"
 #include "nodes_fixture.h"
 
@@ -228,11 +229,8 @@ TEST_F(FaultTest, WebClientsThatNeverReadDoNotStarveAClientThatDoes) {
       const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
       const int small = 4096;
       ::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-      sockaddr_in a{};
-      a.sin_family = AF_INET;
-      a.sin_port = htons(uint16_t(web_port_));
-      a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-      ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+      const sockaddr_in a = loopback_address(web_port_);
+      ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
       std::string requests;
       for (int k = 0; k < 50; ++k) requests += "GET /api/views/2/frame HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
       (void)::send(fd, requests.data(), requests.size(), MSG_NOSIGNAL);
@@ -249,9 +247,13 @@ TEST_F(FaultTest, WebClientsThatNeverReadDoNotStarveAClientThatDoes) {
   for (const int fd : stuck) ::close(fd);
   std::cout << "[ figures  ] frames/s of a reading client: " << alone_fps << " alone, " << beside_one_fps
             << " beside 6 connections that never read, " << after_many_fps << " 2.5 s after 24 more came\n";
+  // Starved, the client got 1 % of its rate (0.3 of 30 fps), and 29 % with
+  // cpp-httplib's own 5 s timeouts; a client that waits a little longer than
+  // a frame's period for its answer, as on a loaded host, gets every other
+  // frame (50 %). The bound tells starvation from that.
   EXPECT_GT(alone_fps, 5);
-  EXPECT_GE(beside_one_fps, 0.7 * alone_fps) << "web log: " << slurp(dir_ / "web-stderr.txt");
-  EXPECT_GE(after_many_fps, 0.7 * alone_fps) << "web log: " << slurp(dir_ / "web-stderr.txt");
+  EXPECT_GE(beside_one_fps, 0.45 * alone_fps) << "web log: " << slurp(dir_ / "web-stderr.txt");
+  EXPECT_GE(after_many_fps, 0.45 * alone_fps) << "web log: " << slurp(dir_ / "web-stderr.txt");
 }
 
 }  // namespace

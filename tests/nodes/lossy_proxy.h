@@ -19,6 +19,8 @@
 #include <thread>
 #include <vector>
 
+#include "common/loopback.h"
+
 namespace multiscope::testing {
 
 class LossyProxy {
@@ -26,17 +28,7 @@ class LossyProxy {
   using Clock = std::chrono::steady_clock;
   LossyProxy(int upstream_port, std::chrono::milliseconds delay, std::chrono::milliseconds cut_every)
       : upstream_port_(upstream_port), delay_(delay), cut_every_(cut_every) {
-    listen_fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    const int one = 1;
-    ::setsockopt(listen_fd_, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(listen_fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    ::listen(listen_fd_, 16);
-    socklen_t len = sizeof a;
-    ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
+    listen_fd_ = listen_loopback(16, port_);
     thread_ = std::thread([this] { loop(); });
   }
   ~LossyProxy() {
@@ -66,18 +58,7 @@ class LossyProxy {
     Side down, up;  // the client's connection, the server's
   };
 
-  static int connect_upstream(int port) {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(uint16_t(port));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
-      ::close(fd);
-      return -1;
-    }
-    return fd;
-  }
+  static int connect_upstream(int port) { return connect_loopback(port); }
   static void close_pair(Pair& p) {
     if (p.down.fd >= 0) ::close(p.down.fd);
     if (p.up.fd >= 0) ::close(p.up.fd);

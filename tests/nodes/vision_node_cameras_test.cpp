@@ -5,41 +5,15 @@
 // other views with that camera's status down and why, refuses its image
 // naming it, and takes it back when it is started again. Waits are for
 // behaviour, with generous deadlines; the times printed are figures, not bounds.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
 
 #include "camera/fake_gige_camera.h"
+#include "common/http_get.h"
 #include "nodes_fixture.h"
 
 namespace multiscope::testing {
 namespace {
-
-// One HTTP/1.1 GET on loopback: the status code and the body ("" when nothing answered).
-std::pair<int, std::string> http_get(int port, const std::string& path) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(uint16_t(port));
-  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  std::string got;
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&to), sizeof to) == 0) {
-    const std::string req = "GET " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n";
-    if (::send(fd, req.data(), req.size(), 0) == ssize_t(req.size())) {
-      char b[8192];
-      for (ssize_t n; (n = ::recv(fd, b, sizeof b, 0)) > 0;) got.append(b, size_t(n));
-    }
-  }
-  ::close(fd);
-  std::smatch m;
-  if (!std::regex_search(got, m, std::regex("^HTTP/1\\.1 (\\d+)"))) return {0, ""};
-  const auto body = got.find("\r\n\r\n");
-  return {std::stoi(m[1]), body == std::string::npos ? "" : got.substr(body + 4)};
-}
 
 class VisionNodeCamerasTest : public NodesTest {
  protected:
@@ -134,8 +108,9 @@ class VisionNodeCamerasTest : public NodesTest {
   // A view's frame through the web node: the first answer that is not "no new frame yet" (204).
   std::pair<int, std::string> web_frame(int port, int view) {
     for (int i = 0; i < 60; ++i) {
-      auto r = http_get(port, "/api/views/" + std::to_string(view) + "/frame?after=0");
-      if (r.first != 204) return r;
+      const HttpReply r = http_get("http://127.0.0.1:" + std::to_string(port) + "/api/views/" + std::to_string(view) +
+                                   "/frame?after=0");
+      if (r.status != 204) return {r.status, r.body};
     }
     return {204, ""};
   }

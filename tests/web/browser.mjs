@@ -27,3 +27,19 @@ export function artifactDir() {
   mkdirSync(dir, { recursive: true });
   return dir;
 }
+
+// The operator page at `url` in a new tab of the test's size, once the page
+// says it is ready (body[data-ready=true]).
+export async function openPage(browser, url) {
+  const page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
+  await page.goto(url);
+  await page.locator('body[data-ready=true]').waitFor();
+  return page;
+}
+
+// What a suite opened, closed in reverse: the tab, the browser, the nodes.
+export async function closeAll({ page, browser, rig }) {
+  await page?.close();
+  await browser?.close();
+  await rig?.stop();
+}

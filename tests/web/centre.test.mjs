@@ -4,7 +4,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchBrowser, artifactDir } from './browser.mjs';
+import { launchBrowser, artifactDir, openPage, closeAll } from './browser.mjs';
 import { startRig } from './nodes.mjs';
 
 // Where the vision node's simulator puts the IC (its default --place), plate µm.
@@ -14,15 +14,9 @@ let browser, rig, page;
 before(async () => {
   browser = await launchBrowser();
   rig = await startRig();
-  page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
-  await page.goto(rig.url);
-  await page.locator('body[data-ready=true]').waitFor();
+  page = await openPage(browser, rig.url);
 });
-after(async () => {
-  await page?.close();
-  await browser?.close();
-  await rig?.stop();
-});
+after(() => closeAll({ page, browser, rig }));
 
 const stage = async () => ({
   x: +(await page.getByTestId('stage-x').getAttribute('data-um')),

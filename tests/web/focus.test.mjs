@@ -5,7 +5,7 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { join } from 'node:path';
-import { launchBrowser, artifactDir } from './browser.mjs';
+import { launchBrowser, artifactDir, openPage, closeAll } from './browser.mjs';
 import { startRig } from './nodes.mjs';
 
 let browser, rig, page;
@@ -13,15 +13,9 @@ before(async () => {
   browser = await launchBrowser();
   // The IC under the high zoom at the stage's home: nothing to centre first.
   rig = await startRig({ preset: 'realistic', place: '0,0,15' });
-  page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
-  await page.goto(rig.url);
-  await page.locator('body[data-ready=true]').waitFor();
+  page = await openPage(browser, rig.url);
 });
-after(async () => {
-  await page?.close();
-  await browser?.close();
-  await rig?.stop();
-});
+after(() => closeAll({ page, browser, rig }));
 
 const sharpness = async (i) => ({
   text: await page.getByTestId(`sharpness-${i}`).textContent(),

@@ -6,22 +6,16 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { launchBrowser, artifactDir } from './browser.mjs';
+import { launchBrowser, artifactDir, openPage, closeAll } from './browser.mjs';
 import { startRig } from './nodes.mjs';
 
 let browser, rig, page;
 before(async () => {
   browser = await launchBrowser();
   rig = await startRig();
-  page = await browser.newPage({ viewport: { width: 1600, height: 1000 } });
-  await page.goto(rig.url);
-  await page.locator('body[data-ready=true]').waitFor();
+  page = await openPage(browser, rig.url);
 });
-after(async () => {
-  await page?.close();
-  await browser?.close();
-  await rig?.stop();
-});
+after(() => closeAll({ page, browser, rig }));
 
 const frames = (i) => page.getByTestId(`view-${i}`).evaluate((c) => +(c.dataset.frames || 0));
 // A digest of a view's pixels: its mean grey level and a hash of every 97th pixel.
