@@ -81,7 +81,7 @@ add_executable(stage-emulator stage/emulator/stage_emulator.cpp stage/emulator/e
   stage/emulator/pi_gcs_emulator.cpp stage/emulator/zaber_emulator.cpp)
 target_link_libraries(stage-emulator PRIVATE nlohmann_json::nlohmann_json util)
 set_target_properties(stage-emulator PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-multiscope_test(test_stage stage/simulated_stage_test.cpp stage/stage_uri_test.cpp stage/pi_gcs_reply_test.cpp
+multiscope_test(test_stage stage/simulated_stage_test.cpp stage/simulated_manipulator_test.cpp stage/stage_uri_test.cpp stage/pi_gcs_reply_test.cpp
   stage/zaber_reply_test.cpp stage/pi_gcs_stage_test.cpp stage/zaber_stage_test.cpp stage/device_stage_test.cpp
   stage/cli_stage_test.cpp LINK multiscope::stage THREADED)
 if(TARGET test_stage)

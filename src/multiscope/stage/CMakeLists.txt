@@ -7,6 +7,8 @@ add_library(multiscope_stage
   stage.cpp
   stage_travel_json.cpp
   simulated_stage.cpp
+  manipulator.cpp
+  simulated_manipulator.cpp
   stage_uri.cpp
   serial_ports.cpp
   port.cpp
