@@ -36,7 +36,9 @@ export class HistogramChart {
     this.chart.setData([levelsX, bins.map(Math.sqrt)]);
   }
 
+  // Called with every frame: only a change is worth a redraw of 256 bars.
   setLevels(black, white) {
+    if (black === this.black && white === this.white) return;
     this.black = black;
     this.white = white;
     this.chart.redraw(false, false);
