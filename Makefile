@@ -12,6 +12,13 @@ CI_FUZZ_SECONDS := 10
 FUZZ_PARSERS := fuzz_filter_pipeline fuzz_model_file fuzz_stage_replies fuzz_ome_tiff fuzz_rig_json \
   fuzz_master_script fuzz_web_api
 BIN := $(BUILD)/bin/multiscope
+# make soak: minutes of the whole station under two pages and a task every 30 s
+# (tests/web/soak.mjs, docs/reliability.md); CI's form is short. make load: pages at once.
+MINUTES ?= 10
+CI_SOAK_MINUTES := 2
+CLIENTS ?= 8
+LOAD_MINUTES ?= 1
+SOAK_ENV = MULTISCOPE_BIN=$(CURDIR)/$(BIN) MULTISCOPE_WEB_NODE_MODULES=$(CURDIR)/$(BUILD)/web/npm/node_modules
 # The tests of the threaded code (ctest label "threaded"): what ThreadSanitizer runs.
 TSAN_TARGETS := multiscope multiscope_web_page test_net test_nodes test_nodes_devices test_nodes_cameras test_web \
   test_stage test_track test_camera test_camera_gige test_record
@@ -35,7 +42,8 @@ TSAN_ENV = MULTISCOPE_TESTDATA=$(CURDIR)/$(BUILD)/testdata \
   TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=1 second_deadlock_stack=1"
 FORMATTED := $(shell git ls-files '*.cpp' '*.h' 2>/dev/null)
 
-.PHONY: run test build bench deps testdata test-asan test-tsan ci-asan ci-tsan fuzz ci-fuzz format check-format clean docs-figures
+.PHONY: run test build bench deps testdata test-asan test-tsan ci-asan ci-tsan fuzz ci-fuzz soak ci-soak load format \
+  check-format clean docs-figures
 
 deps:
 	@scripts/install-deps.sh
@@ -92,6 +100,22 @@ fuzz: deps
 # whole library a fourth time in CI), each for CI_FUZZ_SECONDS.
 ci-fuzz:
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(CI_FUZZ_SECONDS) FUZZ_TARGETS="$(FUZZ_PARSERS)"
+
+# The station soaked: serve with the web node, two pages in Chromium, the
+# streams at 30 fps, a selective-FOV task every 30 s; the JSON report (memory,
+# CPU, frame rate and delays per page, tasks, errors) in build/release/soak/.
+soak: build
+	@mkdir -p $(BUILD)/soak
+	@$(SOAK_ENV) node tests/web/soak.mjs --minutes $(MINUTES) --out $(BUILD)/soak/soak-$(MINUTES)min.json
+
+ci-soak:
+	@$(MAKE) --no-print-directory soak MINUTES=$(CI_SOAK_MINUTES)
+
+# CLIENTS pages at once, no tasks: the frame rate each gets and each node's CPU (a report, no bounds).
+load: build
+	@mkdir -p $(BUILD)/soak
+	@$(SOAK_ENV) node tests/web/soak.mjs --minutes $(LOAD_MINUTES) --clients $(CLIENTS) --task-every 0 --warm-up 15 \
+	  --report-only --out $(BUILD)/soak/load-$(CLIENTS)clients.json
 
 # Formatting (.clang-format, Debian's clang-format).
 format:

@@ -24,6 +24,8 @@ export class LiveView {
     this.callbacks = callbacks;
     this.frames = 0;
     this.seq = 0;
+    // Capture-to-drawn delays (ms) since the last takeStats(): what a soak or load run reads.
+    this.latencies_ms = [];
     const i = view.index;
     this.canvas = el('canvas', { class: 'frame', 'data-testid': `view-${i}`, width: view.size_px[0], height: view.size_px[1] });
     this.black = el('input', { type: 'range', min: 0, max: 254, value: 0, 'data-testid': `black-${i}` });
@@ -64,11 +66,14 @@ export class LiveView {
     if (value === undefined) return;
     this.sharpness.dataset.value = value;
     this.sharpness.dataset.of = t ? part : 'frame';
-    this.sharpness.textContent = `sharpness ${(+value).toPrecision(3)}${t ? ` (${part})` : ''}`;
+    const text = `sharpness ${(+value).toPrecision(3)}${t ? ` (${part})` : ''}`;
+    if (this.sharpness.textContent !== text) this.sharpness.textContent = text;  // a layout only on a change
   }
 
   setLevels(levels) {
     if (!levels || this.editing) return;
+    // Every frame carries the levels: the inputs and the chart change only when they do.
+    if (+this.black.value === levels.black && +this.white.value === levels.white) return;
     this.black.value = levels.black;
     this.white.value = levels.white;
     this.showLevels();
@@ -107,6 +112,7 @@ export class LiveView {
         this.ctx.drawImage(bitmap, 0, 0, this.canvas.width, this.canvas.height);
         bitmap.close();
         drawOverlay(this.ctx, this.view, meta, this.fields);
+        if (meta.captured_unix_ms) this.recordLatency(Date.now() - meta.captured_unix_ms);
         this.seq = meta.seq;
         this.frames += 1;
         this.canvas.dataset.seq = meta.seq;
@@ -118,7 +124,9 @@ export class LiveView {
         windowFrames += 1;
         const now = performance.now();
         if (now - windowStart >= 1000) {
-          this.fps.textContent = `${((1000 * windowFrames) / (now - windowStart)).toFixed(1)} fps`;
+          const delay = this.canvas.dataset.latencyMs;
+          this.fps.textContent = `${((1000 * windowFrames) / (now - windowStart)).toFixed(1)} fps` +
+            (delay === undefined ? '' : ` · ${Math.round(delay)} ms`);
           windowStart = now;
           windowFrames = 0;
         }
@@ -127,6 +135,18 @@ export class LiveView {
         await sleep(500);
       }
     }
+  }
+
+  recordLatency(ms) {
+    this.canvas.dataset.latencyMs = ms;
+    if (this.latencies_ms.length < 100000) this.latencies_ms.push(ms);  // bounded if nobody reads
+  }
+
+  // Frames drawn so far and the delays since the last call.
+  takeStats() {
+    const stats = { view: this.view.index, frames: this.frames, latencies_ms: this.latencies_ms };
+    this.latencies_ms = [];
+    return stats;
   }
 
   // Histograms change slower than the eye reads them: a few per second.

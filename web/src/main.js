@@ -123,6 +123,8 @@ async function main() {
     selectedPart: () => selectedPart,
   }));
   views.find((v) => v.view.index === config.low_zoom_view)?.canvas.classList.add('clickable');
+  // For soak and load runs (docs/reliability.md): each view's frames and capture-to-drawn delays.
+  window.multiscopeFrameStats = () => views.map((v) => v.takeStats());
   document.body.dataset.ready = 'true';
   if (config.vision) for (const v of views) v.runFrames(), v.runHistogram();
   else status('no vision node: views are off', true);

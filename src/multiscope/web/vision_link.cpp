@@ -125,6 +125,8 @@ void VisionLink::on_images(const pb::FrameImages& images) {
     json meta{{"seq", images.frame()}, {"view", v}};
     if (frame) {
       meta["time_s"] = frame->t_s();
+      // When the camera delivered it, for the page's latency (capture to drawn); same clock on one machine.
+      meta["captured_unix_ms"] = double(frame->captured_unix_ns()) * 1e-6;
       if (frame->stage_known()) meta["stage_um"] = {frame->stage().x_um(), frame->stage().y_um()};
       if (v < frame->sharpness_size()) meta["sharpness"] = frame->sharpness(v);
       for (const pb::TargetState& t : frame->targets()) {
