@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 
 #include "multiscope/common/error.h"
+#include "multiscope/filter/peak_spread.h"
 #include "multiscope/filter/pipeline.h"
 #include "multiscope/image/synthetic.h"
 #include "test_util.h"
@@ -175,6 +177,45 @@ TEST(Notch, OddSizesWork) {
     const cv::Mat out = f.apply(noisy);
     EXPECT_GE(cv::PSNR(out, clean) - cv::PSNR(noisy, clean), 15.0) << backend_name(backend);
   }
+}
+
+// An object's own periodic detail (sharp stripes in a 160x120 patch: an IC's
+// leads in focus) makes peaks as strong as a grating's, but only where the
+// object is: the grating over the whole frame is notched, the patch is not.
+TEST(Notch, AutoLeavesPeriodicDetailOfOnePatchAlone) {
+  const cv::Mat clean = image::random_texture({640, 480}, 3, 2.0, 50, 205);
+  cv::Mat object = clean.clone();
+  const cv::Rect patch(240, 180, 160, 120);
+  for (int y = patch.y; y < patch.br().y; ++y)
+    for (int x = patch.x; x < patch.br().x; ++x) object.at<uchar>(y, x) = (x / 4) % 2 ? 215 : 40;  // period 8 px
+  const Grating g{20, 9.35, 151, 0.1};
+  const cv::Mat noisy = testing::add_gratings(object, {g});
+  auto patch_rms = [&](const cv::Mat& out) {
+    cv::Mat d;
+    cv::absdiff(out(patch), object(patch), d);
+    d.convertTo(d, CV_32F);
+    return std::sqrt(cv::mean(d.mul(d))[0]);
+  };
+  NotchOptions all;
+  all.min_spread = 0;
+  std::vector<SpectralPeak> peaks_all, peaks;
+  const double rms_all = patch_rms(NotchFilter(all).apply(noisy, &peaks_all));
+  const double rms = patch_rms(NotchFilter().apply(noisy, &peaks));
+  std::cout << "[ figures  ] notch:auto on a striped patch: " << peaks_all.size() << " peaks, patch rms error "
+            << rms_all << "; peaks spread over the frame only: " << peaks.size() << ", " << rms << "\n";
+  // The stripes' odd harmonics, (80 k, 0) bins: found, but left alone.
+  auto near_stripes = [](const SpectralPeak& p) { return std::abs(p.v_bins) < 2 && std::abs(p.u_bins) > 40; };
+  EXPECT_TRUE(std::any_of(peaks_all.begin(), peaks_all.end(), near_stripes));
+  EXPECT_FALSE(std::any_of(peaks.begin(), peaks.end(), near_stripes));
+  // The grating (the strongest peak) is notched.
+  ASSERT_FALSE(peaks.empty());
+  double off = 1e9;  // from the grating or its conjugate, in bins
+  for (double s : {1.0, -1.0})
+    off = std::min(off, std::hypot(peaks[0].u_bins - s * g.fx() * 640, peaks[0].v_bins - s * g.fy() * 480));
+  EXPECT_LE(off, 0.5);
+  EXPECT_GE(peak_spread(noisy, peaks[0]), 0.8);
+  EXPECT_LE(rms, 3.0);
+  EXPECT_GE(rms_all, 2 * rms);
 }
 
 TEST(Notch, BadInput) {

@@ -10,6 +10,7 @@ add_library(multiscope_filter
   levels.cpp
   morphology.cpp
   notch.cpp
+  peak_spread.cpp
   peaks.cpp
   pipeline.cpp
   rank.cpp
@@ -19,3 +20,5 @@ add_library(multiscope_filter
 add_library(multiscope::filter ALIAS multiscope_filter)
 target_link_libraries(multiscope_filter PUBLIC multiscope::image opencv_core
   PRIVATE opencv_imgproc opencv_ximgproc PkgConfig::FFTW3F)
+# peak_spread's demodulation loops: OpenMP's simd pragma (vectorisation only, no threads).
+target_compile_options(multiscope_filter PRIVATE -fopenmp-simd)

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "multiscope/common/error.h"
+#include "multiscope/filter/peak_spread.h"
 #include "multiscope/filter/spectrum.h"
 
 namespace multiscope::filter {
@@ -227,8 +228,8 @@ struct NotchFilter::Padded {
   }
 
   // A full search on the loaded transform; its peaks are kept for the next frames.
-  std::vector<SpectralPeak> search_and_keep(const PeakSearchOptions& o) {
-    kept = search(o);
+  std::vector<SpectralPeak> search_and_keep(const cv::Mat& grey8, const NotchOptions& o) {
+    kept = spread_peaks(grey8, search(o.search), o.min_spread);
     kept_at = at_kept_full();
     searched = true;
     frames_on_peaks = 1;
@@ -401,7 +402,7 @@ std::vector<SpectralPeak> NotchFilter::find(const cv::Mat& grey8) {
   } else if (options_.mode == NotchMode::automatic) {
     Padded& p = padded_for(grey8.size());
     p.load(grey8);
-    peaks = p.search(options_.search);
+    peaks = spread_peaks(grey8, p.search(options_.search), options_.min_spread);
   }
   return peaks;
 }
@@ -435,7 +436,7 @@ cv::Mat NotchFilter::apply(const cv::Mat& grey8, std::vector<SpectralPeak>* remo
     }
   }
   p.load(grey8);
-  const std::vector<SpectralPeak> peaks = p.search_and_keep(options_.search);
+  const std::vector<SpectralPeak> peaks = p.search_and_keep(grey8, options_);
   if (removed) *removed = peaks;
   if (peaks.empty()) return grey8.clone();
   return p.filter(grey8, peaks);

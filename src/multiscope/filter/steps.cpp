@@ -239,13 +239,13 @@ const std::vector<std::string>& step_names() {
 
 NotchOptions parse_notch_args(const std::string& args, const std::string& where) {
   const StepArgs a(where, args, {"at"});
-  a.check_known({"mask", "at", "threshold", "min_freq", "max", "width", "refresh"});
+  a.check_known({"mask", "at", "threshold", "min_freq", "max", "width", "refresh", "spread"});
   one_word(a, {"auto"});
   NotchOptions o;
   const bool mask = a.has("mask"), at = a.has("at");
   if (mask && at) a.fail("at", "give mask= or at=, not both");
   if ((mask || at) && !a.words().empty()) a.fail(mask ? "mask" : "at", "not with 'auto'");
-  for (const char* k : {"threshold", "min_freq", "max", "refresh"})
+  for (const char* k : {"threshold", "min_freq", "max", "refresh", "spread"})
     if ((mask || at) && a.has(k)) a.fail(k, "only for auto");
   if (mask && a.has("width")) a.fail("width", "not with mask= (the mask is used as painted)");
   o.mode = mask ? NotchMode::mask : at ? NotchMode::listed : NotchMode::automatic;
@@ -254,6 +254,7 @@ NotchOptions parse_notch_args(const std::string& args, const std::string& where)
   o.search.max_peaks = a.integer("max", o.search.max_peaks, 0, 256);
   o.width_bins = a.number("width", o.width_bins, 0.5, 64);
   o.refresh_frames = a.integer("refresh", o.refresh_frames, 1, 1000000);
+  o.min_spread = a.number("spread", o.min_spread, 0, 1);
   if (auto t = a.text("at")) {
     for (const std::string& pair : split(*t, ';')) {
       const auto uv = split(pair, ',');
