@@ -2,10 +2,36 @@
 
 #include "multiscope/common/error.h"
 #include "multiscope/db/teach_part.h"
+#include "multiscope/focus/autofocus.h"
+#include "multiscope/focus/target_region.h"
 #include "multiscope/rig/rig_cameras.h"
 #include "multiscope/sim/sim_camera.h"
+#include "multiscope/stage/simulated_stage.h"
 
 namespace multiscope::experiments {
+
+namespace {
+// The views with the part's top focused in the high zoom (autofocus on the
+// stage's z over the part, from the stage origin), through the rig's cameras
+// and their pipelines; the demo measures the part there, and a model taught
+// with the top blurred scores the focused part lower (89 against 96). Where
+// autofocus finds no peak (optics without defocus) the stage stays at the
+// origin. `focused` gets whether autofocus found the top.
+std::vector<cv::Mat> focused_frames(const rig::RigConfig& rig, const sim::MicroscopeSimulator& simulator,
+                                    const std::vector<geometry::ViewGeometry>& views, const sim::PlacedPart& ic,
+                                    bool& focused) {
+  stage::SimulatedStage st(rig.stage);
+  camera::CameraSet cams = rig::open_rig_cameras(rig, sim::camera_sources(
+                                                          simulator, [&st] { return st.position(); }, 0));
+  focus::FocusIO io;
+  io.cameras = &cams;
+  io.stage = &st;
+  io.wait = [&st](double dt) { st.advance(dt); };
+  const cv::Size2d body_um(ic.spec.length_um, ic.spec.width_um);
+  focused = focus::autofocus(io, focus::target_regions(views, {ic.x_um, ic.y_um}, ic.angle_deg, body_um)).succeeded;
+  return cams.capture().filtered;
+}
+}  // namespace
 
 bool ensure_demo_part(db::PartsDb& db, const rig::RigConfig& rig, const sim::MicroscopeSimulator& simulator) {
   if (db.contains(kDemoPartName)) return false;
@@ -19,12 +45,10 @@ bool ensure_demo_part(db::PartsDb& db, const rig::RigConfig& rig, const sim::Mic
   if (size_t(simulator.camera_count()) != rig.cameras.size())
     throw InputError("demo part: the rig " + rig.name + " has " + std::to_string(rig.cameras.size()) +
                      " cameras, the simulator " + std::to_string(simulator.camera_count()));
-  // Frame 0 at the stage origin, through the rig's cameras and their pipelines.
-  camera::CameraSet cams = rig::open_rig_cameras(rig, sim::camera_sources(
-                                                          simulator, [] { return stage::StagePosition{}; }, 0));
-  const std::vector<cv::Mat> frames = cams.capture().filtered;
   std::vector<geometry::ViewGeometry> views;
   for (const auto& c : rig.cameras) views.push_back(c.geometry);
+  bool focused = false;
+  const std::vector<cv::Mat> frames = focused_frames(rig, simulator, views, *ic, focused);
   // The whole outline, leads included: they are the part's most distinctive
   // edges. RotatedRect turns clockwise; the scene's angles counter-clockwise.
   const sim::PartSpec& s = ic->spec;
@@ -36,7 +60,8 @@ bool ensure_demo_part(db::PartsDb& db, const rig::RigConfig& rig, const sim::Mic
   part.description = "the demo's IC (simulator, " + rig.name + " rig)";
   part.size_um = {s.length_um, s.width_um};
   part.grasp_um = cv::Point2d(0, 0);  // across the body's middle, between the leads
-  part.notes = "taught automatically on a fresh set-up from a render at the stage origin";
+  part.notes = std::string("taught automatically on a fresh set-up from a render at the stage origin") +
+               (focused ? ", its top focused in the high zoom" : "");
   return db.add_if_missing(part, db::teach_from_region_um(kDemoPartName, frames, views, region_um, part.size_um));
 }
 

@@ -11,7 +11,8 @@ namespace multiscope::experiments {
 inline constexpr const char* kDemoPartName = "IC";
 
 // When the database has no part IC: renders the simulator's views at the
-// stage origin, runs them through the rig's camera pipelines, and teaches
+// stage origin with the part's top focused in the high zoom (autofocus on the
+// stage's z), runs them through the rig's camera pipelines, and teaches
 // the scene's first part named IC (its body and leads) through the rig's
 // geometry. True when it added the part. InputError when the scene has no
 // IC or the rig and simulator disagree on the number of cameras.

@@ -120,7 +120,8 @@ TEST_F(DemoCli, FocusesTheCentredIcOnTheRealisticRig) {
   EXPECT_LE(f["frames"].get<int>(), 20);
   EXPECT_NEAR(f["z_um"].get<double>(), 300, 5);  // the IC's top, 300 um above the plate
   EXPECT_GT(f["high_score_before"].get<double>(), 0);
-  EXPECT_GT(f["high_score_after"].get<double>(), 0);
+  // Issue 14: after selective FOV and focus the IC scores >= 95 in the high zoom.
+  EXPECT_GE(f["high_score_after"].get<double>(), 95);
 }
 
 TEST_F(DemoCli, BadInputIsOneLineAndExit2) {
