@@ -180,5 +180,19 @@ TEST(NotchReuse, RefreshArgument) {
   EXPECT_THROW(NotchFilter{o}, InputError);
 }
 
+TEST(NotchReuse, SpreadArgument) {
+  EXPECT_EQ(parse_notch_args("auto,spread=0").min_spread, 0.0);
+  EXPECT_EQ(parse_notch_args("auto,spread=0.8").min_spread, 0.8);
+  EXPECT_EQ(parse_notch_args("auto").min_spread, NotchOptions{}.min_spread);
+  for (const char* bad : {"notch:auto,spread=-0.1", "notch:auto,spread=1.5", "notch:at=3,4,spread=0.5"}) {
+    try {
+      Pipeline::parse(bad);
+      ADD_FAILURE() << bad << " parsed";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("spread"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace multiscope::filter
