@@ -196,11 +196,12 @@ TEST(Notch, AutoLeavesPeriodicDetailOfOnePatchAlone) {
     d.convertTo(d, CV_32F);
     return std::sqrt(cv::mean(d.mul(d))[0]);
   };
-  NotchOptions all;
+  NotchOptions all, spread;
   all.min_spread = 0;
+  spread.min_spread = 0.6;  // as the realistic rig's views set it
   std::vector<SpectralPeak> peaks_all, peaks;
   const double rms_all = patch_rms(NotchFilter(all).apply(noisy, &peaks_all));
-  const double rms = patch_rms(NotchFilter().apply(noisy, &peaks));
+  const double rms = patch_rms(NotchFilter(spread).apply(noisy, &peaks));
   std::cout << "[ figures  ] notch:auto on a striped patch: " << peaks_all.size() << " peaks, patch rms error "
             << rms_all << "; peaks spread over the frame only: " << peaks.size() << ", " << rms << "\n";
   // The stripes' odd harmonics, (80 k, 0) bins: found, but left alone.

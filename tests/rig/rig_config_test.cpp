@@ -29,8 +29,8 @@ TEST(RigConfig, PaperPresetHasThePapersViews) {
   EXPECT_EQ(rig.reference_camera(), 2);
   EXPECT_EQ(rig.cameras[1].pipeline, "");
   // The realistic rig carries the paper's black and white references.
-  EXPECT_EQ(rig_preset("realistic").cameras[1].pipeline, "levels:black=30,white=150|notch:auto|open:3");
-  EXPECT_EQ(rig_preset("realistic").cameras[2].pipeline, "levels:black=30,white=110|notch:auto|open:3");
+  EXPECT_EQ(rig_preset("realistic").cameras[1].pipeline, "levels:black=30,white=150|notch:auto,spread=0.6|open:3");
+  EXPECT_EQ(rig_preset("realistic").cameras[2].pipeline, "levels:black=30,white=110|notch:auto,spread=0.6|open:3");
   EXPECT_DOUBLE_EQ(rig.stage.x_max_um - rig.stage.x_min_um, 5000);
   EXPECT_DOUBLE_EQ(rig.stage.max_speed_um_s, 1000);
 }

@@ -32,11 +32,13 @@ struct NotchOptions {
   // A peak that appears is found within refresh_frames frames. 1 = search
   // every frame.
   int refresh_frames = 10;
-  // automatic: a found peak is notched only when its power lies over the
-  // whole frame as a camera's grating does (peak_spread.h, at least this
-  // spread); an object's own periodic detail in focus (an IC's leads) is
-  // confined to the object and stays. 0 = notch every peak found.
-  double min_spread = 0.6;
+  // automatic: with a bound (spread=, e.g. 0.6), a found peak is notched only
+  // when its power lies over the whole frame as a camera's grating does
+  // (peak_spread.h); an object's own periodic detail in focus (an IC's leads)
+  // is confined to the object and stays. 0 (the default) notches every peak
+  // found: fringes whose phase drifts over the frame (scikit-image's cell)
+  // would not pass the phase-coherent check, though they are noise.
+  double min_spread = 0;
   cv::Mat mask;  // mask: 8-bit, the image size, centred (DC at (W/2, H/2)), 0 = remove, 255 = keep
 };
 

@@ -238,8 +238,9 @@ RigConfig rig_preset(const std::string& name) {
     // The paper rig's cameras are ideal and alike: nothing to correct. The
     // realistic rig's differ in brightness as the paper's did (its optics
     // are set so that the paper's references fit) and add periodic and
-    // sensor noise, which the notch and the opening remove.
-    cc.pipeline = name == "paper" ? "" : std::string(c.pipeline) + "|notch:auto|open:3";
+    // sensor noise, which the notch and the opening remove. The notch leaves
+    // the parts' own periodic detail (leads in focus) alone: spread=.
+    cc.pipeline = name == "paper" ? "" : std::string(c.pipeline) + "|notch:auto,spread=0.6|open:3";
     rig.cameras.push_back(cc);
   }
   return rig;
