@@ -61,7 +61,7 @@ export function summarise(o, { samples, clients, tasks, errors, nodes, log }) {
   const processes = {};
   for (const name of [...nodes, 'browser']) processes[name] = processReport(name, measured);
   const report = {
-    minutes: o.minutes, clients_count: o.clients, fps: o.fps, rig: o.rig, warm_up_s: o.warmUp_s, task_every_s: o.taskEvery_s,
+    minutes: o.minutes, report_only: o.reportOnly, clients_count: o.clients, fps: o.fps, rig: o.rig, warm_up_s: o.warmUp_s, task_every_s: o.taskEvery_s,
     processes,
     clients: clients.map((c) => clientReport(c, o.warmUp_s)),
     tasks: { run: tasks.length, succeeded: tasks.filter((t) => t.state === 'succeeded').length, list: tasks },
@@ -84,6 +84,8 @@ export function printSummary(r) {
   lines.push(`  tasks: ${r.tasks.succeeded}/${r.tasks.run} succeeded; errors: ${r.errors.length}`);
   for (const e of r.errors.slice(0, 10)) lines.push(`    ${e.client === undefined ? '' : `client ${e.client}: `}${e.what}`);
   for (const c of r.checks) lines.push(`  ${c.passed ? 'ok  ' : 'FAIL'} ${c.name}: ${c.value} (bound ${c.bound})`);
-  lines.push(r.passed ? 'soak: passed' : 'soak: FAILED');
+  const missed = r.checks.filter((c) => !c.passed).length;
+  if (r.report_only) lines.push(`soak: a report, no bounds enforced (${missed} of ${r.checks.length} checks missed)`);
+  else lines.push(r.passed ? 'soak: passed' : 'soak: FAILED');
   process.stdout.write(lines.join('\n') + '\n');
 }
