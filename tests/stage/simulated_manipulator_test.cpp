@@ -110,9 +110,9 @@ TEST(SimulatedManipulator, StopHaltsArmAndJawsAndABadJawCommandIsRefused) {
   m.advance(0.5);
   EXPECT_DOUBLE_EQ(m.jaw_width_um(), w);
 
-  const JawResult wide = m.set_jaws(jaws_to(900)).get();
+  const JawResult wide = m.set_jaws(jaws_to(1200)).get();
   EXPECT_EQ(wide.status, MoveStatus::refused);
-  EXPECT_NE(wide.reason.find("jaw width 900 um is outside [0, 600] um"), std::string::npos) << wide.reason;
+  EXPECT_NE(wide.reason.find("jaw width 1200 um is outside [0, 1000] um"), std::string::npos) << wide.reason;
   EXPECT_EQ(m.set_jaws(jaws_to(std::nan(""))).get().status, MoveStatus::refused);
   EXPECT_EQ(m.set_jaws(jaws_to(100, 9000)).get().status, MoveStatus::refused);
 }
@@ -125,6 +125,51 @@ TEST(SimulatedManipulator, ANewJawCommandSupersedesTheLast) {
   ASSERT_TRUE(is_ready(first));
   EXPECT_EQ(first.get().status, MoveStatus::stopped);
   EXPECT_DOUBLE_EQ(run_until_ready(m, second).width_um, 600);
+}
+
+WristRequest wrist_to(double angle_deg, double speed_deg_s = 0) {
+  WristRequest r;
+  r.angle_deg = angle_deg;
+  r.speed_deg_s = speed_deg_s;
+  return r;
+}
+
+TEST(SimulatedManipulator, TheWristTurnsAtItsSpeedAndABadTurnIsRefused) {
+  SimulatedManipulator m;
+  auto f = m.turn_wrist(wrist_to(-45, 30));
+  m.advance(0.5);
+  EXPECT_TRUE(m.wrist_moving());
+  EXPECT_NEAR(m.wrist_angle_deg(), -15, 1e-9);
+  const WristResult r = run_until_ready(m, f);
+  EXPECT_EQ(r.status, MoveStatus::done) << r.reason;
+  EXPECT_DOUBLE_EQ(r.angle_deg, -45);
+  EXPECT_NEAR(r.duration_s, 1.5, 0.002);
+
+  const WristResult far = m.turn_wrist(wrist_to(270)).get();
+  EXPECT_EQ(far.status, MoveStatus::refused);
+  EXPECT_NE(far.reason.find("wrist angle 270 deg is outside [-200, 200] deg"), std::string::npos) << far.reason;
+  const WristResult fast = m.turn_wrist(wrist_to(10, 500)).get();
+  EXPECT_NE(fast.reason.find("above the limit 90 deg/s"), std::string::npos) << fast.reason;
+  EXPECT_EQ(m.turn_wrist(wrist_to(std::nan(""))).get().status, MoveStatus::refused);
+  EXPECT_DOUBLE_EQ(m.wrist_angle_deg(), -45);  // nothing refused moved it
+}
+
+TEST(SimulatedManipulator, StopHaltsTheWristAndANewTurnSupersedesTheLast) {
+  SimulatedManipulator m;
+  auto first = m.turn_wrist(wrist_to(90, 45));
+  m.advance(0.2);
+  auto second = m.turn_wrist(wrist_to(-30, 45));
+  ASSERT_TRUE(is_ready(first));
+  EXPECT_EQ(first.get().status, MoveStatus::stopped);
+  m.advance(0.2);
+  m.stop("dead-man released");
+  ASSERT_TRUE(is_ready(second));
+  const WristResult s = second.get();
+  EXPECT_EQ(s.status, MoveStatus::stopped);
+  EXPECT_EQ(s.reason, "dead-man released");
+  EXPECT_NEAR(s.angle_deg, 0, 1e-9);  // +9 deg, then back 9 deg at 45 deg/s
+  m.advance(1.0);
+  EXPECT_NEAR(m.wrist_angle_deg(), 0, 1e-9);
 }
 
 }  // namespace
