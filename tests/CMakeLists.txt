@@ -61,6 +61,7 @@ multiscope_test(test_sim
   sim/truth_test.cpp
   sim/sim_camera_test.cpp
   sim/depth_test.cpp
+  sim/gripping_test.cpp
   LINK multiscope::sim opencv_imgproc
 )
 multiscope_test(test_rig rig/rig_config_test.cpp rig/calibration_test.cpp rig/calibration_sim_test.cpp

@@ -9,6 +9,7 @@ add_library(multiscope_sim
   plate.cpp
   sensor.cpp
   truth.cpp
+  gripping.cpp
   microscope.cpp
   sim_camera.cpp
 )

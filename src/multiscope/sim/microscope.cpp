@@ -21,8 +21,11 @@ struct MicroscopeSimulator::Impl {
   std::shared_ptr<const std::vector<SensorModel>> sensors;
   std::vector<ObjectShape> parts;
   std::optional<ObjectShape> gripper;
+  std::vector<ObjectShape> sites;
 
   void set_objects() {
+    sites.clear();
+    for (const Site& t : scene.sites) sites.push_back(site_shape(t));
     parts.clear();
     for (const PlacedPart& p : scene.parts) parts.push_back(part_shape(p.spec));
     gripper.reset();
@@ -79,6 +82,12 @@ cv::Mat MicroscopeSimulator::render_ideal(int camera, cv::Point3d stage_um, bool
     return blur;
   };
   const cv::Matx23d& px_from_um = cam.truth.px_from_um;
+  for (size_t i = 0; i < s.sites.size(); ++i) {  // printed on the plate: its height, its blur
+    const Site& t = s.scene.sites[i];
+    const cv::Matx23d m =
+        compose(px_from_um, world_from_local({t.x_um + stage_um.x, t.y_um + stage_um.y}, t.angle_deg));
+    draw_object(s.sites[i], m, surface_blur(s.sites[i], plate_z_um), image, raster);
+  }
   for (size_t i = 0; i < s.parts.size(); ++i) {
     const PlacedPart& p = s.scene.parts[i];
     const cv::Matx23d m =

@@ -49,6 +49,17 @@ void validate(const Scene& scene) {
           "tip_width_um must be positive and at most jaw_width_um");
     check(finite(g.z_um), "gripper", "z_um must be finite");
   }
+  for (size_t i = 0; i < scene.sites.size(); ++i) {
+    const Site& t = scene.sites[i];
+    const std::string who = "site " + std::to_string(i) + " ('" + t.name + "')";
+    check(!t.name.empty(), who, "needs a name");
+    for (size_t k = 0; k < i; ++k) check(scene.sites[k].name != t.name, who, "name used twice");
+    check(finite(t.x_um) && finite(t.y_um) && finite(t.angle_deg), who, "pose must be finite");
+    check(positive(t.length_um) && positive(t.width_um) && t.length_um <= 1e5 && t.width_um <= 1e5, who,
+          "length_um and width_um must be in (0, 100 mm]");
+    check(positive(t.line_um) && 2 * t.line_um < std::min(t.length_um, t.width_um), who,
+          "line_um must be positive and under half the site's width");
+  }
   const Plate& pl = scene.plate;
   check(finite(pl.grey), "plate", "grey must be finite");
   check(finite(pl.contrast_grey) && pl.contrast_grey >= 0, "plate", "contrast_grey must be >= 0");

@@ -57,6 +57,19 @@ struct Gripper {
   double z_um = 150;
 };
 
+// A target site printed on the plate (it moves with the stage): a socket's
+// outline, a thin dark frame whose inside is the footprint the part fills
+// (length x width, leads included), or a marked spot, a cross length_um
+// long. Parts are placed on it at (x_um, y_um, angle_deg), plate coordinates.
+struct Site {
+  std::string name = "S1";
+  double x_um = 0, y_um = 0;
+  double angle_deg = 0;
+  double length_um = 1300, width_um = 800;  // the default IC with its leads, and 20 um to spare each side
+  double line_um = 30;                      // the printed line's width
+  bool socket = true;                       // false: a marked spot
+};
+
 // The stage plate: a band-limited random texture with detail at every zoom
 // (octaves of 4, 16 and 64 um features), of lower contrast than the parts.
 struct Plate {
@@ -70,6 +83,7 @@ struct Plate {
 struct Scene {
   std::vector<PlacedPart> parts;
   std::optional<Gripper> gripper;
+  std::vector<Site> sites;  // printed on the plate, under the parts
   Plate plate;
   uint64_t seed = 1;  // plate texture and sensor noise
 };

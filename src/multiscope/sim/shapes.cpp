@@ -17,6 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 // the plate's mean is 150.
 constexpr float kLead = 215, kRim = 95, kTop = 45, kMarking = 165, kDimple = 70;
 constexpr float kJaw = 70, kJawHighlight = 120;
+constexpr float kPrint = 80;  // a site's printed line, darker than the plate's texture
 
 Polygon rect(double x0, double y0, double x1, double y1) { return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}; }
 
@@ -130,6 +131,23 @@ ObjectShape gripper_shape(const Gripper& g) {
                                   at(-L, 0.35 * width_at(-L))});
   }
   shape.layers = {std::move(jaws), std::move(highlight)};
+  return shape;
+}
+
+ObjectShape site_shape(const Site& t) {
+  ObjectShape shape;
+  shape.surfaces.push_back({"print", 0.0});
+  shape.size_um = {t.length_um, t.width_um};
+  const double hl = t.length_um / 2, hw = t.width_um / 2, w = t.line_um;
+  Layer print{kPrint, {}};
+  if (t.socket) {  // the inside is the footprint; the line lies outside it
+    print.polygons = {rect(-hl - w, -hw - w, hl + w, -hw), rect(-hl - w, hw, hl + w, hw + w),
+                      rect(-hl - w, -hw, -hl, hw), rect(hl, -hw, hl + w, hw)};
+  } else {  // a cross: one bar along, two half-bars across (the layer's polygons are disjoint)
+    print.polygons = {rect(-hl, -w / 2, hl, w / 2), rect(-w / 2, -hl, w / 2, -w / 2), rect(-w / 2, w / 2, w / 2, hl)};
+  }
+  shape.silhouette = print.polygons;
+  shape.layers.push_back(std::move(print));
   return shape;
 }
 

@@ -40,6 +40,8 @@ struct ObjectShape {
 // The marking and the body shade come from spec.seed.
 ObjectShape part_shape(const PartSpec& spec);
 ObjectShape gripper_shape(const Gripper& gripper);
+// A site's print: a frame around its footprint (socket) or a cross (spot), flat on the plate.
+ObjectShape site_shape(const Site& site);
 
 // Local um -> world um for an object at `position_um`, turned by angle_deg
 // counter-clockwise on screen (y down).

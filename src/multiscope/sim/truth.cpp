@@ -175,6 +175,15 @@ FrameTruth frame_truth(const OpticsPreset& optics, const Scene& scene, cv::Point
     o.surfaces = surfaces_truth(optics, shape, g.z_um, t.plate_z_um);
     t.objects.push_back(std::move(o));
   }
+  for (size_t i = 0; i < scene.sites.size(); ++i) {
+    const Site& s = scene.sites[i];
+    const cv::Point2d plate(s.x_um, s.y_um);
+    const ObjectShape shape = site_shape(s);
+    ObjectTruth o = object_truth(views, shape, plate + t.stage_um, s.angle_deg);
+    o.kind = "site", o.name = s.name, o.index = int(i), o.plate_um = plate;
+    o.surfaces = surfaces_truth(optics, shape, t.plate_z_um, t.plate_z_um);
+    t.objects.push_back(std::move(o));
+  }
   return t;
 }
 

@@ -39,9 +39,9 @@ struct SurfaceTruth {
 };
 
 struct ObjectTruth {
-  std::string kind;              // "part" or "gripper"
-  std::string name;              // the part's spec name, or "gripper"
-  int index = 0;                 // position in Scene::parts (0 for the gripper)
+  std::string kind;              // "part", "gripper" or "site"
+  std::string name;              // the part's spec name, "gripper", or the site's name
+  int index = 0;                 // position in Scene::parts or Scene::sites (0 for the gripper)
   cv::Point2d plate_um;          // parts: pose on the plate; gripper: = world_um
   cv::Point2d world_um;          // plate_um + stage for parts
   double angle_deg = 0;          // world
@@ -62,7 +62,7 @@ struct FrameTruth {
   // of field (infinite: no defocus). A surface on the plate h um above it is
   // in focus in view v with the stage's z at h - focus_z_um[v].
   std::vector<double> focus_z_um, depth_of_field_um;
-  std::vector<ObjectTruth> objects;  // parts in scene order, then the gripper
+  std::vector<ObjectTruth> objects;  // parts in scene order, then the gripper, then the sites
 };
 
 // The truth of a scene seen through these optics with the stage at stage_um (x, y, z).
