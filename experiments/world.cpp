@@ -6,6 +6,7 @@
 #include "multiscope/common/error.h"
 #include "multiscope/rig/calibration.h"
 #include "multiscope/rig/rig_cameras.h"
+#include "multiscope/sim/shapes.h"
 #include "multiscope/sim/sim_camera.h"
 #include "multiscope/track/teach.h"
 
@@ -155,6 +156,32 @@ track::TargetModel teach_gripper(const ExperimentRig& rig, const sim::Gripper& g
   for (size_t v = 0; v < rig.views.size(); ++v)
     m.center_offset_px[v] += rig.views[v].to_px(tip) - rig.views[v].to_px(c);
   return m;
+}
+
+std::vector<track::TargetModel> teach_jaws(const ExperimentRig& rig, const sim::Gripper& g) {
+  std::vector<cv::Point2d> plate_um;  // the plate averaged out of the bands, as for teach_gripper
+  for (const double sx : {-400.0, 0.0, 400.0})
+    for (const double sy : {-400.0, 0.0, 400.0}) plate_um.emplace_back(sx, sy);
+  const std::vector<cv::Mat> frames = mean_frames(rig, simulator_with(rig, {}, g), plate_um, 1u << 26);
+  // The tip's end is what places a jaw along its length (its sides only across it), so the model reaches
+  // further past the tip than it does along the jaw's sides.
+  const double back_um = 400, band_um = 60, front_um = 150, span = g.jaw_width_um + 2 * band_um;
+  const cv::Matx23d world = sim::world_from_local({g.x_um, g.y_um}, g.angle_deg);
+  std::vector<track::TargetModel> jaws;
+  for (const double side : {1.0, -1.0}) {
+    // In the gripper's frame: the jaw runs back from x = 0, its inner face at y = side * opening / 2.
+    const cv::Point2d corner_local(0, side * g.opening_um / 2);
+    const cv::Point2d centre_local((front_um - back_um) / 2, side * (g.opening_um / 2 + g.jaw_width_um / 2));
+    const cv::Point2d corner = sim::apply(world, corner_local), c = sim::apply(world, centre_local);
+    const cv::RotatedRect region(cv::Point2f(float(c.x), float(c.y)), cv::Size2f(float(back_um + front_um), float(span)),
+                                 float(-g.angle_deg));
+    track::TargetModel m =
+        track::teach_target(side > 0 ? "jaw+y" : "jaw-y", frames, rig.views, region, {back_um + front_um, span}, 12);
+    for (size_t v = 0; v < rig.views.size(); ++v)
+      m.center_offset_px[v] += rig.views[v].to_px(corner) - rig.views[v].to_px(c);
+    jaws.push_back(std::move(m));
+  }
+  return jaws;
 }
 
 }  // namespace multiscope::experiments

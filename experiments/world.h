@@ -79,6 +79,11 @@ track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spe
 // there); its point is the midpoint between the tips.
 track::TargetModel teach_gripper(const ExperimentRig& rig, const sim::Gripper& gripper);
 
+// Teaches the two jaws as targets of their own (track/gripper_path.h): each
+// the last 600 um of one jaw with a thin band of plate around it, its point
+// the inner corner of its tip. [0] is the jaw on the gripper's +y side.
+std::vector<track::TargetModel> teach_jaws(const ExperimentRig& rig, const sim::Gripper& gripper);
+
 // The part's outline (body and leads) as a world-um rotated rectangle.
 cv::RotatedRect part_region_um(const sim::PartSpec& spec, cv::Point2d center_um, double angle_deg);
 

@@ -89,7 +89,7 @@ if(TARGET test_stage)
   target_compile_definitions(test_stage PRIVATE MULTISCOPE_STAGE_EMULATOR="$<TARGET_FILE:stage-emulator>")
   add_dependencies(test_stage stage-emulator)
 endif()
-multiscope_test(test_track track/multi_view_tracker_test.cpp track/sequence_tracker_test.cpp LINK multiscope::track multiscope::rig multiscope::sim THREADED)
+multiscope_test(test_track track/multi_view_tracker_test.cpp track/sequence_tracker_test.cpp track/gripper_path_test.cpp LINK multiscope::track multiscope::rig multiscope::sim THREADED)
 # Recordings: OME-TIFF through libtiff, events, replay; read back by tifffile
 # (Debian's python3-tifffile) too, with a python3 that has it.
 set(MULTISCOPE_TIFFFILE_PYTHON "" CACHE FILEPATH "A python3 that imports tifffile (found when empty)")
@@ -178,7 +178,8 @@ multiscope_test(test_nodes_faults nodes/fault_test.cpp LINK multiscope::nodes Pk
   PROPERTIES RUN_SERIAL TRUE)
 
 # The paper's experiments (experiments/), at full size, and their CLI.
-multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp LINK multiscope::experiments)
+multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp
+  experiments/gripper_path_sim_test.cpp LINK multiscope::experiments)
 multiscope_test(test_experiment_cli experiments/cli_experiment_test.cpp)
 
 # The parts database (SQLite) and its CLI.
