@@ -173,8 +173,8 @@ std::vector<track::TargetModel> teach_jaws(const ExperimentRig& rig, const sim::
     const cv::Point2d corner_local(0, side * g.opening_um / 2);
     const cv::Point2d centre_local((front_um - back_um) / 2, side * (g.opening_um / 2 + g.jaw_width_um / 2));
     const cv::Point2d corner = sim::apply(world, corner_local), c = sim::apply(world, centre_local);
-    const cv::RotatedRect region(cv::Point2f(float(c.x), float(c.y)), cv::Size2f(float(back_um + front_um), float(span)),
-                                 float(-g.angle_deg));
+    const cv::RotatedRect region(cv::Point2f(float(c.x), float(c.y)),
+                                 cv::Size2f(float(back_um + front_um), float(span)), float(-g.angle_deg));
     track::TargetModel m =
         track::teach_target(side > 0 ? "jaw+y" : "jaw-y", frames, rig.views, region, {back_um + front_um, span}, 12);
     for (size_t v = 0; v < rig.views.size(); ++v)

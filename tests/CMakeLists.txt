@@ -121,6 +121,7 @@ multiscope_test(test_focus
   focus/autofocus_test.cpp
   focus/keeper_test.cpp
   focus/depth_from_focus_test.cpp
+  focus/gripper_height_test.cpp
   LINK multiscope::focus multiscope::rig multiscope::sim opencv_imgproc
 )
 # The measures again on the portable loops, as an x86-64 without AVX2 runs them.

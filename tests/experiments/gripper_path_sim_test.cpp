@@ -40,7 +40,8 @@ PathErrors follow_gripper(const std::string& rig_name) {
   };
   sim::Gripper now = g;
   camera::CameraSet cameras = rig::open_rig_cameras(
-      rig.rig, sim::camera_sources([&] { return simulator_with(rig, {}, now); }, [] { return stage::StagePosition{}; }));
+      rig.rig,
+      sim::camera_sources([&] { return simulator_with(rig, {}, now); }, [] { return stage::StagePosition{}; }));
   track::GripperPathEstimator path;
   PathErrors err;
   for (int i = 0; i < 45; ++i) {
@@ -55,8 +56,8 @@ PathErrors follow_gripper(const std::string& rig_name) {
     err.angle_deg = std::max(err.angle_deg, std::abs(e.angle_deg - now.angle_deg));
     if (i >= 10) {  // once the filters have the motion: half a frame ahead
       const sim::Gripper mid = gripper_at(t + 0.5 / 30);
-      err.predicted_um = std::max(err.predicted_um, cv::norm(path.predict(t + 0.5 / 30).tip_um -
-                                                             cv::Point2d(mid.x_um, mid.y_um)));
+      err.predicted_um =
+          std::max(err.predicted_um, cv::norm(path.predict(t + 0.5 / 30).tip_um - cv::Point2d(mid.x_um, mid.y_um)));
     }
   }
   std::cout << "[ figures  ] gripper path " << rig_name << ": " << err.frames_tracked << "/45 frames, tip max "

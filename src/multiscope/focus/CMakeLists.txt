@@ -6,6 +6,7 @@ add_library(multiscope_focus
   autofocus.cpp
   focus_keeper.cpp
   depth_from_focus.cpp
+  gripper_height.cpp
 )
 add_library(multiscope::focus ALIAS multiscope_focus)
 target_link_libraries(multiscope_focus PUBLIC multiscope::camera multiscope::stage multiscope::track opencv_core

@@ -172,8 +172,8 @@ std::vector<GripEvent> GrippingWorld::update(const Gripper& moved, cv::Point3d s
   const bool below = g.z_um < plate_z;
   if (below) g.z_um = plate_z;  // the plate stops the jaws
   if (below && !on_plate_)
-    events.push_back({GripEventKind::hit_plate, -1, "the jaws were driven " + std::to_string(plate_z - moved.z_um) +
-                                                        " um into the plate"});
+    events.push_back({GripEventKind::hit_plate, -1,
+                      "the jaws were driven " + std::to_string(plate_z - moved.z_um) + " um into the plate"});
   on_plate_ = below;
   stage_um_ = stage_um;
   if (hold_) {

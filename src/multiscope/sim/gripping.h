@@ -33,13 +33,13 @@ struct GripperMount {
 };
 
 struct GripRules {
-  double jaw_thickness_um = 250;       // the jaws' height, up from their underside
-  double min_engagement_um = 60;       // of the side the jaws must cover to hold it (less: it slips)
-  double min_overlap_um = 200;         // of the part's length between the jaws (along them)
-  double square_tolerance_deg = 8;     // held askew by more than this, it slips out too
-  double release_margin_um = 5;        // jaws this much wider than the part: it is let go
-  double push_clearance_um = 20;       // how far past the jaw a pushed part ends
-  double push_turn_deg = 4;            // and how much a push turns it
+  double jaw_thickness_um = 250;    // the jaws' height, up from their underside
+  double min_engagement_um = 60;    // of the side the jaws must cover to hold it (less: it slips)
+  double min_overlap_um = 200;      // of the part's length between the jaws (along them)
+  double square_tolerance_deg = 8;  // held askew by more than this, it slips out too
+  double release_margin_um = 5;     // jaws this much wider than the part: it is let go
+  double push_clearance_um = 20;    // how far past the jaw a pushed part ends
+  double push_turn_deg = 4;         // and how much a push turns it
 };
 
 enum class GripEventKind { grasped, released, pushed, slipped, hit_plate };
@@ -74,17 +74,17 @@ class GrippingWorld {
  private:
   struct Hold {
     int part = -1;
-    cv::Point2d offset_um;     // the part's centre in the gripper's frame
-    double turn_deg = 0;       // its angle less the gripper's
-    double drop_um = 0;        // the jaws' underside less the part's base
-    double width_um = 0;       // the width the jaws closed on
-    bool insecure = false;     // askew or barely engaged: it slips out when lifted
+    cv::Point2d offset_um;  // the part's centre in the gripper's frame
+    double turn_deg = 0;    // its angle less the gripper's
+    double drop_um = 0;     // the jaws' underside less the part's base
+    double width_um = 0;    // the width the jaws closed on
+    bool insecure = false;  // askew or barely engaged: it slips out when lifted
   };
   struct Between {
     int part = -1;
-    double width_um = 0;  // where closing jaws meet it
-    double turn_deg = 0;  // the part's angle less the gripper's, in (-90, 90]
-    bool shallow = false; // the jaws cover less of its side than they need to hold it
+    double width_um = 0;   // where closing jaws meet it
+    double turn_deg = 0;   // the part's angle less the gripper's, in (-90, 90]
+    bool shallow = false;  // the jaws cover less of its side than they need to hold it
   };
   std::optional<Between> between(const Gripper& g, cv::Point3d stage_um) const;
   void carry(const Gripper& g, cv::Point3d stage_um, std::vector<GripEvent>& events);

@@ -26,10 +26,10 @@ struct GripperEstimate {
   double t_s = 0;
   bool tracked = false;  // measured this frame (at least one jaw); false: predicted
   int jaws_seen = 0;
-  cv::Point2d tip_um;     // world, the midpoint between the jaws' tips
-  double angle_deg = 0;   // the jaws' direction, world, counter-clockwise on screen
+  cv::Point2d tip_um;    // world, the midpoint between the jaws' tips
+  double angle_deg = 0;  // the jaws' direction, world, counter-clockwise on screen
   double opening_um = NAN;
-  double z_um = NAN;      // the jaws' underside, world (NaN: no height given)
+  double z_um = NAN;  // the jaws' underside, world (NaN: no height given)
   cv::Point3d velocity_um_s;
   double opening_rate_um_s = 0;
 };
