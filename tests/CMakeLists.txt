@@ -113,7 +113,7 @@ multiscope_test(test_track_cli track/cli_track_test.cpp LINK multiscope::db open
 multiscope_test(test_record_cli record/cli_record_test.cpp record/node_record_test.cpp LINK multiscope::nodes)
 # A simulated run recorded while tracked, replayed through the same tracker.
 multiscope_test(test_replay record/replay_tracking_test.cpp LINK multiscope::experiments)
-multiscope_test(test_control control/selective_fov_test.cpp LINK multiscope::control multiscope::sim)
+multiscope_test(test_control control/selective_fov_test.cpp control/assembly_plan_test.cpp LINK multiscope::control multiscope::sim)
 # Focus: measures, peak fits, autofocus on the simulated stage, keeping focus, depth from focus.
 multiscope_test(test_focus
   focus/measures_test.cpp

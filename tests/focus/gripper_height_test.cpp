@@ -29,14 +29,13 @@ struct ArmRig {
 
   explicit ArmRig(double start_arm_z_um)
       : arm(stage::SimulatedManipulator::default_travel(), {}, {}, {0, 0, start_arm_z_um}),
-        cameras(rig::open_rig_cameras(
-            rig::rig_preset("realistic"),
-            sim::camera_sources(
-                [this] {
-                  const sim::Gripper g = world.gripper_at(arm.position(), 0, arm.jaw_width_um());
-                  return sim.with_objects({}, g);
-                },
-                [] { return stage::StagePosition{}; }))) {
+        cameras(rig::open_rig_cameras(rig::rig_preset("realistic"), sim::camera_sources(
+                                                                        [this] {
+                                                                          const sim::Gripper g = world.gripper_at(
+                                                                              arm.position(), 0, arm.jaw_width_um());
+                                                                          return sim.with_objects({}, g);
+                                                                        },
+                                                                        [] { return stage::StagePosition{}; }))) {
     io.cameras = &cameras;
     io.stage = &arm;
     io.wait = [this](double dt) { arm.advance(dt); };
