@@ -10,6 +10,8 @@ add_library(multiscope_experiments
   results_json.cpp
   demo.cpp
   demo_part.cpp
+  workcell.cpp
+  assembly_runs.cpp
 )
 add_library(multiscope::experiments ALIAS multiscope_experiments)
 target_include_directories(multiscope_experiments PUBLIC ${PROJECT_SOURCE_DIR})

@@ -164,14 +164,16 @@ std::vector<track::TargetModel> teach_jaws(const ExperimentRig& rig, const sim::
     for (const double sy : {-400.0, 0.0, 400.0}) plate_um.emplace_back(sx, sy);
   const std::vector<cv::Mat> frames = mean_frames(rig, simulator_with(rig, {}, g), plate_um, 1u << 26);
   // The tip's end is what places a jaw along its length (its sides only across it), so the model reaches
-  // further past the tip than it does along the jaw's sides.
-  const double back_um = 400, band_um = 60, front_um = 150, span = g.jaw_width_um + 2 * band_um;
+  // further past the tip than it does along the jaw's sides. It stops at the jaw's inner face: between the
+  // jaws lies what they grip (and, on the way there, parts they pass over), not plate.
+  const double back_um = 400, band_um = 60, front_um = 150;
+  const double span = g.tip_width_um + (g.jaw_width_um - g.tip_width_um) * back_um / g.jaw_length_um + band_um;
   const cv::Matx23d world = sim::world_from_local({g.x_um, g.y_um}, g.angle_deg);
   std::vector<track::TargetModel> jaws;
   for (const double side : {1.0, -1.0}) {
     // In the gripper's frame: the jaw runs back from x = 0, its inner face at y = side * opening / 2.
     const cv::Point2d corner_local(0, side * g.opening_um / 2);
-    const cv::Point2d centre_local((front_um - back_um) / 2, side * (g.opening_um / 2 + g.jaw_width_um / 2));
+    const cv::Point2d centre_local((front_um - back_um) / 2, side * (g.opening_um / 2 + span / 2));
     const cv::Point2d corner = sim::apply(world, corner_local), c = sim::apply(world, centre_local);
     const cv::RotatedRect region(cv::Point2f(float(c.x), float(c.y)),
                                  cv::Size2f(float(back_um + front_um), float(span)), float(-g.angle_deg));

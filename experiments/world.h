@@ -80,7 +80,8 @@ track::TargetModel teach_part(const ExperimentRig& rig, const sim::PartSpec& spe
 track::TargetModel teach_gripper(const ExperimentRig& rig, const sim::Gripper& gripper);
 
 // Teaches the two jaws as targets of their own (track/gripper_path.h): each
-// the last 600 um of one jaw with a thin band of plate around it, its point
+// the last 400 um of one jaw with 150 um of plate past its tip and 60 um
+// along its outer side (none inside: that is where the part is), its point
 // the inner corner of its tip. [0] is the jaw on the gripper's +y side.
 std::vector<track::TargetModel> teach_jaws(const ExperimentRig& rig, const sim::Gripper& gripper);
 

@@ -180,7 +180,7 @@ multiscope_test(test_nodes_faults nodes/fault_test.cpp LINK multiscope::nodes Pk
 
 # The paper's experiments (experiments/), at full size, and their CLI.
 multiscope_test(test_experiments experiments/experiments_test.cpp experiments/demo_part_test.cpp
-  experiments/gripper_path_sim_test.cpp LINK multiscope::experiments)
+  experiments/gripper_path_sim_test.cpp experiments/assembly_test.cpp LINK multiscope::experiments)
 multiscope_test(test_experiment_cli experiments/cli_experiment_test.cpp)
 
 # The parts database (SQLite) and its CLI.

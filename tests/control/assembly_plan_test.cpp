@@ -14,29 +14,30 @@ namespace {
 
 PartFootprint ic(const std::string& name, cv::Point2d at, double angle_deg = 0) {
   PartFootprint p;
-  p.name = name, p.world_um = at, p.angle_deg = angle_deg;
+  p.name = name, p.center_um = at, p.angle_deg = angle_deg;
   return p;
 }
 
 TEST(AssemblyPlan, LegsRunFromAboveThePartToAboveTheGoal) {
   const AssemblyPlan plan = plan_assembly(ic("IC", {0, 0}), {{1500, 400}, 30}, 0, {});
   ASSERT_TRUE(plan.ok) << plan.why;
-  const std::vector<std::string> names = {"approach", "descend", "close", "lift", "travel", "lower", "release", "retract"};
+  const std::vector<std::string> names = {"approach", "descend", "close",   "lift",
+                                          "travel",   "lower",   "release", "retract"};
   ASSERT_EQ(plan.legs.size(), names.size());
   for (size_t i = 0; i < names.size(); ++i) EXPECT_EQ(plan.legs[i].name, names[i]);
   const PlanLeg& approach = plan.legs[0];
-  // The part's centre 650 um behind the tips, the jaws along it, open 100 um past its 600 um body each side.
+  // The part's centre 650 um behind the tips, the jaws along it, open 100 um past its 760 um outline each side.
   EXPECT_NEAR(approach.to.tip_um.x, 650, 1e-9);
   EXPECT_NEAR(approach.to.tip_um.y, 0, 1e-9);
   EXPECT_DOUBLE_EQ(approach.to.wrist_deg, 0);
-  EXPECT_DOUBLE_EQ(approach.to.jaw_width_um, 800);
+  EXPECT_DOUBLE_EQ(approach.to.jaw_width_um, 960);
   // The grip between the leads' top (100) and the top (300); safe: the held part's base 150 um over every top.
   EXPECT_DOUBLE_EQ(plan.legs[1].to.height_um, 200);
   EXPECT_DOUBLE_EQ(approach.to.height_um, 300 + 150 + 200);
   EXPECT_EQ(plan.legs[1].precondition, Precondition::aligned);
   EXPECT_EQ(plan.legs[3].precondition, Precondition::gripped);
   EXPECT_TRUE(std::isnan(plan.legs[1].to.jaw_width_um));  // descending does not move the jaws
-  EXPECT_LT(plan.legs[2].to.jaw_width_um, 600);            // closing aims past the part: the jaws stop on it
+  EXPECT_LT(plan.legs[2].to.jaw_width_um, 600);           // closing aims past the part: the jaws stop on it
   EXPECT_DOUBLE_EQ(plan.grip_width_um, 600);
   // At the goal the wrist is turned to 30 degrees, the tips 650 um ahead of the goal along it.
   const PlanLeg& travel = plan.legs[4];
@@ -57,7 +58,7 @@ TEST(AssemblyPlan, TheWristTurnsToThePartsNearerEnd) {
 }
 
 TEST(AssemblyPlan, ANeighbourInTheJawsWayOrOnTheGoalRefusesThePlan) {
-  // A neighbour 900 um to the side (y 520..1280 with its leads) lies under the open +y jaw (y 400..620).
+  // A neighbour 900 um to the side (y 520..1280 with its leads) lies under the open +y jaw (y 480..700).
   AssemblyPlan p = plan_assembly(ic("IC", {0, 0}), {{3000, 0}, 0}, 0, {ic("IC-2", {-400, 900})});
   EXPECT_FALSE(p.ok);
   EXPECT_EQ(p.why, "part 'IC-2' is in the jaws' way at the grip");

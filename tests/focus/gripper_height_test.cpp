@@ -35,7 +35,9 @@ struct ArmRig {
                                                                               arm.position(), 0, arm.jaw_width_um());
                                                                           return sim.with_objects({}, g);
                                                                         },
-                                                                        [] { return stage::StagePosition{}; }))) {
+                                                                        [] {
+                                                                          return stage::StagePosition{0, 0, 600};
+                                                                        }))) {
     io.cameras = &cameras;
     io.stage = &arm;
     io.wait = [this](double dt) { arm.advance(dt); };
@@ -50,7 +52,8 @@ struct ArmRig {
 
 TEST(GripperHeight, FocusOnTheArmsZGivesTheMountHeight) {
   // The realistic rig's plate is in focus at stage z 0: the high zoom's focal plane is at world z 0, where the
-  // jaws are with the arm at z 1000. The arm starts 300 below to 500 um above that.
+  // jaws are with the arm at z 1000. The stage is at z 600, the plate 600 um below that plane, out of the
+  // jaws' way (the plate stops jaws driven into it). The arm starts 300 below to 500 um above the focus.
   for (const double start_um : {700.0, 1350.0, 1500.0}) {
     ArmRig r(start_um);
     FocusIO arm_io = arm_focus_io(r.io, r.arm);
@@ -60,7 +63,7 @@ TEST(GripperHeight, FocusOnTheArmsZGivesTheMountHeight) {
               << " um (true -1000), " << h.focus.frames << " frames\n";
     EXPECT_NEAR(h.z_origin_um, -1000, 5.0) << start_um;  // autofocus's own goal (docs/focus.md)
     EXPECT_NEAR(r.arm.position().z_um, h.focus.z_um, 0.01);
-    EXPECT_NEAR(jaw_height_above_plate_um(h.z_origin_um, 1150, 0), 150, 5.0);
+    EXPECT_NEAR(jaw_height_above_plate_um(h.z_origin_um, 550, 600), 150, 5.0);
   }
 }
 

@@ -48,7 +48,7 @@ std::optional<double> nearest_within(double a, double step, double near, double 
 }
 
 void validate(const PartFootprint& p) {
-  const bool ok = std::isfinite(p.world_um.x) && std::isfinite(p.world_um.y) && std::isfinite(p.angle_deg) &&
+  const bool ok = std::isfinite(p.center_um.x) && std::isfinite(p.center_um.y) && std::isfinite(p.angle_deg) &&
                   p.outline_um.width > 0 && p.outline_um.height > 0 && p.body_width_um > 0 &&
                   p.body_width_um <= p.outline_um.height && p.lead_top_um >= 0 && p.top_um > p.lead_top_um;
   if (!ok)
@@ -86,7 +86,7 @@ std::string to_string(Precondition p) {
 
 std::vector<cv::Point2d> part_outline(const PartFootprint& p) {
   const double hl = p.outline_um.width / 2, hw = p.outline_um.height / 2;
-  return box(p.world_um, p.angle_deg, -hl, -hw, hl, hw);
+  return box(p.center_um, p.angle_deg, -hl, -hw, hl, hw);
 }
 
 std::vector<std::vector<cv::Point2d>> jaw_footprints(cv::Point2d tip, double wrist_deg, double opening_um,
@@ -100,7 +100,7 @@ AssemblyPlan plan_assembly(const PartFootprint& part, const AssemblyGoal& goal, 
                            const std::vector<PartFootprint>& others, const GripperReach& r) {
   validate(part);
   for (const PartFootprint& o : others) validate(o);
-  if (!std::isfinite(goal.world_um.x) || !std::isfinite(goal.world_um.y) || !std::isfinite(goal.angle_deg))
+  if (!std::isfinite(goal.center_um.x) || !std::isfinite(goal.center_um.y) || !std::isfinite(goal.angle_deg))
     throw InputError("assembly plan: the goal's pose is not finite");
   AssemblyPlan plan;
   // Jaws along the part's length; of its two ends the wrist turns to the nearer.
@@ -114,19 +114,19 @@ AssemblyPlan plan_assembly(const PartFootprint& part, const AssemblyGoal& goal, 
   plan.grip_turn_deg = std::remainder(turn, 360.0) == 0 ? 0.0 : 180.0;
   plan.grip_width_um = part.body_width_um;
 
-  const double open = part.body_width_um + 2 * r.open_clearance_um;
-  const double grip_h = (part.lead_top_um + part.top_um) / 2;  // above the leads, on the body's side
+  const double open = part.outline_um.height + 2 * r.open_clearance_um;  // clear of the leads, not only the body
+  const double grip_h = (part.lead_top_um + part.top_um) / 2;            // above the leads, on the body's side
   double tallest = part.top_um;
   for (const PartFootprint& o : others) tallest = std::max(tallest, o.top_um);
   const double safe_h = tallest + r.clearance_um + grip_h;  // the held part's base clears every top
-  const cv::Point2d grip_tip = part.world_um + along(*grip_wrist) * r.grip_depth_um;
-  const cv::Point2d goal_tip = goal.world_um + along(*goal_wrist) * r.grip_depth_um;
+  const cv::Point2d grip_tip = part.center_um + along(*grip_wrist) * r.grip_depth_um;
+  const cv::Point2d goal_tip = goal.center_um + along(*goal_wrist) * r.grip_depth_um;
 
   for (const Quad& jaw : jaw_footprints(grip_tip, *grip_wrist, open, r))
     if (const PartFootprint* o = in_the_way(jaw, others))
       return plan.why = "part '" + o->name + "' is in the jaws' way at the grip", plan;
   PartFootprint placed = part;
-  placed.world_um = goal.world_um, placed.angle_deg = goal.angle_deg;
+  placed.center_um = goal.center_um, placed.angle_deg = goal.angle_deg;
   if (const PartFootprint* o = in_the_way(part_outline(placed), others))
     return plan.why = "the goal is occupied by part '" + o->name + "'", plan;
   for (const Quad& jaw : jaw_footprints(goal_tip, *goal_wrist, open, r))

@@ -15,7 +15,8 @@
 //   retract   up to the safe height               (pre: released)
 //
 // Heights are of the jaws' underside above the plate; positions are the
-// jaws' tip midpoint in world um; wrist angles are the jaws' direction.
+// jaws' tip midpoint, in the frame of the part and goal (the task's: plate
+// um); wrist angles are the jaws' direction.
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -23,12 +24,12 @@
 
 namespace multiscope::control {
 
-// A part as the vision sees it: its body's centre and angle in world um and
-// degrees, its outline (length along its angle x width across, leads
-// included), its top and its leads' top above the plate.
+// A part as the vision sees it: its body's centre and angle (um and degrees,
+// in the frame the plan is made in: the task plans on the plate), its outline (length along its angle x width across,
+// leads included), its top and its leads' top above the plate.
 struct PartFootprint {
   std::string name;
-  cv::Point2d world_um;
+  cv::Point2d center_um;
   double angle_deg = 0;
   cv::Size2d outline_um{1200, 760};
   double body_width_um = 600;  // what the jaws close on
@@ -37,24 +38,24 @@ struct PartFootprint {
 };
 
 struct AssemblyGoal {
-  cv::Point2d world_um;
+  cv::Point2d center_um;
   double angle_deg = 0;
 };
 
 struct GripperReach {
-  double jaw_length_um = 1800;  // of the jaws behind the tips (their footprint)
-  double jaw_width_um = 220;    // at the base, the widest
-  double grip_depth_um = 650;   // the part's centre this far behind the tips
-  double open_clearance_um = 100;  // the open jaws this much wider than the part on each side
+  double jaw_length_um = 1800;     // of the jaws behind the tips (their footprint)
+  double jaw_width_um = 220;       // at the base, the widest
+  double grip_depth_um = 650;      // the part's centre this far behind the tips
+  double open_clearance_um = 100;  // the open jaws this much wider than the part's outline on each side
   double clearance_um = 150;       // the safe height: this far above the tallest part (the held one's base)
   double wrist_min_deg = -200, wrist_max_deg = 200;
 };
 
 struct Waypoint {
   cv::Point2d tip_um;
-  double height_um = 0;        // the jaws' underside above the plate
+  double height_um = 0;  // the jaws' underside above the plate
   double wrist_deg = 0;
-  double jaw_width_um = NAN;   // NaN: the jaws do not move on this leg
+  double jaw_width_um = NAN;  // NaN: the jaws do not move on this leg
 };
 
 enum class Precondition { none, aligned, at_height, gripped, lifted, released };
@@ -81,10 +82,10 @@ struct AssemblyPlan {
 AssemblyPlan plan_assembly(const PartFootprint& part, const AssemblyGoal& goal, double now_wrist_deg,
                            const std::vector<PartFootprint>& others, const GripperReach& reach = {});
 
-// The jaws' two footprints (world um, convex quads) for a tip, wrist angle and opening.
+// The jaws' two footprints (convex quads) for a tip, wrist angle and opening.
 std::vector<std::vector<cv::Point2d>> jaw_footprints(cv::Point2d tip_um, double wrist_deg, double opening_um,
                                                      const GripperReach& reach);
-// A part's outline as a world-um quad.
+// A part's outline as a quad.
 std::vector<cv::Point2d> part_outline(const PartFootprint& p);
 
 }  // namespace multiscope::control

@@ -112,9 +112,10 @@ GrippingWorld::GrippingWorld(Scene scene, GripperMount mount, GripRules rules)
   if (!scene_.gripper) scene_.gripper = Gripper{};
   validate(scene_);
   const bool ok = std::isfinite(mount.origin_um.x) && std::isfinite(mount.origin_um.y) &&
-                  std::isfinite(mount.z_origin_um) && rules.jaw_thickness_um > 0 && rules.min_engagement_um > 0 &&
-                  rules.min_overlap_um > 0 && rules.square_tolerance_deg >= 0 && rules.release_margin_um > 0 &&
-                  rules.push_clearance_um >= 0 && std::isfinite(rules.push_turn_deg);
+                  std::isfinite(mount.z_origin_um) && std::isfinite(mount.wrist_offset_deg) &&
+                  rules.jaw_thickness_um > 0 && rules.min_engagement_um > 0 && rules.min_overlap_um > 0 &&
+                  rules.square_tolerance_deg >= 0 && rules.release_margin_um > 0 && rules.push_clearance_um >= 0 &&
+                  std::isfinite(rules.push_turn_deg);
   if (!ok) throw InputError("gripping: the mount must be finite and the grip rules' sizes positive");
 }
 
@@ -123,7 +124,7 @@ Gripper GrippingWorld::gripper_at(const stage::StagePosition& arm, double wrist_
   g.x_um = mount_.origin_um.x + arm.x_um;
   g.y_um = mount_.origin_um.y + arm.y_um;
   g.z_um = mount_.z_origin_um + arm.z_um;
-  g.angle_deg = wrist_deg;
+  g.angle_deg = wrist_deg + mount_.wrist_offset_deg;
   g.opening_um = width_um;
   return g;
 }
@@ -151,7 +152,7 @@ std::optional<GrippingWorld::Between> GrippingWorld::between(const Gripper& g, c
     // Below the leads' top the jaws close on the leads, above it on the body.
     const bool on_leads = s.lead_length_um > 0 && g.z_um < lead_top;
     const double across = hl * sa + (hw + (on_leads ? s.lead_length_um : 0)) * ca;
-    if (std::abs(c.y) + across > g.opening_um / 2 + 1e-6) continue;  // not inside the opening: under a jaw or outside
+    if (std::abs(c.y) >= g.opening_um / 2) continue;  // its centre not inside the opening: under a jaw or outside
     if (std::abs(c.y) < best_offset)
       best_offset = std::abs(c.y), best = Between{int(i), 2 * across, turn, engaged < rules_.min_engagement_um};
   }
@@ -161,7 +162,8 @@ std::optional<GrippingWorld::Between> GrippingWorld::between(const Gripper& g, c
 double GrippingWorld::contact_width_um(const stage::StagePosition& arm) const {
   if (hold_) return hold_->width_um;
   const Gripper& last = *scene_.gripper;
-  const std::optional<Between> b = between(gripper_at(arm, last.angle_deg, last.opening_um), stage_um_);
+  const std::optional<Between> b =
+      between(gripper_at(arm, last.angle_deg - mount_.wrist_offset_deg, last.opening_um), stage_um_);
   return b ? b->width_um : 0.0;
 }
 
@@ -176,12 +178,17 @@ std::vector<GripEvent> GrippingWorld::update(const Gripper& moved, cv::Point3d s
                       "the jaws were driven " + std::to_string(plate_z - moved.z_um) + " um into the plate"});
   on_plate_ = below;
   stage_um_ = stage_um;
+  // Jaws closing where they are: the one that meets a part first shoves it towards the middle.
+  const Gripper& prev = *scene_.gripper;
+  const bool closing = g.opening_um < prev.opening_um && std::abs(g.z_um - prev.z_um) < 1e-6;
+  int centred = -1;
   if (hold_) {
     carry(g, stage_um, events);
-  } else if (const std::optional<Between> b = between(g, stage_um); b && g.opening_um <= b->width_um + 1e-6) {
-    grasp(g, stage_um, *b, events);
+  } else if (const std::optional<Between> b = between(g, stage_um)) {
+    if (closing) centre_between(g, stage_um, *b), centred = b->part;
+    if (g.opening_um <= b->width_um + 1e-6) grasp(g, stage_um, *b, events);
   }
-  push_aside(g, stage_um, events);
+  push_aside(g, stage_um, centred, events);
   scene_.gripper = g;
   return events;
 }
@@ -226,9 +233,18 @@ void GrippingWorld::carry(const Gripper& g, cv::Point3d stage_um, std::vector<Gr
   }
 }
 
-void GrippingWorld::push_aside(const Gripper& g, cv::Point3d stage_um, std::vector<GripEvent>& events) {
+void GrippingWorld::centre_between(const Gripper& g, cv::Point3d stage_um, const Between& b) {
+  PlacedPart& p = scene_.parts[size_t(b.part)];
+  const cv::Point2d c = to_gripper(g, {p.x_um + stage_um.x, p.y_um + stage_um.y});
+  const double room = std::max(0.0, g.opening_um / 2 - b.width_um / 2);  // how far off the middle it still fits
+  if (std::abs(c.y) <= room) return;
+  const cv::Point2d w = from_gripper(g, {c.x, c.y > 0 ? room : -room});
+  p.x_um = w.x - stage_um.x, p.y_um = w.y - stage_um.y;
+}
+
+void GrippingWorld::push_aside(const Gripper& g, cv::Point3d stage_um, int spared, std::vector<GripEvent>& events) {
   for (size_t i = 0; i < scene_.parts.size(); ++i) {
-    if (hold_ && hold_->part == int(i)) continue;
+    if ((hold_ && hold_->part == int(i)) || int(i) == spared) continue;
     PlacedPart& p = scene_.parts[i];
     if (!jaw_hits(g, rules_.jaw_thickness_um, p, stage_um)) continue;
     // Out of the jaw's way across the jaws, to the side of the jaw it is on.

@@ -2,6 +2,7 @@
 // What the gripper does to the parts: the simulator's mechanics of a grip.
 // The world is told where the jaws are (from the manipulator: arm xyz, wrist
 // angle, jaw width) and where the stage is, and answers what happened:
+//   - closing jaws that meet a part between them shove it towards the middle;
 //   - jaws closed across a part's width, at a height between the leads' top
 //     and the body's top, with the part squared to them: the part is held
 //     (centred between the jaws and squared, as parallel jaws do) and moves
@@ -29,7 +30,8 @@ namespace multiscope::sim {
 // origin + arm (x, y), their underside at z_origin + arm z (world um).
 struct GripperMount {
   cv::Point2d origin_um{0, 0};
-  double z_origin_um = -1000;  // the arm's z 0 reaches 1 mm below the plate's home height
+  double z_origin_um = -1000;   // the arm's z 0 reaches 1 mm below the plate's home height
+  double wrist_offset_deg = 0;  // the jaws' world angle less the wrist's reading (its zero is not the world's)
 };
 
 struct GripRules {
@@ -89,7 +91,9 @@ class GrippingWorld {
   std::optional<Between> between(const Gripper& g, cv::Point3d stage_um) const;
   void carry(const Gripper& g, cv::Point3d stage_um, std::vector<GripEvent>& events);
   void grasp(const Gripper& g, cv::Point3d stage_um, const Between& b, std::vector<GripEvent>& events);
-  void push_aside(const Gripper& g, cv::Point3d stage_um, std::vector<GripEvent>& events);
+  void centre_between(const Gripper& g, cv::Point3d stage_um, const Between& b);
+  // Pushes every part a jaw runs into, but the held one and `spared` (the one closing jaws are centring).
+  void push_aside(const Gripper& g, cv::Point3d stage_um, int spared, std::vector<GripEvent>& events);
 
   Scene scene_;
   GripperMount mount_;

@@ -90,6 +90,14 @@ int MultiViewTracker::add_target_near(TargetModel model, cv::Point2d near_um, do
   return id;
 }
 
+void MultiViewTracker::hint(int target, cv::Point2d near_um, double radius_um) {
+  if (target < 0 || target >= int(tracks_.size())) throw InputError("tracker: no target " + std::to_string(target));
+  if (!(radius_um > 0) || !std::isfinite(near_um.x) || !std::isfinite(near_um.y))
+    throw InputError("tracker: the acquisition hint needs a finite point and a positive radius");
+  tracks_[size_t(target)].near_um = near_um;
+  tracks_[size_t(target)].near_radius_um = radius_um;
+}
+
 void MultiViewTracker::shift_world(cv::Point2d d) {
   for (auto& t : tracks_) t.x.x += d.x, t.y.x += d.y;
 }

@@ -88,6 +88,10 @@ class MultiViewTracker {
   // Adds a target to acquire only within radius_um of near_um, at any angle:
   // the operator pointed at one of several identical parts.
   int add_target_near(TargetModel model, cv::Point2d near_um, double radius_um);
+  // While `target` is lost, takes it back only within radius_um of near_um
+  // (at any angle): what else is known says where it must be (the other jaw
+  // of a gripper). The hint lasts until the target is acquired again.
+  void hint(int target, cv::Point2d near_um, double radius_um);
   // One frame per view, taken at time t_s. An empty frame (its camera is
   // down) is not searched: the target is measured in the other views, and
   // acquired from the lowest zoom that has a frame.

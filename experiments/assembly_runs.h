@@ -1,0 +1,46 @@
+#pragma once
+// The assembly experiment: an IC at a random pose in the low zoom's field,
+// a goal at a random pose on the plate, the gripper parked to one side; the
+// task centres and focuses the part, picks it and places it at the goal
+// (control/assembly_task.h). Scored against the simulator's truth.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "multiscope/control/assembly_task.h"
+#include "world.h"
+
+namespace multiscope::experiments {
+
+struct AssemblyRunsOptions {
+  int runs = 20;
+  control::AssemblyOptions task;
+  std::function<void(int done, int total)> progress;
+};
+
+struct AssemblyRun {
+  int run = 0;
+  cv::Point2d start_um;  // the part's plate pose
+  double start_angle_deg = 0;
+  control::AssemblyGoal goal;  // plate
+  control::AssemblyResult task;
+  double truth_error_um = NAN, truth_angle_error_deg = NAN;  // the part's true pose against the goal
+  std::vector<std::string> grip_events;                      // what the simulator's gripping saw
+};
+
+struct AssemblyRunsResult {
+  std::string rig;
+  int runs = 0, succeeded = 0;  // succeeded: the task says so and the truth is within the goal
+  double placement_median_um = NAN, placement_max_um = NAN;  // truth, over runs the task completed
+  double angle_median_deg = NAN, angle_max_deg = NAN;
+  double cycle_median_s = NAN, cycle_max_s = NAN;
+  double mount_z_origin_um = 0;  // the gripper's height as focus found it (the paper rig: the simulator's)
+  std::vector<AssemblyRun> list;
+};
+
+// The goal the issue sets: within 5 um and 0.5 deg of the target, by the truth.
+constexpr double kPlacementGoalUm = 5.0, kAngleGoalDeg = 0.5;
+
+AssemblyRunsResult run_assembly(const ExperimentRig& rig, const AssemblyRunsOptions& options = {});
+
+}  // namespace multiscope::experiments

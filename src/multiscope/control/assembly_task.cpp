@@ -1,0 +1,397 @@
+#include "multiscope/control/assembly_task.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "multiscope/common/error.h"
+
+namespace multiscope::control {
+
+namespace {
+
+double wrap180(double a) { return std::remainder(a, 360.0); }
+// The jaws' direction in the world for an angle (counter-clockwise on screen, y down).
+cv::Point2d along(double deg) { return {std::cos(deg * CV_PI / 180), -std::sin(deg * CV_PI / 180)}; }
+double wrap90(double a) { return std::remainder(a, 180.0); }
+
+template <class T>
+bool ready(std::future<T>& f) {
+  return f.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+}
+
+class AssemblyRun {
+ public:
+  AssemblyRun(track::MultiViewTracker& tracker, const AssemblyTargets& targets, int high, AssemblyIO& io,
+              const AssemblyOptions& opt)
+      : tracker_(tracker), tg_(targets), high_(high), io_(io), opt_(opt) {}
+
+  AssemblyResult run(const AssemblyGoal& goal);
+
+ private:
+  cv::Point2d stage_xy() const { return {io_.stage->position().x_um, io_.stage->position().y_um}; }
+  double jaw_height_um() const {
+    return io_.mount_z_origin_um + io_.manipulator->position().z_um + io_.stage->position().z_um;
+  }
+  void frame();
+  void hint_lost_jaw();
+  template <class T>
+  bool wait_for(std::future<T>& f, T& out);
+  cv::Point2d measured_tip();  // world um, averaged over settle frames (which also measure the wrist's offset)
+  double wrist_offset_deg() const { return offset_n_ ? offset_sum_deg_ / offset_n_ : 0.0; }
+  bool correct_xy(const Waypoint& plate_wp, double tol_um, std::string& why);
+  bool arm_to(const Waypoint& plate_wp, double tol_um, std::string& why);
+  bool set_jaws(double width_um, stage::JawResult& out, std::string& why);
+  bool move_arm(double dx, double dy, double z, std::string& why);
+  bool leg(const PlanLeg& l, const AssemblyPlan& plan, const AssemblyGoal& goal, std::string& why);
+  bool check(Precondition p, std::string& why);
+  bool part_still_there(std::string& why);
+  bool close_on_part(const PlanLeg& l, const AssemblyPlan& plan, std::string& why);
+  bool measure_grip_depth(std::string& why);
+  bool travel(const PlanLeg& l, const AssemblyGoal& goal, std::string& why);
+  PartFootprint footprint(int target) const;
+  bool centre_and_focus(std::string& why);
+  void place_check(const AssemblyGoal& goal);
+  void abort_safely(double safe_height_um);
+
+  track::MultiViewTracker& tracker_;
+  const AssemblyTargets& tg_;
+  int high_;
+  AssemblyIO& io_;
+  const AssemblyOptions& opt_;
+  track::GripperPathEstimator path_;
+  track::TrackFrame last_;
+  track::GripperEstimate est_;
+  double t_ = 0;
+  double grip_depth_um_ = 0;    // the held part's centre behind the tips (measured at the grip)
+  struct Fix {  // the last frame that saw both jaws: what the arm's moves are counted from
+    cv::Point2d tip_um;
+    double angle_deg = 0, opening_um = 0;
+    stage::StagePosition arm;
+    double wrist_deg = 0;
+    bool valid = false;
+  } fix_;
+  bool holding_at_goal_ = false;    // the legs that bring the held part onto the goal
+  AssemblyGoal goal_;
+  double measured_angle_deg_ = NAN;  // the jaws' world angle, as the last measured_tip() saw it
+  double offset_sum_deg_ = 0;  // the jaws' measured angle less the wrist's reading, summed at rest
+  int offset_n_ = 0;
+  bool gripped_ = false, released_ = false, lifted_ = false, at_height_ = false;
+  PartFootprint part_plate_;  // the part as planned, plate coordinates
+  AssemblyResult res_;
+};
+
+void AssemblyRun::frame() {
+  last_ = tracker_.update(io_.capture(), t_);
+  est_ = path_.update(t_, last_.targets.at(size_t(tg_.plus_jaw)), last_.targets.at(size_t(tg_.minus_jaw)),
+                      io_.mount_z_origin_um + io_.manipulator->position().z_um);
+  hint_lost_jaw();
+  const cv::Point2d s = stage_xy();
+  if (est_.tracked) res_.executed_path.emplace_back(est_.tip_um.x - s.x, est_.tip_um.y - s.y, jaw_height_um());
+  io_.wait(opt_.frame_interval_s);
+  t_ += opt_.frame_interval_s;
+}
+
+// A jaw lost (passing over a part, say) is taken back only where it must be: one opening across from the
+// other jaw's corner when that one is seen, else where the arm's own moves since the last sight of both put it.
+void AssemblyRun::hint_lost_jaw() {
+  const track::TargetState& plus = last_.targets.at(size_t(tg_.plus_jaw));
+  const track::TargetState& minus = last_.targets.at(size_t(tg_.minus_jaw));
+  const stage::StagePosition arm = io_.manipulator->position();
+  if (plus.tracked && minus.tracked) {
+    fix_ = Fix{est_.tip_um, est_.angle_deg, est_.opening_um, arm, io_.manipulator->wrist_angle_deg(), true};
+    return;
+  }
+  if (!fix_.valid) return;
+  const double angle = fix_.angle_deg + (io_.manipulator->wrist_angle_deg() - fix_.wrist_deg);
+  const cv::Point2d across = track::jaw_normal(angle) * (fix_.opening_um / 2);
+  cv::Point2d tip = fix_.tip_um + cv::Point2d(arm.x_um - fix_.arm.x_um, arm.y_um - fix_.arm.y_um);
+  if (plus.tracked) tip = plus.um - across;
+  if (minus.tracked) tip = minus.um + across;
+  if (!plus.tracked) tracker_.hint(tg_.plus_jaw, tip + across, opt_.jaw_hint_radius_um);
+  if (!minus.tracked) tracker_.hint(tg_.minus_jaw, tip - across, opt_.jaw_hint_radius_um);
+}
+
+template <class T>
+bool AssemblyRun::wait_for(std::future<T>& f, T& out) {
+  for (double waited = 0; !ready(f); waited += opt_.frame_interval_s) {
+    if (waited > opt_.leg_timeout_s) {
+      io_.manipulator->stop("assembly: a move did not end within the leg's timeout");
+      io_.wait(0);
+    }
+    frame();
+  }
+  out = f.get();
+  return out.status == stage::MoveStatus::done;
+}
+
+cv::Point2d AssemblyRun::measured_tip() {
+  cv::Point2d sum(0, 0);
+  double turn = 0;
+  int n = 0;
+  // A jaw lost on the way (it passed over a part) is taken back by the tracker within a few frames.
+  for (int i = 0; i < opt_.settle_frames + 15 && n < opt_.settle_frames; ++i) {
+    frame();
+    if (est_.jaws_seen != 2) continue;
+    const double off = wrap180(est_.angle_deg - io_.manipulator->wrist_angle_deg());
+    sum += est_.tip_um, turn += off, ++n;
+    offset_sum_deg_ += off, ++offset_n_;
+  }
+  measured_angle_deg_ = n ? io_.manipulator->wrist_angle_deg() + turn / n : NAN;
+  return n ? sum * (1.0 / n) : cv::Point2d(NAN, NAN);
+}
+
+bool AssemblyRun::move_arm(double dx, double dy, double z, std::string& why) {
+  const stage::StagePosition a = io_.manipulator->position();
+  stage::MoveRequest r;
+  r.target = {a.x_um + dx, a.y_um + dy, z};
+  r.timeout_s = opt_.leg_timeout_s;
+  std::future<stage::MoveResult> f = io_.manipulator->move_to(r);
+  stage::MoveResult out;
+  if (wait_for(f, out)) return true;
+  why = "the arm's move " + stage::to_string(out.status) + ": " + out.reason;
+  return false;
+}
+
+// Corrections from the views until the tip is within tol and the jaws' angle within the wrist tolerance.
+bool AssemblyRun::correct_xy(const Waypoint& wp, double tol_um, std::string& why) {
+  for (int k = 0; k <= opt_.max_corrections; ++k) {
+    const cv::Point2d tip = measured_tip();
+    if (!std::isfinite(tip.x)) return why = "the jaws are not tracked", false;
+    // Holding the part at the goal, the tips go where the part's centre lands on it at the jaws' measured
+    // angle: the wrist's own error then turns the part about its centre instead of shifting it.
+    const cv::Point2d target =
+        holding_at_goal_ ? goal_.center_um + along(measured_angle_deg_) * grip_depth_um_ : wp.tip_um;
+    const cv::Point2d err = target + stage_xy() - tip;
+    const double turn = wrap180(wp.wrist_deg - measured_angle_deg_);
+    if (cv::norm(err) <= tol_um && std::abs(turn) <= opt_.wrist_tolerance_deg) return true;
+    if (std::abs(turn) > opt_.wrist_tolerance_deg) {
+      std::future<stage::WristResult> f =
+          io_.manipulator->turn_wrist({io_.manipulator->wrist_angle_deg() + turn, 0, opt_.leg_timeout_s});
+      stage::WristResult w;
+      if (!wait_for(f, w)) return why = "the wrist " + stage::to_string(w.status) + ": " + w.reason, false;
+      continue;  // turning moved the tip: measure again
+    }
+    if (!move_arm(err.x, err.y, io_.manipulator->position().z_um, why)) return false;
+  }
+  why = "the jaws' tip stayed more than " + std::to_string(tol_um) + " um from the waypoint";
+  return false;
+}
+
+// Up first when rising; across, then down when descending; the tip corrected across at the end height.
+bool AssemblyRun::arm_to(const Waypoint& wp, double tol_um, std::string& why) {
+  // The wrist's reading is not the jaws' world angle: turned by the offset the views measure.
+  const double reading = wp.wrist_deg - wrist_offset_deg();
+  std::future<stage::WristResult> turn = io_.manipulator->turn_wrist({reading, 0, opt_.leg_timeout_s});
+  const double z_now = io_.manipulator->position().z_um;
+  const double z = wp.height_um - io_.mount_z_origin_um - io_.stage->position().z_um;
+  if (z > z_now && !move_arm(0, 0, z, why)) return false;
+  stage::WristResult w;
+  if (!wait_for(turn, w)) return why = "the wrist " + stage::to_string(w.status) + ": " + w.reason, false;
+  if (!correct_xy(wp, tol_um, why)) return false;
+  if (z >= z_now) return true;
+  return move_arm(0, 0, z, why) && correct_xy(wp, tol_um, why);
+}
+
+PartFootprint AssemblyRun::footprint(int target) const {
+  const track::TargetState& s = last_.targets.at(size_t(target));
+  PartFootprint p = tg_.shape;
+  p.name = s.name;
+  p.center_um = s.um - stage_xy();  // plate coordinates
+  p.angle_deg = s.angle_deg;
+  return p;
+}
+
+bool AssemblyRun::set_jaws(double width_um, stage::JawResult& out, std::string& why) {
+  std::future<stage::JawResult> f = io_.manipulator->set_jaws({width_um, 0, opt_.leg_timeout_s});
+  if (wait_for(f, out)) return true;
+  why = "the jaws " + stage::to_string(out.status) + ": " + out.reason;
+  return false;
+}
+
+bool AssemblyRun::centre_and_focus(std::string& why) {
+  ServoIO sio;
+  sio.capture = io_.capture;
+  sio.wait = io_.wait;
+  sio.stage = io_.stage;
+  const ServoResult r = center_target(tracker_, tg_.part, high_, sio, opt_.centre);
+  t_ = r.time_s + opt_.frame_interval_s;
+  if (!r.succeeded) return why = "selective field of view: " + r.reason, false;
+  double focus_s = 0;
+  frame();
+  if (io_.focus && !io_.focus(last_.targets.at(size_t(tg_.part)), why, focus_s)) return why = "focus: " + why, false;
+  t_ += focus_s;
+  for (int i = 0; i < opt_.settle_frames; ++i) frame();
+  if (!last_.targets.at(size_t(tg_.part)).tracked) return why = "the part is not tracked after focus", false;
+  return true;
+}
+
+bool AssemblyRun::check(Precondition p, std::string& why) {
+  switch (p) {
+    case Precondition::aligned: {
+      const track::TargetState& part = last_.targets.at(size_t(tg_.part));
+      if (!part.tracked) return why = "the part is not tracked", false;
+      const double off = wrap90(est_.angle_deg - part.angle_deg);
+      if (std::abs(off) > opt_.align_tolerance_deg)
+        return why = "the jaws are " + std::to_string(off) + " deg off the part's angle", false;
+      return true;
+    }
+    case Precondition::at_height:
+      return at_height_ || (why = "not at the leg's height", false);
+    case Precondition::gripped:
+      return gripped_ || (why = "the part is not gripped", false);
+    case Precondition::lifted:
+      return lifted_ || (why = "the part is not lifted", false);
+    case Precondition::released:
+      return released_ || (why = "the part is not released", false);
+    case Precondition::none:
+      break;
+  }
+  return true;
+}
+
+// The part where the plan has it, against where the tracker sees it now: a jaw may have pushed it.
+bool AssemblyRun::part_still_there(std::string& why) {
+  const track::TargetState& s = last_.targets.at(size_t(tg_.part));
+  const double moved = cv::norm(s.um - stage_xy() - part_plate_.center_um);
+  if (s.tracked && moved <= opt_.moved_tolerance_um) return true;
+  why = s.tracked ? "the part was pushed " + std::to_string(moved) + " um" : "the part is no longer seen";
+  return false;
+}
+
+// How far behind the tips the part's centre sits, measured with the jaws open around it: closing centres it
+// across the jaws but does not move it along them. The tip's own bias, the same in the jaws' frame at the grip
+// and at the goal, then cancels out of the placement.
+bool AssemblyRun::measure_grip_depth(std::string& why) {
+  double sum = 0;
+  int n = 0;
+  for (int i = 0; i < opt_.settle_frames; ++i) {
+    frame();
+    const track::TargetState& p = last_.targets.at(size_t(tg_.part));
+    if (p.tracked && est_.jaws_seen == 2) sum += (est_.tip_um - p.um).dot(along(est_.angle_deg)), ++n;
+  }
+  if (n == 0) return why = "the part and the jaws are not both seen at the grip", false;
+  grip_depth_um_ = sum / n;
+  return at_height_ = true;
+}
+
+bool AssemblyRun::close_on_part(const PlanLeg& l, const AssemblyPlan& plan, std::string& why) {
+  stage::JawResult j;
+  if (!set_jaws(l.to.jaw_width_um, j, why)) return false;
+  if (!j.blocked) return why = "the grip missed: the jaws closed to " + std::to_string(j.width_um) + " um", false;
+  if (std::abs(j.width_um - plan.grip_width_um) > opt_.grip_tolerance_um)
+    return why = "the jaws stopped at " + std::to_string(j.width_um) + " um, not on the part's " +
+                 std::to_string(plan.grip_width_um) + " um",
+           false;
+  return gripped_ = true;
+}
+
+// The stage brings the goal under the high zoom; a part left on the plate moves with it, a held one does not.
+bool AssemblyRun::travel(const PlanLeg& l, const AssemblyGoal& goal, std::string& why) {
+  const geometry::ViewGeometry& v = tracker_.views().at(size_t(high_));
+  const cv::Point2d centre = v.to_um({(v.size_px.width - 1) / 2.0, (v.size_px.height - 1) / 2.0});
+  const stage::StagePosition s = io_.stage->position();
+  stage::MoveRequest r;
+  r.target = {centre.x - goal.center_um.x, centre.y - goal.center_um.y, s.z_um};
+  r.timeout_s = opt_.leg_timeout_s;
+  std::future<stage::MoveResult> f = io_.stage->move_to(r);
+  stage::MoveResult out;
+  if (!wait_for(f, out)) return why = "the stage's move " + stage::to_string(out.status) + ": " + out.reason, false;
+  for (int i = 0; i < opt_.settle_frames; ++i) frame();
+  const track::TargetState& p = last_.targets.at(size_t(tg_.part));
+  if (p.tracked && cv::norm(p.um - stage_xy() - part_plate_.center_um) < 2 * opt_.moved_tolerance_um)
+    return why = "the part slipped out of the jaws: it stayed on the plate", false;
+  return arm_to(l.to, opt_.coarse_tolerance_um, why);
+}
+
+bool AssemblyRun::leg(const PlanLeg& l, const AssemblyPlan& plan, const AssemblyGoal& goal, std::string& why) {
+  const double tol = l.fine ? opt_.fine_tolerance_um : opt_.coarse_tolerance_um;
+  stage::JawResult j;
+  if (l.name == "approach") return set_jaws(l.to.jaw_width_um, j, why) && arm_to(l.to, tol, why);
+  if (l.name == "descend") return arm_to(l.to, tol, why) && part_still_there(why) && measure_grip_depth(why);
+  if (l.name == "close") return close_on_part(l, plan, why);
+  if (l.name == "lift") return arm_to(l.to, tol, why) && (lifted_ = true);
+  // At the goal the tips go where the part's centre, as it sits in the jaws, lands on the goal.
+  PlanLeg at_goal = l;
+  at_goal.to.tip_um = goal.center_um + along(l.to.wrist_deg) * grip_depth_um_;
+  holding_at_goal_ = gripped_ && (l.name == "travel" || l.name == "lower");
+  if (l.name == "travel") return travel(at_goal, goal, why);
+  if (l.name == "lower") return (at_height_ = false, arm_to(at_goal.to, tol, why)) && (at_height_ = true);
+  if (l.name == "release") return set_jaws(l.to.jaw_width_um, j, why) && (released_ = true, gripped_ = false, true);
+  if (l.name == "retract") return arm_to(at_goal.to, tol, why);
+  return why = "no such leg: " + l.name, false;
+}
+
+void AssemblyRun::abort_safely(double safe_height_um) {
+  io_.manipulator->stop("assembly aborted");
+  const double z = safe_height_um - io_.mount_z_origin_um - io_.stage->position().z_um;
+  std::string ignored;
+  if (z > io_.manipulator->position().z_um) move_arm(0, 0, z, ignored);
+}
+
+// The part's own target where it tracks the part near the goal (it follows it through the hold, or takes it
+// back from the low zoom); otherwise a new one acquired around the goal.
+void AssemblyRun::place_check(const AssemblyGoal& goal) {
+  for (int i = 0; i < opt_.settle_frames; ++i) frame();
+  const track::TargetState& own = last_.targets.at(size_t(tg_.part));
+  const bool near_goal = own.tracked && cv::norm(own.um - stage_xy() - goal.center_um) <= opt_.find_radius_um;
+  const int id =
+      near_goal ? tg_.part : tracker_.add_target_near(tg_.part_model, goal.center_um + stage_xy(), opt_.find_radius_um);
+  cv::Point2d sum(0, 0);
+  double angle = 0;
+  int n = 0;
+  for (int i = 0; i < opt_.settle_frames + 10 && n < opt_.settle_frames; ++i) {
+    frame();
+    const track::TargetState& s = last_.targets.at(size_t(id));
+    if (s.tracked) sum += s.um - stage_xy(), angle += wrap180(s.angle_deg - goal.angle_deg), ++n;
+  }
+  if (n == 0) return;
+  res_.placed_plate_um = sum * (1.0 / n);
+  res_.placed_angle_deg = goal.angle_deg + angle / n;
+  res_.placement_error_um = cv::norm(res_.placed_plate_um - goal.center_um);
+  res_.angle_error_deg = std::abs(angle / n);
+}
+
+AssemblyResult AssemblyRun::run(const AssemblyGoal& goal) {
+  goal_ = goal;
+  std::string why;
+  auto report = [&](const std::string& name, double started, bool ok) {
+    res_.legs.push_back({name, t_ - started, ok, ok ? "" : why});
+    if (!ok) res_.reason = name + ": " + why, res_.failed_leg = name;
+    return ok;
+  };
+  if (!report("centre", 0, centre_and_focus(why))) return res_.time_s = t_, res_;
+  part_plate_ = footprint(tg_.part);
+  grip_depth_um_ = opt_.reach.grip_depth_um;
+  if (!std::isfinite(measured_tip().x)) return report("plan", t_, (why = "the jaws are not tracked", false)), res_;
+  std::vector<PartFootprint> others;
+  for (int o : tg_.others)
+    if (last_.targets.at(size_t(o)).tracked) others.push_back(footprint(o));
+  const AssemblyPlan plan = plan_assembly(part_plate_, goal, io_.manipulator->wrist_angle_deg(), others, opt_.reach);
+  if (!report("plan", t_, plan.ok || (why = plan.why, false))) return res_.time_s = t_, res_;
+  for (const PlanLeg& l : plan.legs) res_.planned_path.emplace_back(l.to.tip_um.x, l.to.tip_um.y, l.to.height_um);
+  for (const PlanLeg& l : plan.legs) {
+    const double started = t_;
+    const bool ok = check(l.precondition, why) && leg(l, plan, goal, why);
+    if (!report(l.name, started, ok)) {
+      abort_safely(plan.legs.front().to.height_um);
+      return res_.time_s = t_, res_;
+    }
+  }
+  place_check(goal);
+  res_.time_s = t_;
+  res_.succeeded = std::isfinite(res_.placement_error_um);
+  if (!res_.succeeded) res_.reason = "verify: the placed part is not found near the goal", res_.failed_leg = "verify";
+  return res_;
+}
+
+}  // namespace
+
+AssemblyResult assemble(track::MultiViewTracker& tracker, const AssemblyTargets& targets, const AssemblyGoal& goal,
+                        int high_view, AssemblyIO& io, const AssemblyOptions& options) {
+  if (!io.capture || !io.wait || !io.stage || !io.manipulator)
+    throw InputError("assembly: cameras, wait, stage and manipulator are all required");
+  AssemblyRun run(tracker, targets, high_view, io, options);
+  return run.run(goal);
+}
+
+}  // namespace multiscope::control

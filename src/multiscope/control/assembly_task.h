@@ -1,0 +1,83 @@
+#pragma once
+// One pick and place under visual feedback (the paper's §4, Fig. 11 and
+// after): centre the part in the high zoom (selective field of view), focus
+// (a step the caller supplies), plan the gripper's legs (assembly_plan.h) in
+// plate coordinates, and run each leg: check its precondition, command the
+// manipulator, then servo the jaws' tip onto the leg's waypoint from the
+// tracked jaws (track/gripper_path.h) until it is within tolerance with the
+// arm at rest. The stage brings the part, then the goal, under the high
+// zoom, so the fine legs are measured where the views are finest and the arm
+// works near the optical axis. Heights come from the manipulator's z and the
+// mount height focus found. Finally the placed part is found again near the
+// goal and its pose measured.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "multiscope/control/assembly_plan.h"
+#include "multiscope/control/selective_fov.h"
+#include "multiscope/stage/manipulator.h"
+#include "multiscope/track/gripper_path.h"
+
+namespace multiscope::control {
+
+struct AssemblyIO {
+  std::function<std::vector<cv::Mat>()> capture;  // every view, through its pipeline
+  std::function<void(double dt_s)> wait;          // simulated: advance the clocks; real: sleep
+  stage::Stage* stage = nullptr;                  // moves the plate
+  stage::Manipulator* manipulator = nullptr;      // moves the gripper
+  double mount_z_origin_um = 0;                   // the jaws' world z at arm z 0 (focus::gripper_height_from_focus)
+  // Optional: focuses the centred part, as the tracker last saw it (the stage's z), and says how long it took
+  // (seconds on wait's clock); false with why when it failed.
+  std::function<bool(const track::TargetState& part, std::string& why, double& time_s)> focus;
+};
+
+// The tracker's targets: the part, its two jaws, and the other parts to keep clear of.
+struct AssemblyTargets {
+  int part = 0, plus_jaw = 1, minus_jaw = 2;
+  std::vector<int> others;
+  PartFootprint shape;  // the part's sizes and heights (its pose comes from the tracker)
+  track::TargetModel part_model;  // to find the placed part again
+};
+
+struct AssemblyOptions {
+  double coarse_tolerance_um = 15;  // legs in the open
+  double fine_tolerance_um = 1.0;   // legs at the part: descend, close, lower, release
+  int settle_frames = 3;            // frames averaged, the arm at rest, to measure the tip
+  int max_corrections = 6;          // per leg
+  double frame_interval_s = 1.0 / 30;
+  double align_tolerance_deg = 1.0;  // the jaws against the part's angle before descending
+  double wrist_tolerance_deg = 0.2;  // each leg turns the jaws to within this of its angle (measured)
+  double grip_tolerance_um = 40;     // the jaws' stop against the part's width
+  double moved_tolerance_um = 25;    // the part further than this from where the plan has it: pushed
+  double find_radius_um = 300;       // the placed part is looked for this far around the goal
+  double jaw_hint_radius_um = 150;   // a lost jaw is taken back this near where the other says it is
+  double leg_timeout_s = 20;
+  ServoOptions centre;  // the selective field of view
+  GripperReach reach;
+};
+
+struct AssemblyLegReport {
+  std::string name;
+  double time_s = 0;
+  bool ok = false;
+  std::string why;
+};
+
+struct AssemblyResult {
+  bool succeeded = false;
+  std::string reason, failed_leg;
+  cv::Point2d placed_plate_um;  // the part as found after the retract (plate coordinates)
+  double placed_angle_deg = 0;
+  double placement_error_um = NAN, angle_error_deg = NAN;  // vision, against the goal
+  double time_s = 0;
+  std::vector<AssemblyLegReport> legs;
+  std::vector<cv::Point3d> planned_path;   // the legs' waypoints: tip (plate um) and height
+  std::vector<cv::Point3d> executed_path;  // the estimated tip (plate um) and height, per frame
+};
+
+// Picks targets.part and places it at goal_plate (plate um and degrees).
+AssemblyResult assemble(track::MultiViewTracker& tracker, const AssemblyTargets& targets, const AssemblyGoal& goal_plate,
+                        int high_view, AssemblyIO& io, const AssemblyOptions& options = {});
+
+}  // namespace multiscope::control
