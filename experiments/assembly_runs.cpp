@@ -31,8 +31,8 @@ bool has_defocus(const ExperimentRig& rig) {
 struct AssemblyKit {
   track::TargetModel part;
   std::vector<track::TargetModel> jaws;
-  sim::Gripper park;           // the gripper's shape and where it waits (world)
-  double look_z_um = 0;        // the stage's z the part is taught and looked at (its top in focus)
+  sim::Gripper park;     // the gripper's shape and where it waits (world)
+  double look_z_um = 0;  // the stage's z the part is taught and looked at (its top in focus)
   double mount_z_origin_um = kTrueMountZ;
 };
 
@@ -72,7 +72,10 @@ AssemblyKit make_kit(const ExperimentRig& rig) {
   const sim::PartSpec spec = ic_part(7, {0, 0}, 0).spec;
   k.look_z_um = focus ? spec.height_um : 0.0;
   k.part = teach_part(rig, spec, 4, k.look_z_um);
-  sim::Gripper at_grip = k.park;  // taught where the fine legs see them: at the grip height
+  // Taught where the fine legs see them: under the high zoom (every view then gets a model of each jaw), at
+  // the grip height.
+  sim::Gripper at_grip = k.park;
+  at_grip.x_um = c.x + 300, at_grip.y_um = c.y;
   at_grip.z_um = (spec.lead_height_fraction + 1) * spec.height_um / 2 - k.look_z_um;
   k.jaws = teach_jaws(rig, at_grip);
   if (focus) k.mount_z_origin_um = mount_height_from_focus(rig, k.park);
@@ -107,12 +110,13 @@ std::function<bool(const track::TargetState&, std::string&, double&)> focus_step
 
 AssemblyRun assemble_once(const ExperimentRig& rig, const AssemblyKit& kit, const sim::PlacedPart& part,
                           const control::AssemblyGoal& goal, double wrist_offset_deg,
-                          const control::AssemblyOptions& opt) {
+                          const control::AssemblyOptions& opt, const AssemblyFaults& faults) {
   const bool focus = has_defocus(rig);
   sim::GripperMount mount;
   mount.wrist_offset_deg = wrist_offset_deg;  // the task does not know it: it measures it
-  Workcell cell(rig, scene_with(rig, {part}, kit.park),
-                {kit.park.x_um, kit.park.y_um, safe_arm_z(kit, 0)}, {0, 0, 0}, mount);
+  Workcell cell(rig, scene_with(rig, {part}, kit.park), {kit.park.x_um, kit.park.y_um, safe_arm_z(kit, 0)}, {0, 0, 0},
+                mount);
+  if (faults.nudge_um != 0) cell.nudge_part_when_jaws_below(400, {faults.nudge_um, 0});
   track::MultiViewTracker tracker(rig.views);
   control::AssemblyTargets tg;
   tg.part = tracker.add_target(kit.part);
@@ -123,13 +127,17 @@ AssemblyRun assemble_once(const ExperimentRig& rig, const AssemblyKit& kit, cons
   }
   tg.plus_jaw = 1, tg.minus_jaw = 2;
   tg.shape = footprint_of(part.spec);
+  if (faults.told_outline_width_um > 0) {
+    tg.shape.outline_um.height = faults.told_outline_width_um;
+    tg.shape.body_width_um = std::min(tg.shape.body_width_um, faults.told_outline_width_um);
+  }
   tg.part_model = kit.part;
   control::AssemblyIO io;
   io.capture = [&cell] { return cell.capture(); };
   io.wait = [&cell](double dt) { cell.advance(dt); };
   io.stage = &cell.stage();
   io.manipulator = &cell.arm();
-  io.mount_z_origin_um = kit.mount_z_origin_um;
+  io.mount_z_origin_um = kit.mount_z_origin_um + faults.mount_z_error_um;
   if (focus) io.focus = focus_step(rig, cell);
   AssemblyRun run;
   run.start_um = {part.x_um, part.y_um};
@@ -183,7 +191,7 @@ AssemblyRunsResult run_assembly(const ExperimentRig& rig, const AssemblyRunsOpti
     control::AssemblyGoal g;
     g.center_um = {goal(rng), goal(rng)};
     g.angle_deg = angle(rng);
-    AssemblyRun run = assemble_once(rig, kit, part, g, wrist(rng), o.task);
+    AssemblyRun run = assemble_once(rig, kit, part, g, wrist(rng), o.task, o.faults);
     run.run = i;
     r.list.push_back(std::move(run));
     ++r.runs;

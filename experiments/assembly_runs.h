@@ -12,9 +12,18 @@
 
 namespace multiscope::experiments {
 
+// Faults injected into the runs, to test that the task notices them: what it
+// is told differs from the workcell's truth.
+struct AssemblyFaults {
+  double mount_z_error_um = 0;       // the mount height the task is given, less the true one
+  double told_outline_width_um = 0;  // the part's outline (and at most body) width the task plans with (0: true)
+  double nudge_um = 0;               // the part shoved this far along x as the jaws come below 400 um (0: not)
+};
+
 struct AssemblyRunsOptions {
   int runs = 20;
   control::AssemblyOptions task;
+  AssemblyFaults faults;
   std::function<void(int done, int total)> progress;
 };
 

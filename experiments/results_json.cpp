@@ -200,4 +200,55 @@ nlohmann::json to_json(const FocusExperimentResult& r) {
   return j;
 }
 
+namespace {
+nlohmann::json path_json(const std::vector<cv::Point3d>& path) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const cv::Point3d& p : path) out.push_back({p.x, p.y, p.z});
+  return out;
+}
+
+nlohmann::json assembly_run_json(const AssemblyRun& x) {
+  nlohmann::json legs = nlohmann::json::array();
+  for (const auto& l : x.task.legs) legs.push_back({{"name", l.name}, {"time_s", l.time_s}, {"ok", l.ok}});
+  return {{"run", x.run},
+          {"start_um", {x.start_um.x, x.start_um.y}},
+          {"start_angle_deg", x.start_angle_deg},
+          {"goal_um", {x.goal.center_um.x, x.goal.center_um.y}},
+          {"goal_angle_deg", x.goal.angle_deg},
+          {"succeeded", x.task.succeeded},
+          {"placement_error_um", num(x.task.placement_error_um)},
+          {"angle_error_deg", num(x.task.angle_error_deg)},
+          {"truth_error_um", num(x.truth_error_um)},
+          {"truth_angle_error_deg", num(x.truth_angle_error_deg)},
+          {"time_s", x.task.time_s},
+          {"replacements", x.task.replacements},
+          {"legs", legs},
+          {"grip_events", x.grip_events},
+          {"planned_path", path_json(x.task.planned_path)},
+          {"executed_path", path_json(x.task.executed_path)}};
+}
+}  // namespace
+
+nlohmann::json to_json(const AssemblyRunsResult& r, bool with_runs) {
+  nlohmann::json failures = nlohmann::json::array(), runs = nlohmann::json::array();
+  for (const AssemblyRun& x : r.list) {
+    if (!x.task.succeeded)
+      failures.push_back({{"run", x.run}, {"leg", x.task.failed_leg}, {"why", x.task.reason}});
+    else if (x.truth_error_um > kPlacementGoalUm || x.truth_angle_error_deg > kAngleGoalDeg)
+      failures.push_back({{"run", x.run}, {"leg", "verify"}, {"why", "placed outside the goal (truth)"}});
+    if (with_runs) runs.push_back(assembly_run_json(x));
+  }
+  nlohmann::json j = {
+      {"rig", r.rig},
+      {"runs", r.runs},
+      {"succeeded", r.succeeded},
+      {"placement_error_um", {{"median", num(r.placement_median_um)}, {"max", num(r.placement_max_um)}}},
+      {"angle_error_deg", {{"median", num(r.angle_median_deg)}, {"max", num(r.angle_max_deg)}}},
+      {"cycle_s", {{"median", num(r.cycle_median_s)}, {"max", num(r.cycle_max_s)}}},
+      {"mount_z_origin_um", r.mount_z_origin_um},
+      {"failures", failures}};
+  if (with_runs) j["list"] = runs;
+  return j;
+}
+
 }  // namespace multiscope::experiments

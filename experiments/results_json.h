@@ -3,6 +3,7 @@
 // (docs/experiments.md lists them); NaN (not measured) becomes null.
 #include <nlohmann/json.hpp>
 
+#include "assembly_runs.h"
 #include "focus_runs.h"
 #include "recognition.h"
 #include "servo_runs.h"
@@ -17,6 +18,9 @@ nlohmann::json to_json(const RecognitionResult& r, bool with_trials = false);
 nlohmann::json to_json(const ServoRunsResult& r, bool with_paths = false);
 nlohmann::json to_json(const ServoRun& r, bool with_path = false);
 nlohmann::json to_json(const FocusExperimentResult& r);
+// The assembly's keys (issue's): runs, succeeded, placement_error_um, angle_error_deg, cycle_s {median, max},
+// failures [{run, leg, why}]; with_runs adds every run's poses, legs and paths.
+nlohmann::json to_json(const AssemblyRunsResult& r, bool with_runs = true);
 nlohmann::json rig_json(const ExperimentRig& rig);
 
 }  // namespace multiscope::experiments

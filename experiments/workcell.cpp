@@ -36,10 +36,17 @@ sim::MicroscopeSimulator Workcell::simulator() const {
 void Workcell::sync() {
   const stage::StagePosition s = stage_.position();
   const sim::Gripper g = world_.gripper_at(arm_.position(), arm_.wrist_angle_deg(), arm_.jaw_width_um());
+  if (nudge_ && g.z_um + s.z_um < nudge_->first && !world_.held()) {
+    world_.displace(0, nudge_->second, 0);
+    events_.push_back({sim::GripEventKind::pushed, 0, "nudged by the fault"});
+    nudge_.reset();
+  }
   for (sim::GripEvent& e : world_.update(g, {s.x_um, s.y_um, s.z_um})) {
     events_.push_back(std::move(e));
   }
 }
+
+void Workcell::nudge_part_when_jaws_below(double height_um, cv::Point2d d_um) { nudge_ = {height_um, d_um}; }
 
 void Workcell::advance(double dt_s) {
   while (dt_s > 0) {

@@ -4,6 +4,8 @@
 // world between them (sim/gripping.h), all on one clock; the rig's cameras
 // render the parts and the gripper where the world leaves them.
 #include <memory>
+#include <optional>
+#include <utility>
 
 #include "multiscope/sim/gripping.h"
 #include "multiscope/stage/simulated_manipulator.h"
@@ -30,6 +32,9 @@ class Workcell {
   stage::SimulatedManipulator& arm() { return arm_; }
   const sim::GrippingWorld& world() const { return world_; }
   camera::CameraSet& cameras() { return cameras_; }
+  // A fault: the first time the jaws come below `height_um` above the plate, part 0 is shoved by d_um (as if
+  // bumped: not by the jaws), and an event says so.
+  void nudge_part_when_jaws_below(double height_um, cv::Point2d d_um);
   // The grip events so far (pushes, slips, ...), in order.
   const std::vector<sim::GripEvent>& events() const { return events_; }
 
@@ -43,6 +48,7 @@ class Workcell {
   sim::MicroscopeSimulator base_;
   camera::CameraSet cameras_;
   std::vector<sim::GripEvent> events_;
+  std::optional<std::pair<double, cv::Point2d>> nudge_;
 };
 
 }  // namespace multiscope::experiments

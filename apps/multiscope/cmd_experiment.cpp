@@ -240,13 +240,29 @@ std::vector<std::string> picture_focus(const ex::FocusExperimentResult& r, const
   return {map, aif};
 }
 
+void print_assembly(const ex::AssemblyRunsResult& r) {
+  std::printf("Assembly (%s rig): %d pick-and-place runs, random part poses and goals; mount z %.2f um\n",
+              r.rig.c_str(), r.runs, r.mount_z_origin_um);
+  for (const auto& x : r.list)
+    std::printf("  run %2d: %-9s truth %7s um %6s deg, vision %7s um, %6.2f s  %s\n", x.run,
+                x.task.succeeded ? "placed" : "FAILED", fmt("%.2f", x.truth_error_um).c_str(),
+                fmt("%.3f", x.truth_angle_error_deg).c_str(), fmt("%.2f", x.task.placement_error_um).c_str(),
+                x.task.time_s, x.task.reason.c_str());
+  std::printf(
+      "  %d/%d within 5 um and 0.5 deg; placement median %s um (max %s), angle median %s deg (max %s), "
+      "cycle median %s s (max %s)\n",
+      r.succeeded, r.runs, fmt("%.2f", r.placement_median_um).c_str(), fmt("%.2f", r.placement_max_um).c_str(),
+      fmt("%.3f", r.angle_median_deg).c_str(), fmt("%.3f", r.angle_max_deg).c_str(),
+      fmt("%.1f", r.cycle_median_s).c_str(), fmt("%.1f", r.cycle_max_s).c_str());
+}
+
 void check_args(const ExperimentArgs& a) {
-  static const char* kNames[] = {"table2", "table3", "recognition", "servo", "focus", "all"};
+  static const char* kNames[] = {"table2", "table3", "recognition", "servo", "focus", "assembly", "all"};
   bool known = false;
   for (const char* n : kNames) known = known || a.name == n;
   if (!known)
     throw InputError("experiment: unknown experiment '" + a.name +
-                     "' (table2, table3, recognition, servo, focus, all)");
+                     "' (table2, table3, recognition, servo, focus, assembly, all)");
   if (a.frames < 1 || a.cycles < 1 || a.runs < 1 || a.random_angles < 0 || a.sweep_step < 0 || a.sweep_step > 360)
     throw InputError(
         "experiment: --frames, --cycles and --runs must be at least 1; --random-angles at least 0; "
@@ -325,6 +341,14 @@ void run_experiment(const ExperimentArgs& a) {
     if (plots)
       for (const auto& w : picture_focus(r, out)) written.push_back(w);
   }
+  if (a.name == "assembly") {  // not in "all": its runs take minutes
+    ex::AssemblyRunsOptions o;
+    o.runs = a.runs;
+    o.progress = progress_printer("assembly runs", !a.quiet);
+    const auto r = ex::run_assembly(rig, o);
+    section("assembly", ex::to_json(r));
+    if (!a.json) print_assembly(r);
+  }
   if (plots) {
     write_text(out / (a.name + ".json"), j.dump(2) + "\n");
     written.push_back((out / (a.name + ".json")).string());
@@ -340,7 +364,8 @@ void run_experiment(const ExperimentArgs& a) {
 void add_experiment_command(CLI::App& app) {
   auto a = std::make_shared<ExperimentArgs>();
   CLI::App* c = app.add_subcommand("experiment", "Re-run the paper's experiments on the simulator");
-  c->add_option("NAME", a->name, "table2, table3, recognition, servo, focus or all")->required();
+  c->add_option("NAME", a->name, "table2, table3, recognition, servo, focus, assembly, or all (all but assembly)")
+      ->required();
   c->add_option("--rig", a->rig, "realistic (default), paper or a rig JSON file with \"sim\" cameras");
   c->add_option("--calibrate", a->calibrate, "auto (default: unless the rig is paper or already calibrated), yes, no");
   c->add_option("--out", a->out, "Directory for the plots and the results JSON (default out/experiments)");

@@ -18,9 +18,10 @@ ExperimentRig rig_named(const std::string& name) {
 void print(const AssemblyRunsResult& r) {
   std::cout << "[ figures  ] assembly " << r.rig << ": mount z " << r.mount_z_origin_um << " um\n";
   for (const AssemblyRun& run : r.list) {
-    std::cout << "[ figures  ] assembly " << r.rig << " run " << run.run << ": " << (run.task.succeeded ? "ok" : "FAILED")
-              << " " << run.task.reason << ", truth " << run.truth_error_um << " um " << run.truth_angle_error_deg
-              << " deg, vision " << run.task.placement_error_um << " um, " << run.task.time_s << " s; legs:";
+    std::cout << "[ figures  ] assembly " << r.rig << " run " << run.run << ": "
+              << (run.task.succeeded ? "ok" : "FAILED") << " " << run.task.reason << ", truth " << run.truth_error_um
+              << " um " << run.truth_angle_error_deg << " deg, vision " << run.task.placement_error_um << " um, "
+              << run.task.time_s << " s; legs:";
     for (const auto& l : run.task.legs) std::cout << " " << l.name << " " << l.time_s << (l.ok ? "" : " FAIL " + l.why);
     std::cout << "; grip:";
     for (const auto& e : run.grip_events) std::cout << " " << e;
@@ -39,6 +40,66 @@ void check_runs(const std::string& rig, int runs) {
 }
 
 TEST(AssemblyExperiment, PicksAndPlacesOnThePaperRig) { check_runs("paper", 2); }
+
+// One run with a fault: the task must stop at the leg where it shows, saying why.
+AssemblyRun faulty_run(const AssemblyFaults& f) {
+  AssemblyRunsOptions o;
+  o.runs = 1;
+  o.faults = f;
+  const AssemblyRunsResult r = run_assembly(rig_named("paper"), o);
+  print(r);
+  return r.list.at(0);
+}
+
+bool saw(const AssemblyRun& run, const std::string& event) {
+  for (const std::string& e : run.grip_events)
+    if (e.rfind(event, 0) == 0) return true;
+  return false;
+}
+
+TEST(AssemblyExperiment, AGripThatMissesIsToldAndTheTaskStops) {
+  // Told the mount is 250 um lower than it is, the task closes the jaws 250 um above the grip height: over the top.
+  AssemblyFaults f;
+  f.mount_z_error_um = -250;
+  const AssemblyRun run = faulty_run(f);
+  EXPECT_FALSE(run.task.succeeded);
+  EXPECT_EQ(run.task.failed_leg, "close");
+  EXPECT_NE(run.task.reason.find("the grip missed"), std::string::npos) << run.task.reason;
+  EXPECT_FALSE(saw(run, "grasped"));
+}
+
+TEST(AssemblyExperiment, JawsClosingOnTheLeadsAreTold) {
+  // Told the mount is 150 um higher than it is, the jaws come down to 50 um: below the leads' top (100 um).
+  AssemblyFaults f;
+  f.mount_z_error_um = 150;
+  const AssemblyRun run = faulty_run(f);
+  EXPECT_FALSE(run.task.succeeded);
+  EXPECT_EQ(run.task.failed_leg, "close");
+  EXPECT_NE(run.task.reason.find("not on the part's 600"), std::string::npos) << run.task.reason;
+}
+
+TEST(AssemblyExperiment, JawsThatWouldComeDownOnThePartDoNotDescend) {
+  // Planning for a 360 um wide outline, the jaws open to 560 um: they would come down on the 600 um body's
+  // edges. Seen from above they cover its leads first, the part is lost from view, and the jaws stay up.
+  AssemblyFaults f;
+  f.told_outline_width_um = 360;
+  const AssemblyRun run = faulty_run(f);
+  EXPECT_FALSE(run.task.succeeded);
+  EXPECT_EQ(run.task.failed_leg, "descend");
+  EXPECT_NE(run.task.reason.find("the part is not tracked"), std::string::npos) << run.task.reason;
+  EXPECT_FALSE(saw(run, "pushed"));
+}
+
+TEST(AssemblyExperiment, APartPushedOnTheWayDownIsNoticed) {
+  AssemblyFaults f;
+  f.nudge_um = 120;
+  const AssemblyRun run = faulty_run(f);
+  EXPECT_TRUE(saw(run, "pushed"));
+  EXPECT_FALSE(run.task.succeeded);
+  EXPECT_EQ(run.task.failed_leg, "descend");
+  EXPECT_NE(run.task.reason.find("the part was pushed"), std::string::npos) << run.task.reason;
+  EXPECT_FALSE(saw(run, "grasped"));
+}
 
 }  // namespace
 }  // namespace multiscope::experiments

@@ -48,7 +48,9 @@ struct GripperReach {
   double grip_depth_um = 650;      // the part's centre this far behind the tips
   double open_clearance_um = 100;  // the open jaws this much wider than the part's outline on each side
   double clearance_um = 150;       // the safe height: this far above the tallest part (the held one's base)
-  double wrist_min_deg = -200, wrist_max_deg = 200;
+  // The wrist's reach the plan may use: the manipulator's (+-200) less room for the turns that take out the
+  // wrist's measured offset and the corrections.
+  double wrist_min_deg = -190, wrist_max_deg = 190;
 };
 
 struct Waypoint {

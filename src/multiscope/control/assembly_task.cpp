@@ -36,7 +36,8 @@ class AssemblyRun {
   void hint_lost_jaw();
   template <class T>
   bool wait_for(std::future<T>& f, T& out);
-  cv::Point2d measured_tip();  // world um, averaged over settle frames (which also measure the wrist's offset)
+  // World um, averaged over `frames` frames at rest (which also measure the wrist's offset).
+  cv::Point2d measured_tip(int frames);
   double wrist_offset_deg() const { return offset_n_ ? offset_sum_deg_ / offset_n_ : 0.0; }
   bool correct_xy(const Waypoint& plate_wp, double tol_um, std::string& why);
   bool arm_to(const Waypoint& plate_wp, double tol_um, std::string& why);
@@ -52,6 +53,8 @@ class AssemblyRun {
   bool centre_and_focus(std::string& why);
   void place_check(const AssemblyGoal& goal);
   void abort_safely(double safe_height_um);
+  bool report(const std::string& name, double started, bool ok, const std::string& why);
+  bool pick_and_place(const AssemblyGoal& aim);
 
   track::MultiViewTracker& tracker_;
   const AssemblyTargets& tg_;
@@ -62,18 +65,19 @@ class AssemblyRun {
   track::TrackFrame last_;
   track::GripperEstimate est_;
   double t_ = 0;
-  double grip_depth_um_ = 0;    // the held part's centre behind the tips (measured at the grip)
-  struct Fix {  // the last frame that saw both jaws: what the arm's moves are counted from
+  int part_id_ = 0;           // the tracker's target that follows the part (a new one if it had to be found again)
+  double grip_depth_um_ = 0;  // the held part's centre behind the tips (measured at the grip)
+  struct Fix {                // the last frame that saw both jaws: what the arm's moves are counted from
     cv::Point2d tip_um;
     double angle_deg = 0, opening_um = 0;
     stage::StagePosition arm;
     double wrist_deg = 0;
     bool valid = false;
   } fix_;
-  bool holding_at_goal_ = false;    // the legs that bring the held part onto the goal
+  bool holding_at_goal_ = false;  // the legs that bring the held part onto the goal
   AssemblyGoal goal_;
   double measured_angle_deg_ = NAN;  // the jaws' world angle, as the last measured_tip() saw it
-  double offset_sum_deg_ = 0;  // the jaws' measured angle less the wrist's reading, summed at rest
+  double offset_sum_deg_ = 0;        // the jaws' measured angle less the wrist's reading, summed at rest
   int offset_n_ = 0;
   bool gripped_ = false, released_ = false, lifted_ = false, at_height_ = false;
   PartFootprint part_plate_;  // the part as planned, plate coordinates
@@ -124,12 +128,12 @@ bool AssemblyRun::wait_for(std::future<T>& f, T& out) {
   return out.status == stage::MoveStatus::done;
 }
 
-cv::Point2d AssemblyRun::measured_tip() {
+cv::Point2d AssemblyRun::measured_tip(int frames) {
   cv::Point2d sum(0, 0);
   double turn = 0;
   int n = 0;
   // A jaw lost on the way (it passed over a part) is taken back by the tracker within a few frames.
-  for (int i = 0; i < opt_.settle_frames + 15 && n < opt_.settle_frames; ++i) {
+  for (int i = 0; i < frames + 15 && n < frames; ++i) {
     frame();
     if (est_.jaws_seen != 2) continue;
     const double off = wrap180(est_.angle_deg - io_.manipulator->wrist_angle_deg());
@@ -154,17 +158,20 @@ bool AssemblyRun::move_arm(double dx, double dy, double z, std::string& why) {
 
 // Corrections from the views until the tip is within tol and the jaws' angle within the wrist tolerance.
 bool AssemblyRun::correct_xy(const Waypoint& wp, double tol_um, std::string& why) {
+  const bool fine = tol_um <= opt_.fine_tolerance_um;
   for (int k = 0; k <= opt_.max_corrections; ++k) {
-    const cv::Point2d tip = measured_tip();
+    const cv::Point2d tip = measured_tip(fine ? opt_.fine_settle_frames : opt_.settle_frames);
     if (!std::isfinite(tip.x)) return why = "the jaws are not tracked", false;
     // Holding the part at the goal, the tips go where the part's centre lands on it at the jaws' measured
     // angle: the wrist's own error then turns the part about its centre instead of shifting it.
     const cv::Point2d target =
         holding_at_goal_ ? goal_.center_um + along(measured_angle_deg_) * grip_depth_um_ : wp.tip_um;
     const cv::Point2d err = target + stage_xy() - tip;
+    // The jaws' angle to the fine tolerance at the part, where the high zoom sees both jaws; in the open to 1 deg.
     const double turn = wrap180(wp.wrist_deg - measured_angle_deg_);
-    if (cv::norm(err) <= tol_um && std::abs(turn) <= opt_.wrist_tolerance_deg) return true;
-    if (std::abs(turn) > opt_.wrist_tolerance_deg) {
+    const double turn_tol = fine ? opt_.wrist_tolerance_deg : opt_.coarse_wrist_tolerance_deg;
+    if (cv::norm(err) <= tol_um && std::abs(turn) <= turn_tol) return true;
+    if (std::abs(turn) > turn_tol) {
       std::future<stage::WristResult> f =
           io_.manipulator->turn_wrist({io_.manipulator->wrist_angle_deg() + turn, 0, opt_.leg_timeout_s});
       stage::WristResult w;
@@ -228,7 +235,7 @@ bool AssemblyRun::centre_and_focus(std::string& why) {
 bool AssemblyRun::check(Precondition p, std::string& why) {
   switch (p) {
     case Precondition::aligned: {
-      const track::TargetState& part = last_.targets.at(size_t(tg_.part));
+      const track::TargetState& part = last_.targets.at(size_t(part_id_));
       if (!part.tracked) return why = "the part is not tracked", false;
       const double off = wrap90(est_.angle_deg - part.angle_deg);
       if (std::abs(off) > opt_.align_tolerance_deg)
@@ -251,7 +258,7 @@ bool AssemblyRun::check(Precondition p, std::string& why) {
 
 // The part where the plan has it, against where the tracker sees it now: a jaw may have pushed it.
 bool AssemblyRun::part_still_there(std::string& why) {
-  const track::TargetState& s = last_.targets.at(size_t(tg_.part));
+  const track::TargetState& s = last_.targets.at(size_t(part_id_));
   const double moved = cv::norm(s.um - stage_xy() - part_plate_.center_um);
   if (s.tracked && moved <= opt_.moved_tolerance_um) return true;
   why = s.tracked ? "the part was pushed " + std::to_string(moved) + " um" : "the part is no longer seen";
@@ -266,7 +273,7 @@ bool AssemblyRun::measure_grip_depth(std::string& why) {
   int n = 0;
   for (int i = 0; i < opt_.settle_frames; ++i) {
     frame();
-    const track::TargetState& p = last_.targets.at(size_t(tg_.part));
+    const track::TargetState& p = last_.targets.at(size_t(part_id_));
     if (p.tracked && est_.jaws_seen == 2) sum += (est_.tip_um - p.um).dot(along(est_.angle_deg)), ++n;
   }
   if (n == 0) return why = "the part and the jaws are not both seen at the grip", false;
@@ -297,7 +304,7 @@ bool AssemblyRun::travel(const PlanLeg& l, const AssemblyGoal& goal, std::string
   stage::MoveResult out;
   if (!wait_for(f, out)) return why = "the stage's move " + stage::to_string(out.status) + ": " + out.reason, false;
   for (int i = 0; i < opt_.settle_frames; ++i) frame();
-  const track::TargetState& p = last_.targets.at(size_t(tg_.part));
+  const track::TargetState& p = last_.targets.at(size_t(part_id_));
   if (p.tracked && cv::norm(p.um - stage_xy() - part_plate_.center_um) < 2 * opt_.moved_tolerance_um)
     return why = "the part slipped out of the jaws: it stayed on the plate", false;
   return arm_to(l.to, opt_.coarse_tolerance_um, why);
@@ -332,10 +339,11 @@ void AssemblyRun::abort_safely(double safe_height_um) {
 // back from the low zoom); otherwise a new one acquired around the goal.
 void AssemblyRun::place_check(const AssemblyGoal& goal) {
   for (int i = 0; i < opt_.settle_frames; ++i) frame();
-  const track::TargetState& own = last_.targets.at(size_t(tg_.part));
+  const track::TargetState& own = last_.targets.at(size_t(part_id_));
   const bool near_goal = own.tracked && cv::norm(own.um - stage_xy() - goal.center_um) <= opt_.find_radius_um;
   const int id =
-      near_goal ? tg_.part : tracker_.add_target_near(tg_.part_model, goal.center_um + stage_xy(), opt_.find_radius_um);
+      near_goal ? part_id_ : tracker_.add_target_near(tg_.part_model, goal.center_um + stage_xy(), opt_.find_radius_um);
+  part_id_ = id;
   cv::Point2d sum(0, 0);
   double angle = 0;
   int n = 0;
@@ -351,33 +359,53 @@ void AssemblyRun::place_check(const AssemblyGoal& goal) {
   res_.angle_error_deg = std::abs(angle / n);
 }
 
-AssemblyResult AssemblyRun::run(const AssemblyGoal& goal) {
-  goal_ = goal;
+bool AssemblyRun::report(const std::string& name, double started, bool ok, const std::string& why) {
+  res_.legs.push_back({name, t_ - started, ok, ok ? "" : why});
+  if (!ok) res_.reason = name + ": " + why, res_.failed_leg = name;
+  return ok;
+}
+
+// One pick and place of the part where the tracker has it to `aim`: plan, then every leg in turn.
+bool AssemblyRun::pick_and_place(const AssemblyGoal& aim) {
   std::string why;
-  auto report = [&](const std::string& name, double started, bool ok) {
-    res_.legs.push_back({name, t_ - started, ok, ok ? "" : why});
-    if (!ok) res_.reason = name + ": " + why, res_.failed_leg = name;
-    return ok;
-  };
-  if (!report("centre", 0, centre_and_focus(why))) return res_.time_s = t_, res_;
-  part_plate_ = footprint(tg_.part);
+  goal_ = aim;
+  gripped_ = released_ = lifted_ = at_height_ = false;
+  part_plate_ = footprint(part_id_);
   grip_depth_um_ = opt_.reach.grip_depth_um;
-  if (!std::isfinite(measured_tip().x)) return report("plan", t_, (why = "the jaws are not tracked", false)), res_;
   std::vector<PartFootprint> others;
   for (int o : tg_.others)
     if (last_.targets.at(size_t(o)).tracked) others.push_back(footprint(o));
-  const AssemblyPlan plan = plan_assembly(part_plate_, goal, io_.manipulator->wrist_angle_deg(), others, opt_.reach);
-  if (!report("plan", t_, plan.ok || (why = plan.why, false))) return res_.time_s = t_, res_;
+  const double jaws_deg = io_.manipulator->wrist_angle_deg() + wrist_offset_deg();
+  const AssemblyPlan plan = plan_assembly(part_plate_, aim, jaws_deg, others, opt_.reach);
+  if (!report("plan", t_, plan.ok, plan.why)) return false;
   for (const PlanLeg& l : plan.legs) res_.planned_path.emplace_back(l.to.tip_um.x, l.to.tip_um.y, l.to.height_um);
   for (const PlanLeg& l : plan.legs) {
     const double started = t_;
-    const bool ok = check(l.precondition, why) && leg(l, plan, goal, why);
-    if (!report(l.name, started, ok)) {
-      abort_safely(plan.legs.front().to.height_um);
-      return res_.time_s = t_, res_;
-    }
+    const bool ok = check(l.precondition, why) && leg(l, plan, aim, why);
+    if (!report(l.name, started, ok, why)) return abort_safely(plan.legs.front().to.height_um), false;
   }
-  place_check(goal);
+  return true;
+}
+
+AssemblyResult AssemblyRun::run(const AssemblyGoal& goal) {
+  std::string why;
+  part_id_ = tg_.part;
+  if (!report("centre", 0, centre_and_focus(why), why)) return res_.time_s = t_, res_;
+  if (!report("jaws", t_, std::isfinite(measured_tip(opt_.settle_frames).x), "the jaws are not tracked"))
+    return res_.time_s = t_, res_;
+  // Placed off the goal, the part is picked again and aimed as far to the other side: what put it off (the
+  // jaws' bias where it was placed) puts it off again by as much.
+  AssemblyGoal aim = goal;
+  for (int attempt = 0;; ++attempt) {
+    if (!pick_and_place(aim)) return res_.time_s = t_, res_;
+    place_check(goal);
+    if (!std::isfinite(res_.placement_error_um)) break;
+    const bool off = res_.placement_error_um > opt_.replace_above_um || res_.angle_error_deg > opt_.replace_above_deg;
+    if (!off || attempt >= opt_.max_replacements) break;
+    aim.center_um += goal.center_um - res_.placed_plate_um;
+    aim.angle_deg += wrap180(goal.angle_deg - res_.placed_angle_deg);
+    ++res_.replacements;
+  }
   res_.time_s = t_;
   res_.succeeded = std::isfinite(res_.placement_error_um);
   if (!res_.succeeded) res_.reason = "verify: the placed part is not found near the goal", res_.failed_leg = "verify";

@@ -36,23 +36,28 @@ struct AssemblyIO {
 struct AssemblyTargets {
   int part = 0, plus_jaw = 1, minus_jaw = 2;
   std::vector<int> others;
-  PartFootprint shape;  // the part's sizes and heights (its pose comes from the tracker)
+  PartFootprint shape;            // the part's sizes and heights (its pose comes from the tracker)
   track::TargetModel part_model;  // to find the placed part again
 };
 
 struct AssemblyOptions {
   double coarse_tolerance_um = 15;  // legs in the open
-  double fine_tolerance_um = 1.0;   // legs at the part: descend, close, lower, release
+  double fine_tolerance_um = 2.0;   // legs at the part: descend, close, lower, release
   int settle_frames = 3;            // frames averaged, the arm at rest, to measure the tip
+  int fine_settle_frames = 8;       // ... at the part, where the angle is held to the fine tolerance
   int max_corrections = 6;          // per leg
   double frame_interval_s = 1.0 / 30;
-  double align_tolerance_deg = 1.0;  // the jaws against the part's angle before descending
-  double wrist_tolerance_deg = 0.2;  // each leg turns the jaws to within this of its angle (measured)
-  double grip_tolerance_um = 40;     // the jaws' stop against the part's width
-  double moved_tolerance_um = 25;    // the part further than this from where the plan has it: pushed
-  double find_radius_um = 300;       // the placed part is looked for this far around the goal
-  double jaw_hint_radius_um = 150;   // a lost jaw is taken back this near where the other says it is
+  double align_tolerance_deg = 1.0;         // the jaws against the part's angle before descending
+  double wrist_tolerance_deg = 0.2;         // the fine legs turn the jaws to within this of their angle (measured)
+  double coarse_wrist_tolerance_deg = 1.0;  // the legs in the open
+  double grip_tolerance_um = 40;            // the jaws' stop against the part's width
+  double moved_tolerance_um = 25;           // the part further than this from where the plan has it: pushed
+  double find_radius_um = 300;              // the placed part is looked for this far around the goal
+  double jaw_hint_radius_um = 150;          // a lost jaw is taken back this near where the other says it is
   double leg_timeout_s = 20;
+  // Placed further off than this (vision), the part is picked and placed again, aimed to cancel the error.
+  double replace_above_um = 2.5, replace_above_deg = 0.3;
+  int max_replacements = 1;
   ServoOptions centre;  // the selective field of view
   GripperReach reach;
 };
@@ -71,13 +76,15 @@ struct AssemblyResult {
   double placed_angle_deg = 0;
   double placement_error_um = NAN, angle_error_deg = NAN;  // vision, against the goal
   double time_s = 0;
+  int replacements = 0;  // picked and placed again to correct the placement
   std::vector<AssemblyLegReport> legs;
   std::vector<cv::Point3d> planned_path;   // the legs' waypoints: tip (plate um) and height
   std::vector<cv::Point3d> executed_path;  // the estimated tip (plate um) and height, per frame
 };
 
 // Picks targets.part and places it at goal_plate (plate um and degrees).
-AssemblyResult assemble(track::MultiViewTracker& tracker, const AssemblyTargets& targets, const AssemblyGoal& goal_plate,
-                        int high_view, AssemblyIO& io, const AssemblyOptions& options = {});
+AssemblyResult assemble(track::MultiViewTracker& tracker, const AssemblyTargets& targets,
+                        const AssemblyGoal& goal_plate, int high_view, AssemblyIO& io,
+                        const AssemblyOptions& options = {});
 
 }  // namespace multiscope::control

@@ -129,6 +129,13 @@ Gripper GrippingWorld::gripper_at(const stage::StagePosition& arm, double wrist_
   return g;
 }
 
+void GrippingWorld::displace(int part, cv::Point2d d_um, double turn_deg) {
+  if (part < 0 || part >= int(scene_.parts.size())) throw InputError("gripping: no part " + std::to_string(part));
+  if (hold_ && hold_->part == part) throw InputError("gripping: part " + std::to_string(part) + " is held");
+  PlacedPart& p = scene_.parts[size_t(part)];
+  p.x_um += d_um.x, p.y_um += d_um.y, p.angle_deg += turn_deg;
+}
+
 std::optional<int> GrippingWorld::held() const {
   if (!hold_) return std::nullopt;
   return hold_->part;

@@ -68,6 +68,10 @@ class GrippingWorld {
   // grasps, releases and pushes, and says what happened.
   std::vector<GripEvent> update(const Gripper& g, cv::Point3d stage_um);
 
+  // Something other than the jaws moves a part on the plate (a bump, a neighbour): InputError for a bad index
+  // or a held part.
+  void displace(int part, cv::Point2d d_um, double turn_deg);
+
   const Scene& scene() const { return scene_; }  // the parts where they are now, the gripper as last updated
   std::optional<int> held() const;
   const GripperMount& mount() const { return mount_; }
