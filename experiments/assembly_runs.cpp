@@ -36,6 +36,8 @@ struct AssemblyKit {
   double mount_z_origin_um = kTrueMountZ;
 };
 
+// The arm's z that holds the jaws at the plan's safe height (650 um) with the stage's z at stage_z_um: parked
+// there for the stage's z the part is looked at, so that the jaws are no more blurred than at work.
 double safe_arm_z(const AssemblyKit& k, double stage_z_um) { return 650 - k.mount_z_origin_um - stage_z_um; }
 
 // The mount's height, by focus on the arm's z over the jaws (the plate's focus found first, on the bare plate;
@@ -114,8 +116,8 @@ AssemblyRun assemble_once(const ExperimentRig& rig, const AssemblyKit& kit, cons
   const bool focus = has_defocus(rig);
   sim::GripperMount mount;
   mount.wrist_offset_deg = wrist_offset_deg;  // the task does not know it: it measures it
-  Workcell cell(rig, scene_with(rig, {part}, kit.park), {kit.park.x_um, kit.park.y_um, safe_arm_z(kit, 0)}, {0, 0, 0},
-                mount);
+  Workcell cell(rig, scene_with(rig, {part}, kit.park), {kit.park.x_um, kit.park.y_um, safe_arm_z(kit, kit.look_z_um)},
+                {0, 0, 0}, mount);
   if (faults.nudge_um != 0) cell.nudge_part_when_jaws_below(400, {faults.nudge_um, 0});
   track::MultiViewTracker tracker(rig.views);
   control::AssemblyTargets tg;
