@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "multiscope/common/error.h"
+#include "multiscope/geometry/convex_overlap.h"
 
 namespace multiscope::control {
 
@@ -20,20 +21,6 @@ Quad box(cv::Point2d c, double angle_deg, double x0, double y0, double x1, doubl
   const cv::Point2d u = along(angle_deg), v = across(angle_deg);
   auto at = [&](double x, double y) { return c + u * x + v * y; };
   return {at(x0, y0), at(x1, y0), at(x1, y1), at(x0, y1)};
-}
-
-// Do two convex polygons overlap with positive area (separating axes)?
-bool overlap(const Quad& a, const Quad& b) {
-  for (const Quad* p : {&a, &b})
-    for (size_t i = 0, n = p->size(); i < n; ++i) {
-      const cv::Point2d e = (*p)[(i + 1) % n] - (*p)[i], nrm(-e.y, e.x);
-      double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
-      for (const auto& q : a) amin = std::min(amin, nrm.dot(q)), amax = std::max(amax, nrm.dot(q));
-      for (const auto& q : b) bmin = std::min(bmin, nrm.dot(q)), bmax = std::max(bmax, nrm.dot(q));
-      const double tol = 1e-6 * cv::norm(nrm);
-      if (amax <= bmin + tol || bmax <= amin + tol) return false;
-    }
-  return true;
 }
 
 // The angle among a + k * step nearest `near` within [lo, hi]; nullopt when none is.
@@ -60,7 +47,7 @@ void validate(const PartFootprint& p) {
 // The first of `others` a quad overlaps, or nullptr.
 const PartFootprint* in_the_way(const Quad& q, const std::vector<PartFootprint>& others) {
   for (const PartFootprint& o : others)
-    if (overlap(q, part_outline(o))) return &o;
+    if (geometry::convex_overlap(q, part_outline(o))) return &o;
   return nullptr;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "multiscope/common/error.h"
+#include "multiscope/geometry/convex_overlap.h"
 #include "multiscope/sim/shapes.h"
 
 namespace multiscope::sim {
@@ -27,20 +28,6 @@ cv::Point2d to_gripper(const Gripper& g, cv::Point2d w) {
 }
 cv::Point2d from_gripper(const Gripper& g, cv::Point2d p) {
   return apply(world_from_local({g.x_um, g.y_um}, g.angle_deg), p);
-}
-
-// Do two convex polygons overlap with positive area (separating axes)?
-bool convex_overlap(const Polygon& a, const Polygon& b) {
-  for (const Polygon* p : {&a, &b})
-    for (size_t i = 0, n = p->size(); i < n; ++i) {
-      const cv::Point2d e = (*p)[(i + 1) % n] - (*p)[i], nrm(-e.y, e.x);
-      double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
-      for (const auto& q : a) amin = std::min(amin, nrm.dot(q)), amax = std::max(amax, nrm.dot(q));
-      for (const auto& q : b) bmin = std::min(bmin, nrm.dot(q)), bmax = std::max(bmax, nrm.dot(q));
-      const double tol = 1e-6 * cv::norm(nrm);
-      if (amax <= bmin + tol || bmax <= amin + tol) return false;
-    }
-  return true;
 }
 
 // A solid piece of a part: its footprint (world um) and the world height of its top.
@@ -84,7 +71,7 @@ bool jaw_hits(const Gripper& g, double thickness_um, const PlacedPart& p, cv::Po
   for (const Piece& piece : part_pieces(p, stage_um)) {
     if (g.z_um >= piece.top_z_um || g.z_um + thickness_um <= base) continue;
     for (const Polygon& jaw : jaws)
-      if (convex_overlap(jaw, piece.footprint)) return true;
+      if (geometry::convex_overlap(jaw, piece.footprint)) return true;
   }
   return false;
 }
