@@ -36,8 +36,7 @@ struct AssemblyKit {
   double mount_z_origin_um = kTrueMountZ;
 };
 
-// The arm's z that holds the jaws at the plan's safe height (650 um) with the stage's z at stage_z_um: parked
-// there for the stage's z the part is looked at, so that the jaws are no more blurred than at work.
+// The arm's z that holds the jaws at the plan's safe height (650 um) with the stage's z at stage_z_um.
 double safe_arm_z(const AssemblyKit& k, double stage_z_um) { return 650 - k.mount_z_origin_um - stage_z_um; }
 
 // The mount's height, by focus on the arm's z over the jaws (the plate's focus found first, on the bare plate;
@@ -74,12 +73,14 @@ AssemblyKit make_kit(const ExperimentRig& rig) {
   const sim::PartSpec spec = ic_part(7, {0, 0}, 0).spec;
   k.look_z_um = focus ? spec.height_um : 0.0;
   k.part = teach_part(rig, spec, 4, k.look_z_um);
-  // Taught where the fine legs see them: under the high zoom (every view then gets a model of each jaw), at
-  // the grip height.
-  sim::Gripper at_grip = k.park;
-  at_grip.x_um = c.x + 300, at_grip.y_um = c.y;
-  at_grip.z_um = (spec.lead_height_fraction + 1) * spec.height_um / 2 - k.look_z_um;
-  k.jaws = teach_jaws(rig, at_grip);
+  // The jaws taught under the high zoom (every view then gets a model of each jaw).
+  sim::Gripper taught = k.park;
+  taught.x_um = c.x + 300, taught.y_um = c.y;
+  // Their height: midway between the grip's and the safe height's (650 um) over the plate, the stage's z where
+  // the part is looked at, so that the blur differs from the model's as little at either (the realistic rig).
+  const double grip_um = (spec.lead_height_fraction + 1) * spec.height_um / 2;
+  taught.z_um = (grip_um + 650) / 2 - k.look_z_um;
+  k.jaws = teach_jaws(rig, taught);
   if (focus) k.mount_z_origin_um = mount_height_from_focus(rig, k.park);
   return k;
 }
@@ -116,8 +117,8 @@ AssemblyRun assemble_once(const ExperimentRig& rig, const AssemblyKit& kit, cons
   const bool focus = has_defocus(rig);
   sim::GripperMount mount;
   mount.wrist_offset_deg = wrist_offset_deg;  // the task does not know it: it measures it
-  Workcell cell(rig, scene_with(rig, {part}, kit.park), {kit.park.x_um, kit.park.y_um, safe_arm_z(kit, kit.look_z_um)},
-                {0, 0, 0}, mount);
+  Workcell cell(rig, scene_with(rig, {part}, kit.park), {kit.park.x_um, kit.park.y_um, safe_arm_z(kit, 0)}, {0, 0, 0},
+                mount);
   if (faults.nudge_um != 0) cell.nudge_part_when_jaws_below(400, {faults.nudge_um, 0});
   track::MultiViewTracker tracker(rig.views);
   control::AssemblyTargets tg;

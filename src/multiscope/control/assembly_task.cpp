@@ -171,6 +171,8 @@ bool AssemblyRun::correct_xy(const Waypoint& wp, double tol_um, std::string& why
     const double turn = wrap180(wp.wrist_deg - measured_angle_deg_);
     const double turn_tol = fine ? opt_.wrist_tolerance_deg : opt_.coarse_wrist_tolerance_deg;
     if (cv::norm(err) <= tol_um && std::abs(turn) <= turn_tol) return true;
+    if (std::abs(turn) > opt_.max_wrist_correction_deg)
+      return why = "the jaws' measured angle is " + std::to_string(turn) + " deg off the leg's: they are lost", false;
     if (std::abs(turn) > turn_tol) {
       std::future<stage::WristResult> f =
           io_.manipulator->turn_wrist({io_.manipulator->wrist_angle_deg() + turn, 0, opt_.leg_timeout_s});

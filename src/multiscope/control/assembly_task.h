@@ -50,6 +50,7 @@ struct AssemblyOptions {
   double align_tolerance_deg = 1.0;         // the jaws against the part's angle before descending
   double wrist_tolerance_deg = 0.2;         // the fine legs turn the jaws to within this of their angle (measured)
   double coarse_wrist_tolerance_deg = 1.0;  // the legs in the open
+  double max_wrist_correction_deg = 10;     // a measured angle further off than this is a tracking failure
   double grip_tolerance_um = 40;            // the jaws' stop against the part's width
   double moved_tolerance_um = 25;           // the part further than this from where the plan has it: pushed
   double find_radius_um = 300;              // the placed part is looked for this far around the goal
