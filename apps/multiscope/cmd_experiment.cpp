@@ -256,6 +256,34 @@ void print_assembly(const ex::AssemblyRunsResult& r) {
       fmt("%.1f", r.cycle_median_s).c_str(), fmt("%.1f", r.cycle_max_s).c_str());
 }
 
+// The jaws' executed paths (plate um, one line per run; the planned waypoints as points) beside the placement
+// errors by the truth against the goal's 5 um and 0.5 deg.
+void plot_assembly(const ex::AssemblyRunsResult& r, const std::filesystem::path& out) {
+  std::ostringstream s;
+  s << gnuplot_png_terminal(1200, 560) << "set output " << gnuplot_quote((out / "assembly.png").string()) << "\n"
+    << "set multiplot layout 1,2 title " << gnuplot_quote("Pick and place (" + r.rig + " rig)") << " noenhanced\n"
+    << "$e << EOD\n";
+  for (const auto& x : r.list)
+    if (x.task.succeeded) s << x.truth_error_um << " " << x.truth_angle_error_deg << "\n";
+  s << "EOD\n$p << EOD\n";
+  for (const auto& x : r.list) {
+    for (const auto& q : x.task.executed_path) s << q.x << " " << q.y << "\n";
+    s << "\n\n";
+  }
+  s << "EOD\n$w << EOD\n";
+  for (const auto& x : r.list)
+    for (const auto& q : x.task.planned_path) s << q.x << " " << q.y << "\n";
+  s << "EOD\nset title 'the jaws tip, executed (lines) and planned (points)'\nset xlabel 'plate x (um)'\n"
+    << "set ylabel 'plate y (um)'\nset size ratio -1\nset grid\nunset key\nset yrange [*:*] reverse\n"
+    << "plot $p using 1:2 with lines lw 1, $w using 1:2 with points pt 7 ps 0.6 lc rgb '#c03030'\n"
+    << "set size noratio\nset yrange [0:" << std::max(0.6, 1.1 * r.angle_max_deg) << "] noreverse\n"
+    << "set xrange [0:" << std::max(6.0, 1.1 * r.placement_max_um) << "]\n"
+    << "set title 'placement error (truth), runs completed'\nset xlabel 'position (um)'\n"
+    << "set ylabel 'angle (deg)'\nset arrow from 5,0 to 5,0.5 nohead dt 2\nset arrow from 0,0.5 to 5,0.5 nohead dt 2\n"
+    << "plot $e using 1:2 with points pt 7 ps 1\nunset multiplot\n";
+  run_gnuplot(s.str(), "assembly plot");
+}
+
 void check_args(const ExperimentArgs& a) {
   static const char* kNames[] = {"table2", "table3", "recognition", "servo", "focus", "assembly", "all"};
   bool known = false;
@@ -348,6 +376,7 @@ void run_experiment(const ExperimentArgs& a) {
     const auto r = ex::run_assembly(rig, o);
     section("assembly", ex::to_json(r));
     if (!a.json) print_assembly(r);
+    if (plots) plot_assembly(r, out), written.push_back((out / "assembly.png").string());
   }
   if (plots) {
     write_text(out / (a.name + ".json"), j.dump(2) + "\n");

@@ -67,6 +67,18 @@ TEST_F(ExperimentCli, RecognitionAndServoKeys) {
   EXPECT_TRUE(is_png(dir_ / "out" / "servo.png"));
 }
 
+TEST_F(ExperimentCli, AssemblyKeysAndPlot) {
+  const auto j = run_json({"assembly", "--rig", "paper", "--runs", "1"});
+  for (const char* k : {"runs", "succeeded", "placement_error_um", "angle_error_deg", "cycle_s", "failures"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["runs"].get<int>(), 1);
+  for (const char* k : {"median", "max"}) EXPECT_TRUE(j["placement_error_um"].contains(k)) << k;
+  ASSERT_EQ(j["list"].size(), 1u);
+  EXPECT_FALSE(j["list"][0]["legs"].empty());
+  EXPECT_FALSE(j["list"][0]["executed_path"].empty());
+  EXPECT_TRUE(is_png(dir_ / "out" / "assembly.png"));
+}
+
 TEST_F(ExperimentCli, TextTableShowsThePaperBeside) {
   const CliResult r = run({"table2", "--rig", "paper", "--frames", "1", "--no-plots"});
   ASSERT_EQ(r.code, 0) << r.err;
