@@ -17,8 +17,7 @@ stage::StageTravel travel_with_room_below(stage::StageTravel t) {
 
 Workcell::Workcell(const ExperimentRig& rig, sim::Scene scene, stage::StagePosition arm_start,
                    stage::StagePosition stage_start, sim::GripperMount mount)
-    : rig_(rig),
-      stage_(travel_with_room_below(rig.rig.stage), {}, stage_start),
+    : stage_(travel_with_room_below(rig.rig.stage), {}, stage_start),
       arm_(stage::SimulatedManipulator::default_travel(), {}, {}, arm_start,
            scene.gripper ? scene.gripper->opening_um : 800),
       world_(std::move(scene), mount),

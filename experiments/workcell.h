@@ -41,7 +41,6 @@ class Workcell {
  private:
   void sync();
 
-  const ExperimentRig& rig_;
   stage::SimulatedStage stage_;
   stage::SimulatedManipulator arm_;
   sim::GrippingWorld world_;
