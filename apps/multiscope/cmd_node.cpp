@@ -43,6 +43,8 @@ void run_stage_node(const NodeArgs& a) {
   o.security = sec;
   o.travel = r.stage;
   o.stage_driver = r.stage_driver;
+  if (r.manipulator_driver != "none") o.manipulator_driver = r.manipulator_driver;
+  o.manipulator_travel = r.manipulator;
   o.watchdog_ms = r.network.stage_watchdog_ms;
   o.publish_hz = a.publish_hz;
   o.state_dir = a.state_dir;
@@ -63,7 +65,8 @@ void run_stage_node(const NodeArgs& a) {
                                 {"watchdog_ms", o.watchdog_ms},
                                 {"publish_hz", o.publish_hz},
                                 {"state_dir", o.state_dir},
-                                {"position_um", {p.x_um, p.y_um, p.z_um}}}
+                                {"position_um", {p.x_um, p.y_um, p.z_um}},
+                                {"manipulator", r.manipulator_driver}}
                      .dump()
               << std::endl;
   } else {

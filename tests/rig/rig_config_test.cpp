@@ -50,6 +50,8 @@ TEST(RigConfig, JsonRoundTripKeepsEverything) {
   EXPECT_EQ(back.cameras[2].pipeline, rig.cameras[2].pipeline);
   EXPECT_EQ(back.parts_db, "lab/parts.sqlite");
   EXPECT_EQ(back.simulator, "realistic");
+  EXPECT_EQ(back.manipulator_driver, "sim");
+  EXPECT_DOUBLE_EQ(back.manipulator.z_max_um, 3000);
 }
 
 TEST(RigConfig, UnknownKeysAndBadValuesNameTheKey) {
@@ -68,6 +70,10 @@ TEST(RigConfig, UnknownKeysAndBadValuesNameTheKey) {
   EXPECT_NE(with([](auto& k) { k["stage"]["x_um"] = {5, 1}; }).find("stage.x_um"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k["stage"]["max_speed_um_s"] = 0; }).find("max_speed_um_s"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k["version"] = 7; }).find("version"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["manipulator"]["driver"] = "robot"; }).find("manipulator.driver: unknown"),
+            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["manipulator"]["z_um"] = {3000, 0}; }).find("manipulator.z_um"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["manipulator"]["reach"] = 1; }).find("manipulator"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k.erase("cameras"); }).find("cameras: missing"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k["cameras"][0]["size_px"] = {640}; }).find("size_px"), std::string::npos);
   EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);

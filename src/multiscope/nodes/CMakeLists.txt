@@ -2,8 +2,12 @@
 # only parse arguments and signals), as a library so tests can run it in-process.
 add_library(multiscope_nodes
   node_security.cpp
+  active_motions.cpp
   stage_node.cpp
+  stage_node_arm.cpp
+  remote_motions.cpp
   remote_stage.cpp
+  remote_manipulator.cpp
   frame_handoff.cpp
   center_task.cpp
   target_messages.cpp

@@ -60,7 +60,8 @@ StageNode::StageNode(StageNodeOptions options) : options_(std::move(options)), c
     so.reply_journal = (std::filesystem::path(options_.state_dir) / "stage-replies.journal").string();
   // Reads are harmless to repeat; everything that changes the stage is remembered.
   so.remembered = [](const pb::Envelope& e) {
-    return e.has_move_to() || e.has_move_by() || e.has_stop() || e.has_home() || e.has_set_velocity();
+    return e.has_move_to() || e.has_move_by() || e.has_stop() || e.has_home() || e.has_set_velocity() ||
+           e.has_arm_move_to() || e.has_set_jaws() || e.has_turn_wrist();
   };
   so.log = options_.log;
   server_ = std::make_unique<net::RequestServer>(context_, so);
@@ -78,11 +79,22 @@ StageNode::StageNode(StageNodeOptions options) : options_(std::move(options)), c
   } else {
     stage_ = stage::open_stage(options_.stage_driver, options_.travel);  // keeps its own position
   }
+  if (options_.manipulator_driver == "sim") {
+    // The arm starts at the top of its travel: clear of the plate and the parts.
+    const stage::StageTravel& t = options_.manipulator_travel;
+    auto arm = std::make_unique<stage::SimulatedManipulator>(t, stage::JawLimits{}, stage::StageDynamics{},
+                                                             stage::StagePosition{0, 0, t.z_max_um});
+    arm_sim_ = arm.get();
+    arm_ = std::move(arm);
+  } else if (!options_.manipulator_driver.empty()) {
+    throw InputError("stage node: unknown manipulator driver '" + options_.manipulator_driver + "' (use sim, or none)");
+  }
   last_advance_ = next_publish_ = started_ = Clock::now();
 }
 
 StageNode::~StageNode() {
   if (stage_ && stage_->moving()) stage_->stop("stage node shut down");
+  if (arm_) arm_->stop("stage node shut down");
   save_position();
   // Sockets close before the ZAP handler and the context.
   publisher_.reset();
@@ -98,9 +110,7 @@ void StageNode::run(const std::atomic<bool>& stop) {
   while (!stop) turn(std::chrono::milliseconds(1));
 }
 
-void StageNode::observe(const pb::Envelope& e) {
-  if (move_ && e.client() == controller_) last_heard_ = Clock::now();
-}
+void StageNode::observe(const pb::Envelope& e) { motions_.heard(e.client(), Clock::now()); }
 
 pb::Reply StageNode::answer(const std::string& request_bytes) {
   return server_->respond(
@@ -112,11 +122,13 @@ void StageNode::turn(std::chrono::milliseconds max_wait) {
   server_->serve_for(
       max_wait, [this](const pb::Envelope& e) { return handle(e); }, [this](const pb::Envelope& e) { observe(e); });
   const auto now = Clock::now();
-  if (sim_) sim_->advance(std::chrono::duration<double>(now - last_advance_).count());
+  const double dt_s = std::chrono::duration<double>(now - last_advance_).count();
+  if (sim_) sim_->advance(dt_s);
+  if (arm_sim_) arm_sim_->advance(dt_s);
   last_advance_ = now;
-  collect_finished_move();
+  collect_finished_moves();
   check_watchdog(now);
-  collect_finished_move();
+  collect_finished_moves();
   if (now >= next_publish_) {
     publish_position();
     save_position();
@@ -143,6 +155,15 @@ void StageNode::publish_position() {
   pb::Telemetry t;
   *t.mutable_stage_position() = position_message();
   publisher_->publish("stage.position", t);
+  if (!arm_) return;
+  pb::Telemetry a;
+  *a.mutable_arm_state() = arm_message();
+  publisher_->publish("stage.arm", a);
+}
+
+void StageNode::fill_position(pb::Reply& reply) const {
+  *reply.mutable_position() = position_message();
+  if (arm_) *reply.mutable_arm_state() = arm_message();
 }
 
 void StageNode::save_position() {
@@ -174,71 +195,85 @@ void StageNode::remember_completion(const pb::MoveCompletion& c) {
   }
 }
 
-void StageNode::collect_finished_move() {
-  if (!move_ || move_->result.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
-  const stage::MoveResult r = move_->result.get();
-  pb::MoveCompletion c;
-  c.set_move_command_id(move_->command_id);
-  c.set_state(to_state(r.status));
-  c.set_reason(r.reason);
-  *c.mutable_position() = position_message();
-  c.mutable_position()->set_x_um(r.position.x_um);
-  c.mutable_position()->set_y_um(r.position.y_um);
-  c.mutable_position()->set_z_um(r.position.z_um);
-  c.set_duration_s(r.duration_s);
-  remember_completion(c);
-  move_.reset();
-  controller_.clear();
-  pb::Telemetry t;
-  *t.mutable_move_completion() = c;
-  publisher_->publish("stage.move", t);
-  save_position();
+StageNode::Poll StageNode::stage_poll(std::future<stage::MoveResult> f) const {
+  auto result = std::make_shared<std::future<stage::MoveResult>>(std::move(f));
+  return [this, result]() -> std::optional<pb::MoveCompletion> {
+    if (result->wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
+    const stage::MoveResult r = result->get();
+    pb::MoveCompletion c;
+    c.set_state(to_state(r.status));
+    c.set_reason(r.reason);
+    *c.mutable_position() = position_message();
+    c.mutable_position()->set_x_um(r.position.x_um);
+    c.mutable_position()->set_y_um(r.position.y_um);
+    c.mutable_position()->set_z_um(r.position.z_um);
+    c.set_duration_s(r.duration_s);
+    return c;
+  };
+}
+
+void StageNode::collect_finished_moves() {
+  if (motions_.empty()) return;
+  const std::vector<pb::MoveCompletion> ended = motions_.collect();
+  for (const pb::MoveCompletion& c : ended) {
+    remember_completion(c);
+    pb::Telemetry t;
+    *t.mutable_move_completion() = c;
+    publisher_->publish("stage.move", t);
+  }
+  if (!ended.empty()) save_position();
+}
+
+void StageNode::stop_device(const std::string& device, const std::string& why) {
+  if (device.empty() || device == "stage") stage_->stop(why);
+  if (arm_ && (device.empty() || device == "arm")) arm_->stop(why);
 }
 
 void StageNode::check_watchdog(Clock::time_point now) {
-  if (!move_) return;
-  const double silent_ms = std::chrono::duration<double, std::milli>(now - last_heard_).count();
-  if (silent_ms <= options_.watchdog_ms) return;
-  char why[200];
-  std::snprintf(why, sizeof why, "watchdog: no command or heartbeat from client '%s' for %.0f ms (timeout %.0f ms)",
-                controller_.c_str(), silent_ms, options_.watchdog_ms);
-  log(std::string("stopped the stage: ") + why);
-  ++watchdog_stops_;
-  pb::Telemetry t;
-  pb::WatchdogStop* w = t.mutable_watchdog_stop();
-  w->set_client(controller_);
-  w->set_silent_ms(silent_ms);
-  w->set_timeout_ms(options_.watchdog_ms);
-  w->set_move_command_id(move_->command_id);
-  stage_->stop(why);
-  publisher_->publish("stage.watchdog", t);
+  for (const SilentMotion& s : motions_.newly_silent(now, options_.watchdog_ms)) {
+    const std::string device = s.part == "stage" ? "stage" : "arm";
+    char why[200];
+    std::snprintf(why, sizeof why, "watchdog: no command or heartbeat from client '%s' for %.0f ms (timeout %.0f ms)",
+                  s.client.c_str(), s.silent_ms, options_.watchdog_ms);
+    log("stopped the " + device + ": " + why);
+    ++watchdog_stops_;
+    pb::Telemetry t;
+    pb::WatchdogStop* w = t.mutable_watchdog_stop();
+    w->set_client(s.client);
+    w->set_silent_ms(s.silent_ms);
+    w->set_timeout_ms(options_.watchdog_ms);
+    w->set_move_command_id(s.command_id);
+    w->set_device(device);
+    stop_device(device, why);
+    publisher_->publish("stage.watchdog", t);
+  }
 }
 
-pb::Reply StageNode::start_move(const pb::Envelope& e, std::future<stage::MoveResult> f) {
-  // A new move supersedes the running one: the stage ended that one first.
-  collect_finished_move();
-  if (f.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
-    const stage::MoveResult r = f.get();  // refused at once (limits), the reason passed on
-    pb::Reply reply = net::error_reply(e.command_id(), pb::REFUSED, r.reason);
+pb::Reply StageNode::start_move(const pb::Envelope& e, const std::string& part, Poll poll) {
+  // A new move supersedes the running one of the same part: the device ended that one first.
+  collect_finished_moves();
+  if (std::optional<pb::MoveCompletion> now = poll()) {  // refused at once (limits), the reason passed on
+    pb::Reply reply = net::error_reply(e.command_id(), pb::REFUSED, now->reason());
     pb::MoveCompletion* c = reply.mutable_move();
+    *c = *now;
     c->set_move_command_id(e.command_id());
-    c->set_state(to_state(r.status));
-    c->set_reason(r.reason);
-    *c->mutable_position() = position_message();
     remember_completion(*c);
-    log("refused " + net::payload_name(e) + " from '" + e.client() + "': " + r.reason);
+    log("refused " + net::payload_name(e) + " from '" + e.client() + "': " + now->reason());
     return reply;
   }
   // One line per executed move: a command is never executed twice, also across restarts.
   log("executing " + net::payload_name(e) + " " + e.command_id() + " from '" + e.client() + "'");
-  move_ = ActiveMove{e.command_id(), e.client(), std::move(f)};
-  controller_ = e.client();
-  last_heard_ = Clock::now();
+  ActiveMotion m;
+  m.command_id = e.command_id();
+  m.client = e.client();
+  m.poll = std::move(poll);
+  motions_.start(part, std::move(m), Clock::now());
   pb::Reply reply = net::ok_reply(e.command_id());
   pb::MoveCompletion* c = reply.mutable_move();
   c->set_move_command_id(e.command_id());
   c->set_state(pb::MOVING);
   *c->mutable_position() = position_message();
+  if (part != "stage") *c->mutable_arm() = arm_message();
   return reply;
 }
 
@@ -251,7 +286,7 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
       r.target = {m.x_um(), m.y_um(), m.z_um()};
       r.speed_um_s = m.speed_um_s();
       r.timeout_s = m.timeout_s() > 0 ? m.timeout_s() : timeout_default;
-      return start_move(e, stage_->move_to(r));
+      return start_move(e, "stage", stage_poll(stage_->move_to(r)));
     }
     case pb::Envelope::kMoveBy: {
       const pb::MoveBy& m = e.move_by();
@@ -260,22 +295,26 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
       r.target = {p.x_um + m.dx_um(), p.y_um + m.dy_um(), p.z_um + m.dz_um()};
       r.speed_um_s = m.speed_um_s();
       r.timeout_s = m.timeout_s() > 0 ? m.timeout_s() : timeout_default;
-      return start_move(e, stage_->move_to(r));
+      return start_move(e, "stage", stage_poll(stage_->move_to(r)));
     }
     case pb::Envelope::kHome: {
-      if (!sim_) return start_move(e, stage_->home());  // a controller references its axes
+      if (!sim_) return start_move(e, "stage", stage_poll(stage_->home()));  // a controller references its axes
       stage::MoveRequest r;
       r.target = {0, 0, options_.travel.z_min_um};
       r.timeout_s = timeout_default;
-      return start_move(e, stage_->move_to(r));
+      return start_move(e, "stage", stage_poll(stage_->move_to(r)));
     }
     case pb::Envelope::kStop: {
+      const std::string& device = e.stop().device();
+      if (!device.empty() && device != "stage" && device != "arm")
+        return net::error_reply(e.command_id(), pb::BAD_ARGUMENT,
+                                "stop.device: '" + device + "' is not a device here (stage, arm, or empty for both)");
       const std::string why = e.stop().reason().empty() ? "stop from client '" + e.client() + "'"
                                                         : "stop from client '" + e.client() + "': " + e.stop().reason();
-      stage_->stop(why);
-      collect_finished_move();
+      stop_device(device, why);
+      collect_finished_moves();
       pb::Reply reply = net::ok_reply(e.command_id());
-      *reply.mutable_position() = position_message();
+      fill_position(reply);
       return reply;
     }
     case pb::Envelope::kSetVelocity: {
@@ -285,23 +324,24 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
         return net::error_reply(e.command_id(), pb::REFUSED, err.what());
       }
       pb::Reply reply = net::ok_reply(e.command_id());
-      *reply.mutable_position() = position_message();
+      fill_position(reply);
       return reply;
     }
     case pb::Envelope::kGetPosition:
     case pb::Envelope::kHeartbeat: {
       pb::Reply reply = net::ok_reply(e.command_id());
-      *reply.mutable_position() = position_message();
+      fill_position(reply);
       return reply;
     }
     case pb::Envelope::kGetMoveStatus: {
       const std::string& id = e.get_move_status().move_command_id();
       pb::Reply reply = net::ok_reply(e.command_id());
-      if (move_ && move_->command_id == id) {
+      if (motions_.running(id)) {
         pb::MoveCompletion* c = reply.mutable_move();
         c->set_move_command_id(id);
         c->set_state(pb::MOVING);
         *c->mutable_position() = position_message();
+        if (arm_) *c->mutable_arm() = arm_message();
         return reply;
       }
       const auto it = completions_.find(id);
@@ -311,6 +351,10 @@ pb::Reply StageNode::handle(const pb::Envelope& e) {
       *reply.mutable_move() = it->second;
       return reply;
     }
+    case pb::Envelope::kArmMoveTo:
+    case pb::Envelope::kSetJaws:
+    case pb::Envelope::kTurnWrist:
+      return handle_arm(e);
     default:
       break;  // another node's request
   }

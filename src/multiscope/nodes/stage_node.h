@@ -5,6 +5,12 @@
 // when the client that started it sends nothing (no command, no heartbeat) for `watchdog_ms`, it stops the stage and
 // says why in the move's status and on telemetry.
 //
+// With a manipulator (the rig's manipulator.driver), it serves the gripper's
+// arm, jaws and wrist on the same socket, with the same refusals, futures and
+// watchdog (stage_node_arm.cpp): the arm, the jaws and the wrist each run one
+// move at a time, beside the stage's. A silent client stops the device it
+// commanded; Stop stops one device or both.
+//
 // Its state folder keeps the recent replies (a retried command id is answered,
 // not executed twice, also after a restart) and the stage position (a real
 // stage keeps its position through a restart of the software; the simulated
@@ -13,6 +19,7 @@
 #include <atomic>
 #include <chrono>
 #include <deque>
+#include <functional>
 #include <future>
 #include <map>
 #include <memory>
@@ -24,8 +31,11 @@
 #include "multiscope/net/request_server.h"
 #include "multiscope/net/telemetry.h"
 #include "multiscope/net/zap_handler.h"
+#include "multiscope/nodes/active_motions.h"
 #include "multiscope/nodes/node_security.h"
 #include "multiscope/rig/rig_config.h"
+#include "multiscope/stage/manipulator.h"
+#include "multiscope/stage/simulated_manipulator.h"
 #include "multiscope/stage/simulated_stage.h"
 #include "multiscope/stage/stage.h"
 
@@ -42,6 +52,9 @@ struct StageNodeOptions {
   double publish_hz = 50;
   double default_move_timeout_s = 30;
   std::string state_dir;  // "" = nothing kept across restarts
+  // The gripper's manipulator: "" (none) or "sim" (the simulated one, on the wall clock), within `manipulator_travel`.
+  std::string manipulator_driver;
+  stage::StageTravel manipulator_travel = stage::SimulatedManipulator::default_travel();
   net::LogFn log;
 };
 
@@ -61,24 +74,28 @@ class StageNode {
   // target feeds it arbitrary bytes). The reply.
   net::pb::Reply answer(const std::string& request_bytes);
   stage::StagePosition position() const { return stage_->position(); }
+  const stage::Manipulator* manipulator() const { return arm_.get(); }
   const net::RequestServerCounters& counters() const { return server_->counters(); }
   long watchdog_stops() const { return watchdog_stops_; }
 
  private:
   using Clock = std::chrono::steady_clock;
-  struct ActiveMove {
-    std::string command_id, client;
-    std::future<stage::MoveResult> result;
-  };
+  using Poll = std::function<std::optional<net::pb::MoveCompletion>()>;
 
   net::pb::Reply handle(const net::pb::Envelope& e);
-  void observe(const net::pb::Envelope& e);  // the watchdog hears its client
-  net::pb::Reply start_move(const net::pb::Envelope& e, std::future<stage::MoveResult> f);
-  void collect_finished_move();
+  net::pb::Reply handle_arm(const net::pb::Envelope& e);  // stage_node_arm.cpp
+  void observe(const net::pb::Envelope& e);               // the watchdog hears its client
+  // A move of `part` ("stage", "arm", "jaws", "wrist"): refused at once when `poll` has its end already.
+  net::pb::Reply start_move(const net::pb::Envelope& e, const std::string& part, Poll poll);
+  Poll stage_poll(std::future<stage::MoveResult> f) const;
+  void collect_finished_moves();
   void check_watchdog(Clock::time_point now);
+  void stop_device(const std::string& device, const std::string& why);  // "stage", "arm" or "" (both)
   void publish_position();
   void save_position();
   net::pb::StagePosition position_message() const;
+  net::pb::ArmState arm_message() const;  // the manipulator now (a node with one)
+  void fill_position(net::pb::Reply& reply) const;
   void remember_completion(const net::pb::MoveCompletion& c);
   void log(const std::string& line) const;
 
@@ -89,12 +106,13 @@ class StageNode {
   std::unique_ptr<net::Publisher> publisher_;
   std::unique_ptr<stage::Stage> stage_;
   stage::SimulatedStage* sim_ = nullptr;  // stage_ when it is the simulated one (the node advances its clock)
+  std::unique_ptr<stage::Manipulator> arm_;
+  stage::SimulatedManipulator* arm_sim_ = nullptr;
   Clock::time_point started_{};
-  std::optional<ActiveMove> move_;
+  ActiveMotions motions_;
   std::map<std::string, net::pb::MoveCompletion> completions_;
   std::deque<std::string> completion_order_;
-  std::string controller_;  // the client of the running move
-  Clock::time_point last_heard_{}, last_advance_{}, next_publish_{};
+  Clock::time_point last_advance_{}, next_publish_{};
   long watchdog_stops_ = 0;
   stage::StagePosition saved_position_{1e300, 0, 0};
 };

@@ -220,6 +220,7 @@ RigConfig rig_preset(const std::string& name) {
   RigConfig rig;
   rig.name = name;
   rig.simulator = name;
+  rig.manipulator_driver = "sim";
   // The paper's black and white references (§3.1): black 30; white 0 (none),
   // 150 and 110 for the three cameras, for the realistic preset.
   const struct {
@@ -250,7 +251,7 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
   const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) throw InputError(what + ": not valid JSON");
   Reader r(j, what);
-  r.allow({"format", "version", "name", "simulator", "cameras", "stage", "parts_db", "network"});
+  r.allow({"format", "version", "name", "simulator", "cameras", "stage", "manipulator", "parts_db", "network"});
   if (r.text("format") != kFormat) throw InputError(what + ".format: expected '" + std::string(kFormat) + "'");
   if (r.number("version") != kVersion)
     throw InputError(what + ".version: " + r.at("version").dump() + " is not supported (this build reads " +
@@ -277,6 +278,14 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
       throw InputError(s.key("driver") + ": " + e.what());
     }
   }
+  if (r.has("manipulator")) {
+    Reader m(r.at("manipulator"), r.key("manipulator"));
+    rig.manipulator = stage::travel_from_json(r.at("manipulator"), r.key("manipulator"), rig.manipulator, {"driver"});
+    rig.manipulator_driver = m.text_or("driver", rig.manipulator_driver);
+    if (rig.manipulator_driver != "sim" && rig.manipulator_driver != "none")
+      throw InputError(m.key("driver") + ": unknown manipulator driver '" + rig.manipulator_driver +
+                       "' (use sim or none)");
+  }
   rig.parts_db = r.text_or("parts_db", rig.parts_db);
   if (r.has("network")) rig.network = network_from_json(r.at("network"), r.key("network"));
   return rig;
@@ -287,10 +296,11 @@ std::string rig_to_json_text(const RigConfig& rig) {
   for (const auto& c : rig.cameras) cams.push_back(camera_to_json(c));
   json stage = stage::travel_to_json(rig.stage);
   stage["driver"] = rig.stage_driver;
-  json j = {{"format", kFormat},        {"version", kVersion},
-            {"name", rig.name},         {"simulator", rig.simulator},
-            {"cameras", cams},          {"stage", stage},
-            {"parts_db", rig.parts_db}, {"network", network_to_json(rig.network)}};
+  json manipulator = stage::travel_to_json(rig.manipulator);
+  manipulator["driver"] = rig.manipulator_driver;
+  json j = {{"format", kFormat},          {"version", kVersion},      {"name", rig.name},
+            {"simulator", rig.simulator}, {"cameras", cams},          {"stage", stage},
+            {"manipulator", manipulator}, {"parts_db", rig.parts_db}, {"network", network_to_json(rig.network)}};
   return j.dump(2) + "\n";
 }
 

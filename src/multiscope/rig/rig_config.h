@@ -57,6 +57,11 @@ struct RigConfig {
   // The stage's driver, a stage URI (stage/stage_uri.h): "sim", or a PI GCS
   // or Zaber controller; its travel is `stage`, within the controller's.
   std::string stage_driver = "sim";
+  // The gripper's manipulator, which the stage node serves beside the stage:
+  // "sim" (the simulated one; the presets) or "none". Its travel is its own
+  // (the simulated one's: 2 mm each way in x and y, 3 mm in z, 1 mm/s).
+  std::string manipulator_driver = "none";
+  stage::StageTravel manipulator{-2000, 2000, -2000, 2000, 0, 3000, 1000};
   std::string parts_db = "parts.sqlite";
   NetworkEndpoints network;
 
