@@ -30,8 +30,9 @@ bool has_defocus(const ExperimentRig& rig) {
 // What every run shares: the models, the gripper's parking pose, the heights.
 struct AssemblyKit {
   track::TargetModel part;
-  std::vector<track::TargetModel> jaws;
-  sim::Gripper park;     // the gripper's shape and where it waits (world)
+  std::vector<track::TargetModel> jaws;              // at the safe height, where the jaws start
+  std::vector<control::JawModelsAtHeight> jaw_sets;  // at the grip's height, midway and the safe height
+  sim::Gripper park;                                 // the gripper's shape and where it waits (world)
   double look_z_um = 0;  // the stage's z the part is taught and looked at (its top in focus)
   double mount_z_origin_um = kTrueMountZ;
 };
@@ -76,11 +77,16 @@ AssemblyKit make_kit(const ExperimentRig& rig) {
   // The jaws taught under the high zoom (every view then gets a model of each jaw).
   sim::Gripper taught = k.park;
   taught.x_um = c.x + 300, taught.y_um = c.y;
-  // Their height: midway between the grip's and the safe height's (650 um) over the plate, the stage's z where
-  // the part is looked at, so that the blur differs from the model's as little at either (the realistic rig).
+  // At the heights they work at over the plate, with the stage's z where the part is looked at: the grip's,
+  // the safe height (650 um) and midway. Their blur differs by 1-2 px between the two (the realistic rig's
+  // mid and high zooms), which one model does not match at both.
   const double grip_um = (spec.lead_height_fraction + 1) * spec.height_um / 2;
-  taught.z_um = (grip_um + 650) / 2 - k.look_z_um;
-  k.jaws = teach_jaws(rig, taught);
+  for (const double over_plate_um : {grip_um, (grip_um + 650) / 2, 650.0}) {
+    taught.z_um = over_plate_um - k.look_z_um;
+    std::vector<track::TargetModel> jaws = teach_jaws(rig, taught);
+    k.jaw_sets.push_back({taught.z_um, jaws[0], jaws[1]});
+    k.jaws = std::move(jaws);
+  }
   if (focus) k.mount_z_origin_um = mount_height_from_focus(rig, k.park);
   return k;
 }
@@ -135,6 +141,7 @@ AssemblyRun assemble_once(const ExperimentRig& rig, const AssemblyKit& kit, cons
     tg.shape.body_width_um = std::min(tg.shape.body_width_um, faults.told_outline_width_um);
   }
   tg.part_model = kit.part;
+  tg.jaw_models = kit.jaw_sets;
   control::AssemblyIO io;
   io.capture = [&cell] { return cell.capture(); };
   io.wait = [&cell](double dt) { cell.advance(dt); };

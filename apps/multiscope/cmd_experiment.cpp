@@ -401,7 +401,7 @@ void add_experiment_command(CLI::App& app) {
   c->add_option("--seed", a->seed, "Plate, noise and random poses seed (default 1)");
   c->add_option("--frames", a->frames, "table2: frames averaged (default 10)");
   c->add_option("--cycles", a->cycles, "table3: sine cycles (default 10)");
-  c->add_option("--runs", a->runs, "servo, focus: runs from random starts (default 20)");
+  c->add_option("--runs", a->runs, "servo, focus, assembly: runs from random starts (default 20)");
   c->add_option("--random-angles", a->random_angles, "recognition: seeded random poses (default 20)");
   c->add_option("--sweep-step", a->sweep_step, "recognition: sweep 0..359 in these degree steps, 0 = none (default 1)");
   c->add_flag("--no-plots", a->no_plots, "Write nothing into --out");

@@ -316,6 +316,72 @@ TEST(Tracker, BadInputIsAnError) {
       match::NccModel::create(cv::Mat(40, 40, CV_8UC1, cv::Scalar(0)) + cv::Mat::eye(40, 40, CV_8UC1) * 200);
   EXPECT_THROW(tracker.add_target(narrow), InputError);
   EXPECT_THROW(MultiViewTracker({}), InputError);
+  tracker.add_target(s.models[0]);
+  EXPECT_THROW(tracker.replace_model(1, s.models[0]), InputError);
+  EXPECT_THROW(tracker.replace_model(0, wrong), InputError);
+  EXPECT_THROW(tracker.replace_model(0, narrow), InputError);
+  EXPECT_THROW(tracker.hint(1, {0, 0}, 100), InputError);
+  EXPECT_THROW(tracker.hint(0, {NAN, 0}, 100), InputError);
+  EXPECT_THROW(tracker.hint(0, {0, 0}, 0), InputError);
+}
+
+TEST(Tracker, AReacquiredTargetIsTakenBackOnlyWhereAndAtTheAngleItsHintSays) {
+  // Two copies of the same IC; the target follows a, and is told it follows the wrong one.
+  TrackScene s("paper");
+  sim::PlacedPart a = s.sim.scene().parts[0], b = a;
+  b.x_um = 650, b.y_um = -350, b.angle_deg = -63;
+  const auto twins = s.sim.with_objects({a, b}, std::nullopt);
+  MultiViewTracker tracker(s.views);
+  tracker.add_target(s.models[0]);
+  TrackFrame f = tracker.update(twins.render({0, 0}, 1), 0.0);
+  ASSERT_TRUE(f.targets[0].tracked);
+  ASSERT_NEAR(f.targets[0].um.x, a.x_um, 1.0);
+  // At b's place but a quarter turn off its angle: nothing there matches, and a is not taken instead.
+  tracker.reacquire(0, {b.x_um, b.y_um}, 200, b.angle_deg + 90);
+  for (int i = 0; i < 2; ++i)
+    EXPECT_FALSE(tracker.update(twins.render({0, 0}, 2 + i), (1 + i) / 30.0).targets[0].tracked);
+  // At b's own angle, it is taken back at b.
+  tracker.reacquire(0, {b.x_um, b.y_um}, 200, b.angle_deg);
+  f = tracker.update(twins.render({0, 0}, 4), 3 / 30.0);
+  ASSERT_TRUE(f.targets[0].tracked);
+  EXPECT_NEAR(f.targets[0].um.x, b.x_um, 1.0);
+  EXPECT_NEAR(f.targets[0].um.y, b.y_um, 1.0);
+  EXPECT_NEAR(match::wrap_deg(f.targets[0].angle_deg - b.angle_deg), 0, 0.3);
+  // Held where it is (the part does not move): hidden and shown again, it comes back at b, not at a.
+  tracker.hint_where_it_is(0, 100);
+  const auto only_a = s.sim.with_objects({a}, std::nullopt);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_FALSE(tracker.update(only_a.render({0, 0}, 5 + i), (4 + i) / 30.0).targets[0].tracked) << "frame " << i;
+  f = tracker.update(twins.render({0, 0}, 9), 8 / 30.0);
+  ASSERT_TRUE(f.targets[0].tracked);
+  EXPECT_NEAR(f.targets[0].um.x, b.x_um, 1.0);
+  EXPECT_NEAR(f.targets[0].um.y, b.y_um, 1.0);
+}
+
+TEST(Tracker, AReplacedModelSearchesTheTargetWhereItIsFromTheNextFrame) {
+  TrackScene s("paper");
+  MultiViewTracker tracker(s.views);
+  tracker.add_target(s.models[0]);
+  ASSERT_TRUE(tracker.update(s.sim.render({0, 0}, 1), 0.0).targets[0].tracked);
+  // The same part taught again elsewhere on the plate (the stage moved): the target goes on where it was.
+  const cv::Point2d moved(150, -100);
+  const auto frames = s.frames(moved, 2);
+  const sim::PlacedPart& a = s.sim.scene().parts[0];
+  tracker.replace_model(
+      0, teach_target("IC again", frames, s.views, part_region(a, moved), {a.spec.length_um, a.spec.width_um}));
+  TrackFrame f = tracker.update(s.sim.render({0, 0}, 3), 1 / 30.0);
+  ASSERT_TRUE(f.targets[0].tracked);
+  EXPECT_EQ(f.targets[0].name, "IC");
+  EXPECT_NEAR(f.targets[0].um.x, a.x_um, 0.5);
+  EXPECT_NEAR(f.targets[0].um.y, a.y_um, 0.5);
+  // The other IC's model matches this one worse in every view that sees it: the swap took effect.
+  const TrackFrame before = f;
+  tracker.replace_model(0, s.models[1]);
+  f = tracker.update(s.sim.render({0, 0}, 4), 2 / 30.0);
+  for (size_t v = 0; v < f.targets[0].views.size(); ++v) {
+    if (!before.targets[0].views[v].found) continue;
+    EXPECT_LT(f.targets[0].views[v].score, before.targets[0].views[v].score - 5) << "view " << v;
+  }
 }
 
 }  // namespace

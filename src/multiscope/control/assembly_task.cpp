@@ -34,6 +34,8 @@ class AssemblyRun {
   }
   void frame();
   void hint_lost_jaw();
+  void choose_jaw_models(double jaw_z_um);  // the set taught nearest the jaws' height
+  void drop_mismatched_jaw();
   template <class T>
   bool wait_for(std::future<T>& f, T& out);
   // World um, averaged over `frames` frames at rest (which also measure the wrist's offset).
@@ -65,9 +67,10 @@ class AssemblyRun {
   track::TrackFrame last_;
   track::GripperEstimate est_;
   double t_ = 0;
-  int part_id_ = 0;           // the tracker's target that follows the part (a new one if it had to be found again)
-  double grip_depth_um_ = 0;  // the held part's centre behind the tips (measured at the grip)
-  struct Fix {                // the last frame that saw both jaws: what the arm's moves are counted from
+  int jaw_models_in_use_ = -1;  // the index in tg_.jaw_models the tracker searches the jaws with
+  int part_id_ = 0;             // the tracker's target that follows the part (a new one if it had to be found again)
+  double grip_depth_um_ = 0;    // the held part's centre behind the tips (measured at the grip)
+  struct Fix {                  // the last frame that saw both jaws: what the arm's moves are counted from
     cv::Point2d tip_um;
     double angle_deg = 0, opening_um = 0;
     stage::StagePosition arm;
@@ -85,14 +88,51 @@ class AssemblyRun {
 };
 
 void AssemblyRun::frame() {
+  const double jaw_z_um = io_.mount_z_origin_um + io_.manipulator->position().z_um;
+  choose_jaw_models(jaw_z_um);
   last_ = tracker_.update(io_.capture(), t_);
-  est_ = path_.update(t_, last_.targets.at(size_t(tg_.plus_jaw)), last_.targets.at(size_t(tg_.minus_jaw)),
-                      io_.mount_z_origin_um + io_.manipulator->position().z_um);
+  drop_mismatched_jaw();
+  est_ = path_.update(t_, last_.targets.at(size_t(tg_.plus_jaw)), last_.targets.at(size_t(tg_.minus_jaw)), jaw_z_um);
   hint_lost_jaw();
   const cv::Point2d s = stage_xy();
   if (est_.tracked) res_.executed_path.emplace_back(est_.tip_um.x - s.x, est_.tip_um.y - s.y, jaw_height_um());
   io_.wait(opt_.frame_interval_s);
   t_ += opt_.frame_interval_s;
+}
+
+void AssemblyRun::choose_jaw_models(double jaw_z_um) {
+  if (tg_.jaw_models.empty()) return;
+  size_t best = 0;
+  for (size_t i = 1; i < tg_.jaw_models.size(); ++i)
+    if (std::abs(tg_.jaw_models[i].z_um - jaw_z_um) < std::abs(tg_.jaw_models[best].z_um - jaw_z_um)) best = i;
+  if (int(best) == jaw_models_in_use_) return;
+  tracker_.replace_model(tg_.plus_jaw, tg_.jaw_models[best].plus);
+  tracker_.replace_model(tg_.minus_jaw, tg_.jaw_models[best].minus);
+  jaw_models_in_use_ = int(best);
+}
+
+// Both jaws tracked must lie one opening apart, side by side and parallel. A jaw model that slid onto
+// something else (an edge of the gripper, a part, the other jaw turned half a turn) breaks that: the jaw
+// further from where the arm's moves since the last good sight put it is the wrong one.
+void AssemblyRun::drop_mismatched_jaw() {
+  track::TargetState& plus = last_.targets.at(size_t(tg_.plus_jaw));
+  track::TargetState& minus = last_.targets.at(size_t(tg_.minus_jaw));
+  if (!plus.tracked || !minus.tracked || !fix_.valid) return;
+  const double width = io_.manipulator->jaw_width_um();
+  const cv::Point2d d = plus.um - minus.um, n = track::jaw_normal(plus.angle_deg);
+  const double across = d.dot(n), lengthwise = d.dot(along(plus.angle_deg));
+  if (std::abs(wrap180(plus.angle_deg - minus.angle_deg)) <= opt_.jaw_mismatch_deg &&
+      std::abs(across - width) <= opt_.jaw_mismatch_um && std::abs(lengthwise) <= opt_.jaw_mismatch_um)
+    return;
+  const stage::StagePosition arm = io_.manipulator->position();
+  const double angle = fix_.angle_deg + (io_.manipulator->wrist_angle_deg() - fix_.wrist_deg);
+  const cv::Point2d tip = fix_.tip_um + cv::Point2d(arm.x_um - fix_.arm.x_um, arm.y_um - fix_.arm.y_um);
+  const cv::Point2d half = track::jaw_normal(angle) * (width / 2);
+  const bool plus_wrong = cv::norm(plus.um - (tip + half)) > cv::norm(minus.um - (tip - half));
+  track::TargetState& right = plus_wrong ? minus : plus;
+  const cv::Point2d other = right.um + track::jaw_normal(right.angle_deg) * (plus_wrong ? width : -width);
+  tracker_.reacquire(plus_wrong ? tg_.plus_jaw : tg_.minus_jaw, other, opt_.jaw_hint_radius_um, right.angle_deg);
+  (plus_wrong ? plus : minus).tracked = false;
 }
 
 // A jaw lost (passing over a part, say) is taken back only where it must be: one opening across from the
@@ -109,10 +149,11 @@ void AssemblyRun::hint_lost_jaw() {
   const double angle = fix_.angle_deg + (io_.manipulator->wrist_angle_deg() - fix_.wrist_deg);
   const cv::Point2d across = track::jaw_normal(angle) * (fix_.opening_um / 2);
   cv::Point2d tip = fix_.tip_um + cv::Point2d(arm.x_um - fix_.arm.x_um, arm.y_um - fix_.arm.y_um);
-  if (plus.tracked) tip = plus.um - across;
-  if (minus.tracked) tip = minus.um + across;
-  if (!plus.tracked) tracker_.hint(tg_.plus_jaw, tip + across, opt_.jaw_hint_radius_um);
-  if (!minus.tracked) tracker_.hint(tg_.minus_jaw, tip - across, opt_.jaw_hint_radius_um);
+  double jaw_angle = angle;  // the jaws are parallel: a lost one lies at the other's angle
+  if (plus.tracked) tip = plus.um - across, jaw_angle = plus.angle_deg;
+  if (minus.tracked) tip = minus.um + across, jaw_angle = minus.angle_deg;
+  if (!plus.tracked) tracker_.hint(tg_.plus_jaw, tip + across, opt_.jaw_hint_radius_um, jaw_angle);
+  if (!minus.tracked) tracker_.hint(tg_.minus_jaw, tip - across, opt_.jaw_hint_radius_um, jaw_angle);
 }
 
 template <class T>
@@ -218,8 +259,13 @@ bool AssemblyRun::set_jaws(double width_um, stage::JawResult& out, std::string& 
 }
 
 bool AssemblyRun::centre_and_focus(std::string& why) {
+  // The arm holds still while the stage brings the part under the high zoom: a jaw the passing parts hide is
+  // taken back only where it is, at its angle.
   ServoIO sio;
-  sio.capture = io_.capture;
+  sio.capture = [this] {  // before each of the servo's frames
+    for (const int jaw : {tg_.plus_jaw, tg_.minus_jaw}) tracker_.hint_where_it_is(jaw, opt_.jaw_hint_radius_um);
+    return io_.capture();
+  };
   sio.wait = io_.wait;
   sio.stage = io_.stage;
   const ServoResult r = center_target(tracker_, tg_.part, high_, sio, opt_.centre);

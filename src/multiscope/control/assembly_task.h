@@ -32,12 +32,21 @@ struct AssemblyIO {
   std::function<bool(const track::TargetState& part, std::string& why, double& time_s)> focus;
 };
 
+// Models of both jaws taught with their tips at world height z_um: their blur in each view depends on it.
+struct JawModelsAtHeight {
+  double z_um = 0;
+  track::TargetModel plus, minus;
+};
+
 // The tracker's targets: the part, its two jaws, and the other parts to keep clear of.
 struct AssemblyTargets {
   int part = 0, plus_jaw = 1, minus_jaw = 2;
   std::vector<int> others;
   PartFootprint shape;            // the part's sizes and heights (its pose comes from the tracker)
   track::TargetModel part_model;  // to find the placed part again
+  // The jaws taught at several heights: each frame searches them with the set taught nearest the jaws'
+  // height (the arm's z and the mount). Empty: the models they were added with, at every height.
+  std::vector<JawModelsAtHeight> jaw_models;
 };
 
 struct AssemblyOptions {
@@ -55,6 +64,10 @@ struct AssemblyOptions {
   double moved_tolerance_um = 25;           // the part further than this from where the plan has it: pushed
   double find_radius_um = 300;              // the placed part is looked for this far around the goal
   double jaw_hint_radius_um = 150;          // a lost jaw is taken back this near where the other says it is
+  // Two jaws seen further apart than the manipulator's opening by more than this (across or along), or at
+  // angles this far apart, are not both the jaws: the one further from where the arm's moves put it is
+  // taken back where the other says it is.
+  double jaw_mismatch_um = 100, jaw_mismatch_deg = 15;
   double leg_timeout_s = 20;
   // Placed further off than this (vision), the part is picked and placed again, aimed to cancel the error.
   double replace_above_um = 2.5, replace_above_deg = 0.3;

@@ -53,7 +53,7 @@ MultiViewTracker::MultiViewTracker(std::vector<geometry::ViewGeometry> views, Tr
     throw InputError("tracker: scale window must be within 0..0.5");
 }
 
-int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> initial_um, double initial_angle_deg) {
+void MultiViewTracker::check_model(TargetModel& model) const {
   if (model.per_view.size() != views_.size())
     throw InputError("tracker: target " + model.name + " has models for " + std::to_string(model.per_view.size()) +
                      " views, the rig has " + std::to_string(views_.size()));
@@ -68,6 +68,10 @@ int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> i
       throw InputError("tracker: target " + model.name + "'s models must be made for the full angle range");
   }
   if (!any) throw InputError("tracker: target " + model.name + " has no model in any view");
+}
+
+int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> initial_um, double initial_angle_deg) {
+  check_model(model);
   Track t;
   t.model = std::move(model);
   t.state.name = t.model.name;
@@ -80,6 +84,25 @@ int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> i
   return int(tracks_.size()) - 1;
 }
 
+void MultiViewTracker::hint_where_it_is(int target, double radius_um) {
+  if (target < 0 || target >= int(tracks_.size())) throw InputError("tracker: no target " + std::to_string(target));
+  const Track& t = tracks_[size_t(target)];
+  if (t.acquired) hint(target, {t.x.x, t.y.x}, radius_um, t.a.x);
+}
+
+void MultiViewTracker::reacquire(int target, cv::Point2d near_um, double radius_um, std::optional<double> angle_deg) {
+  hint(target, near_um, radius_um, angle_deg);
+  tracks_[size_t(target)].acquired = false;
+}
+
+void MultiViewTracker::replace_model(int target, TargetModel model) {
+  if (target < 0 || target >= int(tracks_.size())) throw InputError("tracker: no target " + std::to_string(target));
+  check_model(model);
+  Track& t = tracks_[size_t(target)];
+  t.model = std::move(model);
+  t.state.size_um = t.model.size_um;
+}
+
 int MultiViewTracker::add_target_near(TargetModel model, cv::Point2d near_um, double radius_um) {
   if (!(radius_um > 0) || !std::isfinite(near_um.x) || !std::isfinite(near_um.y))
     throw InputError("tracker: target " + model.name +
@@ -90,12 +113,14 @@ int MultiViewTracker::add_target_near(TargetModel model, cv::Point2d near_um, do
   return id;
 }
 
-void MultiViewTracker::hint(int target, cv::Point2d near_um, double radius_um) {
+void MultiViewTracker::hint(int target, cv::Point2d near_um, double radius_um, std::optional<double> angle_deg) {
   if (target < 0 || target >= int(tracks_.size())) throw InputError("tracker: no target " + std::to_string(target));
   if (!(radius_um > 0) || !std::isfinite(near_um.x) || !std::isfinite(near_um.y))
     throw InputError("tracker: the acquisition hint needs a finite point and a positive radius");
+  if (angle_deg && !std::isfinite(*angle_deg)) throw InputError("tracker: the acquisition hint's angle is not finite");
   tracks_[size_t(target)].near_um = near_um;
   tracks_[size_t(target)].near_radius_um = radius_um;
+  tracks_[size_t(target)].near_angle_deg = angle_deg;
 }
 
 void MultiViewTracker::shift_world(cv::Point2d d) {
@@ -217,6 +242,10 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
   const match::NccModel& model = *t.model.per_view[size_t(v)];
   match::SearchOptions so;
   so.angles = {-180, 180};
+  if (t.near_um && t.near_angle_deg) {  // the model's turn from its taught pose, around the hinted angle
+    const double turn = match::wrap_deg(*t.near_angle_deg - t.model.angle0_deg);
+    so.angles = {turn - opt_.angle_window_deg, turn + opt_.angle_window_deg};
+  }
   so.min_score = opt_.min_score;
   so.max_results = int(tracks_.size()) + 2;
   so.scales = model.options().scales;  // re-acquisition: the model's whole range
@@ -244,6 +273,7 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
     if (taken) continue;
     if (t.near_um && cv::norm(um - *t.near_um) > t.near_radius_um) continue;
     t.near_um.reset();
+    t.near_angle_deg.reset();
     t.x = AlphaBeta{}, t.y = AlphaBeta{}, t.a = AlphaBeta{};
     t.x.reset(um.x), t.y.reset(um.y), t.a.reset(t.model.angle0_deg + m.angle_deg);
     t.scale = m.scale;

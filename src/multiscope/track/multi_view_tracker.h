@@ -89,9 +89,22 @@ class MultiViewTracker {
   // the operator pointed at one of several identical parts.
   int add_target_near(TargetModel model, cv::Point2d near_um, double radius_um);
   // While `target` is lost, takes it back only within radius_um of near_um
-  // (at any angle): what else is known says where it must be (the other jaw
-  // of a gripper). The hint lasts until the target is acquired again.
-  void hint(int target, cv::Point2d near_um, double radius_um);
+  // (at any angle, or within the angle window of angle_deg): what else is
+  // known says where it must be (the other jaw of a gripper, the arm's
+  // moves). The hint lasts until the target is acquired again.
+  void hint(int target, cv::Point2d near_um, double radius_um, std::optional<double> angle_deg = std::nullopt);
+  // The hint of an object that will not move (a gripper's jaw while the arm
+  // is still): where the target is now and at its angle. Nothing for a
+  // target not acquired yet.
+  void hint_where_it_is(int target, double radius_um);
+  // Forgets where `target` is (what else is known says the tracker follows
+  // the wrong thing) and acquires it again from the next frame, only as hint()
+  // says.
+  void reacquire(int target, cv::Point2d near_um, double radius_um, std::optional<double> angle_deg = std::nullopt);
+  // Searches `target` with other models from the next frame on, where it is
+  // now (its pose, motion and state are kept): the object looks different
+  // (a gripper's jaws blur as they leave the focal plane). Its name stays.
+  void replace_model(int target, TargetModel model);
   // One frame per view, taken at time t_s. An empty frame (its camera is
   // down) is not searched: the target is measured in the other views, and
   // acquired from the lowest zoom that has a frame.
@@ -108,6 +121,7 @@ class MultiViewTracker {
     bool acquired = false;
     std::optional<cv::Point2d> near_um;  // acquire only around here (until first acquired)
     double near_radius_um = 0;
+    std::optional<double> near_angle_deg;  // and at about this world angle
     int lost = 0;
     double last_t = 0;
     double scale = 1.0;  // the last measured scale
@@ -125,6 +139,7 @@ class MultiViewTracker {
     cv::Point2d um;
     double angle_deg, speed_um_s, dt;
   };
+  void check_model(TargetModel& model) const;  // InputError naming what is wrong; fills empty offsets
   bool acquire(Track& t, const std::vector<cv::Mat>& frames, double t_s);
   void measure(Track& t, const std::vector<cv::Mat>& frames, double dt, double t_s);
   // Searches view v around the prediction; fills the view's observation.
