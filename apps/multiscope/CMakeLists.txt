@@ -3,7 +3,7 @@ add_executable(multiscope main.cpp exit_status.cpp stop_signals.cpp cmd_match.cp
 target_link_libraries(multiscope PRIVATE multiscope::library CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(multiscope PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # The nodes and their keys (ZeroMQ + protobuf, docs/net.md).
-target_sources(multiscope PRIVATE cmd_node.cpp cmd_keys.cpp)
+target_sources(multiscope PRIVATE cmd_node.cpp cmd_keys.cpp sim_stage_world.cpp)
 target_sources(multiscope PRIVATE cmd_task.cpp)
 target_sources(multiscope PRIVATE cmd_serve.cpp)
 target_link_libraries(multiscope PRIVATE multiscope::nodes)

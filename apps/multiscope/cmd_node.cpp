@@ -21,6 +21,7 @@
 #include "multiscope/rig/rig_cameras.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/sim_camera.h"
+#include "sim_stage_world.h"
 #include "stop_signals.h"
 
 namespace multiscope::cli {
@@ -29,9 +30,17 @@ namespace {
 
 struct NodeArgs {
   std::string rig = "paper", state_dir = ".multiscope/stage";
+  std::vector<std::string> place{"700,450,15"};
+  uint64_t seed = 1;
   double publish_hz = 50;
-  bool json = false;
+  bool json = false, gripper = false;
 };
+
+sim::Scene sim_scene(const std::vector<std::string>& place, uint64_t seed);
+
+// Where the simulated arm parks: the jaws' tips at (1200, -1950) um in the world, clear of the parts
+// placed by default and seen by the low zoom, with their underside 650 um over the plate.
+constexpr double kParkX = 1200, kParkY = -1950, kParkHeight = 650;
 
 void run_stage_node(const NodeArgs& a) {
   const rig::RigConfig r = rig::load_rig(a.rig);
@@ -45,6 +54,14 @@ void run_stage_node(const NodeArgs& a) {
   o.stage_driver = r.stage_driver;
   if (r.manipulator_driver != "none") o.manipulator_driver = r.manipulator_driver;
   o.manipulator_travel = r.manipulator;
+  if (a.gripper) {
+    if (r.manipulator_driver != "sim" || r.stage_driver != "sim")
+      throw InputError("--gripper: the simulated gripper needs the rig's simulated stage and manipulator");
+    const sim::GripperMount mount;
+    o.manipulator_start =
+        stage::StagePosition{kParkX - mount.origin_um.x, kParkY - mount.origin_um.y, kParkHeight - mount.z_origin_um};
+    o.world = gripping_stage_world(sim_scene(a.place, a.seed), mount);
+  }
   o.watchdog_ms = r.network.stage_watchdog_ms;
   o.publish_hz = a.publish_hz;
   o.state_dir = a.state_dir;
@@ -66,7 +83,8 @@ void run_stage_node(const NodeArgs& a) {
                                 {"publish_hz", o.publish_hz},
                                 {"state_dir", o.state_dir},
                                 {"position_um", {p.x_um, p.y_um, p.z_um}},
-                                {"manipulator", r.manipulator_driver}}
+                                {"manipulator", r.manipulator_driver},
+                                {"gripper", a.gripper}}
                      .dump()
               << std::endl;
   } else {
@@ -90,7 +108,7 @@ struct VisionArgs {
   std::vector<std::string> place{"700,450,15"};
   double fps = 30;
   uint64_t seed = 1;
-  bool json = false;
+  bool json = false, gripper = false;
 };
 
 // "x,y,angle": a part's plate pose (um, um, degrees counter-clockwise).
@@ -121,13 +139,13 @@ net::RequestClientOptions stage_client(const rig::RigConfig& r, const nodes::Cli
 }
 
 // The simulator's scene: the ICs of --place on the plate.
-sim::Scene sim_scene(const VisionArgs& a) {
-  sim::Scene scene = sim::default_scene(a.seed);
+sim::Scene sim_scene(const std::vector<std::string>& place, uint64_t seed) {
+  sim::Scene scene = sim::default_scene(seed);
   scene.parts.clear();
-  for (const auto& text : a.place) {
+  for (const auto& text : place) {
     const cv::Point3d pose = parse_pose(text);
     sim::PlacedPart p;
-    p.spec.seed = a.seed;  // the IC of the default scene: the demo part's model fits it
+    p.spec.seed = seed;  // the IC of the default scene: the demo part's model fits it
     p.x_um = pose.x, p.y_um = pose.y, p.angle_deg = pose.z;
     scene.parts.push_back(p);
   }
@@ -137,16 +155,28 @@ sim::Scene sim_scene(const VisionArgs& a) {
 // The vision node's cameras. A rig whose cameras are the simulator's gets
 // the ICs of --place on the plate, and a fresh parts database gets the demo
 // part taught from the simulator first (as `multiscope parts init` does).
-nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a, const std::string& parts_db) {
+nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a, const std::string& parts_db,
+                                    std::shared_ptr<RenderedWorld>& world) {
   const bool simulated =
       std::any_of(r.cameras.begin(), r.cameras.end(), [](const rig::CameraConfig& c) { return c.source == "sim"; });
+  if (a.gripper && !simulated) throw InputError("--gripper: the simulated gripper needs the rig's simulated cameras");
   if (!simulated) return [r](stage::StagePositionFn) { return rig::open_rig_cameras(r); };
-  const sim::Scene scene = sim_scene(a);
+  sim::Scene scene = sim_scene(a.place, a.seed);
   const sim::OpticsPreset optics = sim::optics_preset(r.simulator);
   db::PartsDb parts = db::PartsDb::open(parts_db);
   if (experiments::ensure_demo_part(parts, r, sim::MicroscopeSimulator(optics, sim::default_scene(a.seed))))
     std::fprintf(stderr, "vision node: taught the demo part %s into %s\n", experiments::kDemoPartName,
                  parts_db.c_str());
+  if (a.gripper) {
+    // The gripper parked until the stage node's world says where it is.
+    sim::Gripper g;
+    g.x_um = kParkX, g.y_um = kParkY, g.z_um = kParkHeight;
+    scene.gripper = g;
+    world = std::make_shared<RenderedWorld>(sim::MicroscopeSimulator(optics, scene));
+    return [r, world](stage::StagePositionFn stage) {
+      return rig::open_rig_cameras(r, sim::camera_sources([world] { return world->simulator(); }, std::move(stage), 1));
+    };
+  }
   const sim::MicroscopeSimulator simulator(optics, scene);
   // Frame 1 first, as the node counts its frames.
   return [r, simulator](stage::StagePositionFn stage) {
@@ -161,7 +191,7 @@ nodes::FocusTruthFn focus_truth(const rig::RigConfig& r, const VisionArgs& a) {
   const bool simulated =
       std::any_of(r.cameras.begin(), r.cameras.end(), [](const rig::CameraConfig& c) { return c.source == "sim"; });
   if (!simulated) return {};
-  sim::Scene scene = sim_scene(a);
+  sim::Scene scene = sim_scene(a.place, a.seed);
   const sim::MicroscopeSimulator simulator(sim::optics_preset(r.simulator), scene);
   const size_t high = size_t(r.reference_camera());
   return [simulator, high](stage::StagePosition at, cv::Point2d part_um) -> std::optional<double> {
@@ -184,7 +214,9 @@ void run_vision_node(const VisionArgs& a) {
   nodes::VisionNodeOptions o;
   o.rig = r;
   o.parts_db = a.db.empty() ? r.parts_db : a.db;
-  o.open_cameras = vision_cameras(r, a, o.parts_db);
+  std::shared_ptr<RenderedWorld> world;
+  o.open_cameras = vision_cameras(r, a, o.parts_db, world);
+  if (world) o.on_world = [world](const net::pb::SimWorld& w) { world->apply(w); };
   o.focus_truth = focus_truth(r, a);
   o.command_endpoint = r.network.vision;
   o.telemetry_endpoint = r.network.vision_telemetry;
@@ -327,6 +359,11 @@ void add_node_command(CLI::App& app) {
   s->add_option("--state", a->state_dir,
                 "Folder for the node's keys, recent replies and stage position (default .multiscope/stage)");
   s->add_option("--publish-hz", a->publish_hz, "Position telemetry rate (default 50)")->check(CLI::Range(1.0, 1000.0));
+  s->add_flag("--gripper", a->gripper,
+              "Simulator: the gripper on the simulated manipulator, gripping the ICs of --place (run the vision node "
+              "with --gripper too)");
+  s->add_option("--place", a->place, "Simulator: an IC at x,y,angle on the plate (repeatable; default 700,450,15)");
+  s->add_option("--seed", a->seed, "Simulator: plate, noise and IC marking seed (default 1)");
   s->add_flag("--json", a->json, "Print the endpoints as one JSON object");
   s->callback([a] { run_stage_node(*a); });
 
@@ -342,6 +379,9 @@ void add_node_command(CLI::App& app) {
   vc->add_option("--fps", v->fps, "Camera rate (default 30)")->check(CLI::Range(0.1, 1000.0));
   vc->add_option("--place", v->place, "Simulator: an IC at x,y,angle on the plate (repeatable; default 700,450,15)");
   vc->add_option("--seed", v->seed, "Simulator: plate, noise and IC marking seed (default 1)");
+  vc->add_flag("--gripper", v->gripper,
+               "Simulator: render the gripper and the parts where the stage node's simulated world says (run the "
+               "stage node with --gripper too)");
   vc->add_option("--record", v->record, "Record the cameras, tracking and events into this directory (docs/record.md)");
   vc->add_flag("--json", v->json, "Print the endpoints as one JSON object");
   vc->callback([v] { run_vision_node(*v); });

@@ -34,7 +34,7 @@ struct ServeArgs {
   std::string rig = "paper", state_dir = ".multiscope", master = "idle", db, web_bind = "127.0.0.1:8080", record;
   std::vector<std::string> place;
   double fps = 30;
-  bool json = false, no_web = false;
+  bool json = false, no_web = false, gripper = false;
 };
 
 struct Child {
@@ -189,6 +189,16 @@ std::vector<std::string> vision_args(const ServeArgs& a, const nlohmann::json& s
   if (!a.db.empty()) args.insert(args.end(), {"--db", a.db});
   if (!a.record.empty()) args.insert(args.end(), {"--record", a.record});
   for (const auto& p : a.place) args.insert(args.end(), {"--place", p});
+  if (a.gripper) args.push_back("--gripper");
+  return args;
+}
+
+// The stage node: with the simulated gripper, it keeps the world the parts of --place lie in.
+std::vector<std::string> stage_args(const ServeArgs& a, const std::string& stage_state) {
+  std::vector<std::string> args = {"node", "stage", "--rig", a.rig, "--state", stage_state, "--json"};
+  if (!a.gripper) return args;
+  args.push_back("--gripper");
+  for (const auto& p : a.place) args.insert(args.end(), {"--place", p});
   return args;
 }
 
@@ -197,7 +207,7 @@ NodeEndpoints start_all(const ServeArgs& a, std::vector<Child>& children, const 
   const std::string vision_state = (std::filesystem::path(a.state_dir) / "vision").string();
   NodeEndpoints e;
   // The stage node first: with a rig without keys it makes the keys the others use.
-  e.stage = start_node(children, "stage", {"node", "stage", "--rig", a.rig, "--state", stage_state, "--json"}, stop);
+  e.stage = start_node(children, "stage", stage_args(a, stage_state), stop);
   e.vision = start_node(children, "vision", vision_args(a, e.stage, stage_state, vision_state), stop);
   e.op = start_node(children, "operator",
                     {"node", "operator", "--rig", a.rig, "--stage-state", stage_state, "--stage",
@@ -284,6 +294,7 @@ void add_serve_command(CLI::App& app) {
   c->add_option("--db", a->db, "Parts database (default: the rig's parts_db)");
   c->add_option("--place", a->place, "Simulator: an IC at x,y,angle on the plate (repeatable; default 700,450,15)");
   c->add_option("--fps", a->fps, "Camera rate (default 30)")->check(CLI::Range(0.1, 1000.0));
+  c->add_flag("--gripper", a->gripper, "Simulator: the gripper on the simulated manipulator, gripping the ICs");
   c->add_option("--web-bind", a->web_bind, "HOST:PORT of the operator page (default 127.0.0.1:8080; port 0: any free)");
   c->add_flag("--no-web", a->no_web, "Do not start the web node");
   c->add_option("--record", a->record, "The vision node records into this directory (docs/record.md)");

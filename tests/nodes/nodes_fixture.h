@@ -31,12 +31,24 @@ class NodesTest : public StageNodeTest {
   }
 
   // The part the vision node's simulator shows: the demo IC at (900, 600) um, 5 degrees.
-  void start_vision(const std::string& place = "900,600,5") {
-    vision_ = std::make_unique<NodeProcess>(
-        std::vector<std::string>{"node", "vision", "--rig", (dir_ / "rig.json").string(), "--state",
-                                 (dir_ / "vision").string(), "--stage", commands_, "--stage-telemetry", telemetry_,
-                                 "--db", (dir_ / "parts.sqlite").string(), "--place", place, "--json"},
-        dir_ / "vision-stderr.txt");
+  void start_vision(const std::string& place = "900,600,5", const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args{"node",
+                                  "vision",
+                                  "--rig",
+                                  (dir_ / "rig.json").string(),
+                                  "--state",
+                                  (dir_ / "vision").string(),
+                                  "--stage",
+                                  commands_,
+                                  "--stage-telemetry",
+                                  telemetry_,
+                                  "--db",
+                                  (dir_ / "parts.sqlite").string(),
+                                  "--place",
+                                  place,
+                                  "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    vision_ = std::make_unique<NodeProcess>(args, dir_ / "vision-stderr.txt");
     ASSERT_TRUE(vision_->started());
     const auto line = vision_->read_line(120s);
     ASSERT_TRUE(line) << "the vision node printed no endpoints; stderr: " << vision_log();

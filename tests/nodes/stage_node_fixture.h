@@ -57,11 +57,11 @@ class StageNodeTest : public ::testing::Test {
   }
 
   // Starts the node and reads its endpoints from its --json start-up line.
-  void start_node() {
-    node_ =
-        std::make_unique<NodeProcess>(std::vector<std::string>{"node", "stage", "--rig", (dir_ / "rig.json").string(),
-                                                               "--state", (dir_ / "state").string(), "--json"},
-                                      dir_ / "node-stderr.txt");
+  void start_node(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> args{
+        "node", "stage", "--rig", (dir_ / "rig.json").string(), "--state", (dir_ / "state").string(), "--json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    node_ = std::make_unique<NodeProcess>(args, dir_ / "node-stderr.txt");
     ASSERT_TRUE(node_->started());
     const auto line = node_->read_line(30s);
     ASSERT_TRUE(line) << "the stage node printed no endpoints; stderr: " << slurp(dir_ / "node-stderr.txt");

@@ -1,5 +1,6 @@
 #include "multiscope/nodes/stage_node.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -82,14 +83,38 @@ StageNode::StageNode(StageNodeOptions options) : options_(std::move(options)), c
   if (options_.manipulator_driver == "sim") {
     // The arm starts at the top of its travel: clear of the plate and the parts.
     const stage::StageTravel& t = options_.manipulator_travel;
-    auto arm = std::make_unique<stage::SimulatedManipulator>(t, stage::JawLimits{}, stage::StageDynamics{},
-                                                             stage::StagePosition{0, 0, t.z_max_um});
+    auto arm = std::make_unique<stage::SimulatedManipulator>(
+        t, stage::JawLimits{}, stage::StageDynamics{},
+        options_.manipulator_start.value_or(stage::StagePosition{0, 0, t.z_max_um}));
     arm_sim_ = arm.get();
     arm_ = std::move(arm);
   } else if (!options_.manipulator_driver.empty()) {
     throw InputError("stage node: unknown manipulator driver '" + options_.manipulator_driver + "' (use sim, or none)");
   }
+  if (options_.world) {
+    if (!sim_ || !arm_sim_)
+      throw InputError("stage node: a simulated world needs the simulated stage and the simulated manipulator");
+    arm_sim_->set_contact([w = options_.world](const stage::StagePosition& p) { return w->contact_width_um(p); });
+    advance_simulation(0);
+  }
   last_advance_ = next_publish_ = started_ = Clock::now();
+}
+
+void StageNode::advance_simulation(double dt_s) {
+  // Steps of at most 5 ms: a jaw moves a few micrometres in one, so it meets a part rather than passing it.
+  do {
+    const double h = std::min(dt_s, 0.005);
+    if (sim_) sim_->advance(h);
+    if (arm_sim_) arm_sim_->advance(h);
+    if (options_.world) {
+      const ArmPose arm{arm_->position(), arm_->wrist_angle_deg(), arm_->jaw_width_um()};
+      for (std::string& e : options_.world->update(stage_->position(), arm)) {
+        log("world: " + e);
+        world_events_.push_back(std::move(e));
+      }
+    }
+    dt_s -= h;
+  } while (dt_s > 0);
 }
 
 StageNode::~StageNode() {
@@ -122,9 +147,7 @@ void StageNode::turn(std::chrono::milliseconds max_wait) {
   server_->serve_for(
       max_wait, [this](const pb::Envelope& e) { return handle(e); }, [this](const pb::Envelope& e) { observe(e); });
   const auto now = Clock::now();
-  const double dt_s = std::chrono::duration<double>(now - last_advance_).count();
-  if (sim_) sim_->advance(dt_s);
-  if (arm_sim_) arm_sim_->advance(dt_s);
+  advance_simulation(std::chrono::duration<double>(now - last_advance_).count());
   last_advance_ = now;
   collect_finished_moves();
   check_watchdog(now);
@@ -159,6 +182,12 @@ void StageNode::publish_position() {
   pb::Telemetry a;
   *a.mutable_arm_state() = arm_message();
   publisher_->publish("stage.arm", a);
+  if (!options_.world) return;
+  pb::Telemetry w;
+  *w.mutable_sim_world() = options_.world->state();
+  for (const std::string& e : world_events_) w.mutable_sim_world()->add_events(e);
+  world_events_.clear();
+  publisher_->publish("stage.world", w);
 }
 
 void StageNode::fill_position(pb::Reply& reply) const {

@@ -33,6 +33,7 @@
 #include "multiscope/net/zap_handler.h"
 #include "multiscope/nodes/active_motions.h"
 #include "multiscope/nodes/node_security.h"
+#include "multiscope/nodes/stage_world.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/stage/manipulator.h"
 #include "multiscope/stage/simulated_manipulator.h"
@@ -55,6 +56,10 @@ struct StageNodeOptions {
   // The gripper's manipulator: "" (none) or "sim" (the simulated one, on the wall clock), within `manipulator_travel`.
   std::string manipulator_driver;
   stage::StageTravel manipulator_travel = stage::SimulatedManipulator::default_travel();
+  // Where the simulated arm starts (nothing: the top of its travel over (0, 0)).
+  std::optional<stage::StagePosition> manipulator_start;
+  // The simulator's world between the simulated stage and the simulated manipulator (both required).
+  std::shared_ptr<StageWorld> world;
   net::LogFn log;
 };
 
@@ -91,6 +96,7 @@ class StageNode {
   void collect_finished_moves();
   void check_watchdog(Clock::time_point now);
   void stop_device(const std::string& device, const std::string& why);  // "stage", "arm" or "" (both)
+  void advance_simulation(double dt_s);  // the simulated devices and the world, in small steps
   void publish_position();
   void save_position();
   net::pb::StagePosition position_message() const;
@@ -114,6 +120,7 @@ class StageNode {
   std::deque<std::string> completion_order_;
   Clock::time_point last_advance_{}, next_publish_{};
   long watchdog_stops_ = 0;
+  std::vector<std::string> world_events_;  // since the last "stage.world"
   stage::StagePosition saved_position_{1e300, 0, 0};
 };
 

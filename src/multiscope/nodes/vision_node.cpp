@@ -78,6 +78,7 @@ VisionNode::VisionNode(VisionNodeOptions options) : options_(std::move(options))
   if (!options_.stage_telemetry.endpoint.empty()) {
     net::SubscriberOptions sub = options_.stage_telemetry;
     sub.topics = {"stage.position"};
+    if (options_.on_world) sub.topics.push_back("stage.world");
     stage_sub_ = std::make_unique<net::Subscriber>(context_, sub);
   }
   start_ = next_frame_ = Clock::now();
@@ -144,6 +145,7 @@ void VisionNode::read_stage_telemetry() {
       stage_known_ = true;
       if (options_.recorder) with_recorder([&](record::Recorder& r) { r.add_event("stage", message_json(stage_)); });
     }
+    if (m->message.has_sim_world() && options_.on_world) options_.on_world(m->message.sim_world());
   }
 }
 

@@ -74,6 +74,9 @@ struct VisionNodeOptions {
   // Where a part's top is in focus, for a focus task's error (the simulator
   // knows; empty elsewhere: the error is reported unknown).
   FocusTruthFn focus_truth;
+  // The stage node's simulated world as it publishes it ("stage.world"), for
+  // cameras that render it (the simulator's); called on the loop's thread.
+  std::function<void(const net::pb::SimWorld&)> on_world;
 };
 
 class VisionNode {
