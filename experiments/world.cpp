@@ -181,6 +181,10 @@ std::vector<track::TargetModel> teach_jaws(const ExperimentRig& rig, const sim::
         track::teach_target(side > 0 ? "jaw+y" : "jaw-y", frames, rig.views, region, {back_um + front_um, span}, 12);
     for (size_t v = 0; v < rig.views.size(); ++v)
       m.center_offset_px[v] += rig.views[v].to_px(corner) - rig.views[v].to_px(c);
+    // A third of the model is plate, whose texture where the jaw is turned to (not averaged out there) costs
+    // the low zoom's small jaw up to 20 points. The other jaw, the hints and the gripper's shape keep a jaw
+    // from taking something else (the parts' minimum of 75 is what tells alike parts apart).
+    m.min_score = 65;
     jaws.push_back(std::move(m));
   }
   return jaws;

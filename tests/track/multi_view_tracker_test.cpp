@@ -315,6 +315,9 @@ TEST(Tracker, BadInputIsAnError) {
   narrow.per_view[0] =
       match::NccModel::create(cv::Mat(40, 40, CV_8UC1, cv::Scalar(0)) + cv::Mat::eye(40, 40, CV_8UC1) * 200);
   EXPECT_THROW(tracker.add_target(narrow), InputError);
+  TargetModel strict = s.models[0];
+  strict.min_score = 120;
+  EXPECT_THROW(tracker.add_target(strict), InputError);
   EXPECT_THROW(MultiViewTracker({}), InputError);
   tracker.add_target(s.models[0]);
   EXPECT_THROW(tracker.replace_model(1, s.models[0]), InputError);

@@ -68,6 +68,8 @@ void MultiViewTracker::check_model(TargetModel& model) const {
       throw InputError("tracker: target " + model.name + "'s models must be made for the full angle range");
   }
   if (!any) throw InputError("tracker: target " + model.name + " has no model in any view");
+  if (model.min_score && !(*model.min_score >= 0 && *model.min_score <= 100))
+    throw InputError("tracker: target " + model.name + "'s min score must be within 0..100");
 }
 
 int MultiViewTracker::add_target(TargetModel model, std::optional<cv::Point2d> initial_um, double initial_angle_deg) {
@@ -152,7 +154,7 @@ std::optional<MultiViewTracker::ViewEstimate> MultiViewTracker::measure_view(Tra
   o.expected = true;
   const double r = opt_.window_px + 0.5 * pr.speed_um_s * pr.dt / g.um_per_px();
   match::SearchOptions so;
-  so.min_score = opt_.min_score;
+  so.min_score = t.model.min_score.value_or(opt_.min_score);
   so.region = cv::Rect(int(std::floor(p.x - r)), int(std::floor(p.y - r)), int(2 * r) + 2, int(2 * r) + 2) &
               cv::Rect(0, 0, frame.cols, frame.rows);
   if (so.region->area() == 0) return std::nullopt;
@@ -246,7 +248,7 @@ bool MultiViewTracker::acquire(Track& t, const std::vector<cv::Mat>& frames, dou
     const double turn = match::wrap_deg(*t.near_angle_deg - t.model.angle0_deg);
     so.angles = {turn - opt_.angle_window_deg, turn + opt_.angle_window_deg};
   }
-  so.min_score = opt_.min_score;
+  so.min_score = t.model.min_score.value_or(opt_.min_score);
   so.max_results = int(tracks_.size()) + 2;
   so.scales = model.options().scales;  // re-acquisition: the model's whole range
   const geometry::ViewGeometry& g = views_[size_t(v)];

@@ -27,6 +27,8 @@ struct TargetModel {
   std::vector<cv::Point2d> center_offset_px;
   double angle0_deg = 0;  // the object's world angle when the models were made
   cv::Size2d size_um;     // physical size (length x width)
+  // This target's minimum score, in place of the tracker's (TrackerOptions::min_score).
+  std::optional<double> min_score;
 };
 
 // The object's centre in view `view`'s pixels for a match of that view's
