@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "multiscope/common/error.h"
 
 namespace multiscope::track {
@@ -82,6 +84,25 @@ TEST(GripperPath, TheDirectionIsFilteredAcrossTheHalfTurn) {
     const GripperEstimate e = path.update(i / 30.0, plus, minus);
     EXPECT_NEAR(std::remainder(e.angle_deg - a, 360.0), 0, 0.5) << i;
     EXPECT_NEAR(e.opening_um, 500, 1) << i;
+  }
+}
+
+TEST(GripperPath, TheCornersTurnTheJawsAndAJawsStrayAngleIsOutweighedOrOutvoted) {
+  // The -y jaw's match turned 2.5 degrees beside a part's leads: the corners, exact, weigh four jaws.
+  {
+    GripperPathEstimator path;
+    auto [plus, minus] = jaws({0, 0}, 12, 960);
+    minus.angle_deg = 9.5;
+    EXPECT_NEAR(path.update(0, plus, minus).angle_deg, 12 - 2.5 / 6, 1e-9);
+  }
+  // A corner is wrong (the -y jaw placed 100 um along its length): the line across disagrees with both
+  // jaws by more than 3 degrees, and the median of the three, a jaw's own angle, is the direction.
+  {
+    GripperPathEstimator path;
+    auto [plus, minus] = jaws({0, 0}, 12, 960);
+    minus.um += cv::Point2d(std::cos(12 * CV_PI / 180), -std::sin(12 * CV_PI / 180)) * 100;
+    plus.angle_deg = 12.4, minus.angle_deg = 11.8;
+    EXPECT_NEAR(path.update(0, plus, minus).angle_deg, 11.8, 1e-9);
   }
 }
 

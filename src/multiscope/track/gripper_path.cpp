@@ -1,15 +1,33 @@
 #include "multiscope/track/gripper_path.h"
 
+#include <algorithm>
+
 #include "multiscope/common/error.h"
 
 namespace multiscope::track {
 
 namespace {
+constexpr double kAcrossCheckDeg = 3;
+constexpr double kAcrossWeight = 4;
 
 constexpr double kPi = 3.14159265358979323846;
 
 // b moved by whole turns to within half a turn of a (angles filtered unwrapped).
 double near_angle(double a, double b) { return b + 360.0 * std::round((a - b) / 360.0); }
+
+// The jaws' direction from both: their matched angles, and the direction across from one tip's corner to the
+// other's. The corners, an opening apart and each placed to a fraction of a pixel, turn more precisely than a
+// short jaw model does (whose matched angle is off by up to a degree beside a part's leads), so they weigh
+// kAcrossWeight times a jaw. When neither jaw agrees with them within kAcrossCheckDeg a corner is wrong, and
+// the median of the three is taken.
+double both_jaws_angle(const TargetState& plus, const TargetState& minus) {
+  const double b = near_angle(plus.angle_deg, minus.angle_deg);
+  const cv::Point2d d = plus.um - minus.um;
+  const double across = near_angle(plus.angle_deg, std::atan2(d.x, d.y) * 180 / kPi);
+  if (std::abs(across - plus.angle_deg) <= kAcrossCheckDeg || std::abs(across - b) <= kAcrossCheckDeg)
+    return (plus.angle_deg + b + kAcrossWeight * across) / (2 + kAcrossWeight);
+  return plus.angle_deg + b + across - std::min({plus.angle_deg, b, across}) - std::max({plus.angle_deg, b, across});
+}
 
 }  // namespace
 
@@ -39,13 +57,7 @@ GripperEstimate GripperPathEstimator::update(double t_s, const TargetState& plus
     const double last_angle = angle_.initialised ? angle_.x : 0.0;
     double angle;
     if (seen == 2) {
-      // The jaws' matched directions, and the direction across from one tip's corner to the other's: a short
-      // jaw model places its tip well and turns less precisely, and the corners, an opening apart, add a
-      // second measure of the turn.
-      const double b = near_angle(plus.angle_deg, minus.angle_deg);
-      const cv::Point2d d = plus.um - minus.um;
-      const double across = near_angle(plus.angle_deg, std::atan2(d.x, d.y) * 180 / kPi);
-      angle = near_angle(last_angle, (plus.angle_deg + b + across) / 3);
+      angle = near_angle(last_angle, both_jaws_angle(plus, minus));
     } else {
       angle = near_angle(last_angle, plus.tracked ? plus.angle_deg : minus.angle_deg);
     }
