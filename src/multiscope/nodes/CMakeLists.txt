@@ -3,6 +3,7 @@
 add_library(multiscope_nodes
   node_security.cpp
   active_motions.cpp
+  move_states.cpp
   stage_node.cpp
   stage_node_arm.cpp
   remote_motions.cpp

@@ -8,19 +8,6 @@ namespace multiscope::nodes {
 
 namespace pb = net::pb;
 
-stage::MoveStatus move_status_of(pb::MoveState s) {
-  switch (s) {
-    case pb::DONE:
-      return stage::MoveStatus::done;
-    case pb::MOVE_REFUSED:
-      return stage::MoveStatus::refused;
-    case pb::TIMED_OUT:
-      return stage::MoveStatus::timed_out;
-    default:
-      return stage::MoveStatus::stopped;
-  }
-}
-
 pb::MoveCompletion local_completion(pb::MoveState state, const std::string& reason) {
   pb::MoveCompletion c;
   c.set_state(state);

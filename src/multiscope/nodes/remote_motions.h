@@ -15,7 +15,7 @@
 #include <zmq.hpp>
 
 #include "multiscope/net/request_client.h"
-#include "multiscope/stage/stage.h"
+#include "multiscope/nodes/move_states.h"
 
 namespace multiscope::nodes {
 
@@ -52,9 +52,6 @@ class RemoteMotions {
   std::atomic<bool> quit_{false};
   std::thread poller_;
 };
-
-// The stage library's status of a node's move state.
-stage::MoveStatus move_status_of(net::pb::MoveState s);
 
 // The MoveCompletion a client makes itself (the node did not say).
 net::pb::MoveCompletion local_completion(net::pb::MoveState state, const std::string& reason);

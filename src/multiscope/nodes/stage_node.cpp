@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "multiscope/common/error.h"
+#include "multiscope/nodes/move_states.h"
 #include "multiscope/stage/open_stage.h"
 
 namespace multiscope::nodes {
@@ -15,20 +16,6 @@ namespace pb = net::pb;
 
 namespace {
 constexpr std::size_t kCompletionsKept = 256;
-
-pb::MoveState to_state(stage::MoveStatus s) {
-  switch (s) {
-    case stage::MoveStatus::done:
-      return pb::DONE;
-    case stage::MoveStatus::refused:
-      return pb::MOVE_REFUSED;
-    case stage::MoveStatus::timed_out:
-      return pb::TIMED_OUT;
-    case stage::MoveStatus::stopped:
-      return pb::STOPPED;
-  }
-  return pb::MOVE_STATE_UNSPECIFIED;
-}
 
 std::string position_file(const std::string& dir) {
   return (std::filesystem::path(dir) / "stage-position.pb").string();
@@ -230,7 +217,7 @@ StageNode::Poll StageNode::stage_poll(std::future<stage::MoveResult> f) const {
     if (result->wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
     const stage::MoveResult r = result->get();
     pb::MoveCompletion c;
-    c.set_state(to_state(r.status));
+    c.set_state(move_state_of(r.status));
     c.set_reason(r.reason);
     *c.mutable_position() = position_message();
     c.mutable_position()->set_x_um(r.position.x_um);

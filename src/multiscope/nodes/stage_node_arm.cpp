@@ -5,6 +5,7 @@
 // holds still and the wrist may turn during the arm's approach.
 #include <memory>
 
+#include "multiscope/nodes/move_states.h"
 #include "multiscope/nodes/stage_node.h"
 
 namespace multiscope::nodes {
@@ -12,20 +13,6 @@ namespace multiscope::nodes {
 namespace pb = net::pb;
 
 namespace {
-pb::MoveState state_of(stage::MoveStatus s) {
-  switch (s) {
-    case stage::MoveStatus::done:
-      return pb::DONE;
-    case stage::MoveStatus::refused:
-      return pb::MOVE_REFUSED;
-    case stage::MoveStatus::timed_out:
-      return pb::TIMED_OUT;
-    case stage::MoveStatus::stopped:
-      return pb::STOPPED;
-  }
-  return pb::MOVE_STATE_UNSPECIFIED;
-}
-
 // Polls a future of the manipulator: nothing while it runs, then the
 // completion `fill` makes of its result.
 template <class Result, class Fill>
@@ -35,7 +22,7 @@ std::function<std::optional<pb::MoveCompletion>()> poll_of(std::future<Result> f
     if (result->wait_for(std::chrono::seconds(0)) != std::future_status::ready) return std::nullopt;
     const Result r = result->get();
     pb::MoveCompletion c;
-    c.set_state(state_of(r.status));
+    c.set_state(move_state_of(r.status));
     c.set_reason(r.reason);
     c.set_duration_s(r.duration_s);
     fill(r, c);
