@@ -74,19 +74,8 @@ AssemblyKit make_kit(const ExperimentRig& rig) {
   const sim::PartSpec spec = ic_part(7, {0, 0}, 0).spec;
   k.look_z_um = focus ? spec.height_um : 0.0;
   k.part = teach_part(rig, spec, 4, k.look_z_um);
-  // The jaws taught under the high zoom (every view then gets a model of each jaw).
-  sim::Gripper taught = k.park;
-  taught.x_um = c.x + 300, taught.y_um = c.y;
-  // At the heights they work at over the plate, with the stage's z where the part is looked at: the grip's,
-  // the safe height (650 um) and midway. Their blur differs by 1-2 px between the two (the realistic rig's
-  // mid and high zooms), which one model does not match at both.
-  const double grip_um = (spec.lead_height_fraction + 1) * spec.height_um / 2;
-  for (const double over_plate_um : {grip_um, (grip_um + 650) / 2, 650.0}) {
-    taught.z_um = over_plate_um - k.look_z_um;
-    std::vector<track::TargetModel> jaws = teach_jaws(rig, taught);
-    k.jaw_sets.push_back({taught.z_um, jaws[0], jaws[1]});
-    k.jaws = std::move(jaws);
-  }
+  k.jaw_sets = teach_jaw_sets(rig, k.park, spec);
+  k.jaws = {k.jaw_sets.back().plus, k.jaw_sets.back().minus};
   if (focus) k.mount_z_origin_um = mount_height_from_focus(rig, k.park);
   return k;
 }
@@ -183,6 +172,28 @@ void summarise(AssemblyRunsResult& r) {
 }
 
 }  // namespace
+
+std::vector<control::JawModelsAtHeight> teach_jaw_sets(const ExperimentRig& rig, const sim::Gripper& gripper,
+                                                       const sim::PartSpec& part) {
+  const cv::Point2d c = optical_centre(rig);
+  const double look_z_um = has_defocus(rig) ? part.height_um : 0.0;
+  // The jaws taught under the high zoom (every view then gets a model of each jaw).
+  sim::Gripper taught = gripper;
+  taught.x_um = c.x + 300, taught.y_um = c.y;
+  // At the heights they work at over the plate, with the stage's z where the part is looked at: the grip's,
+  // the safe height (650 um) and midway. Their blur differs by 1-2 px between the two (the realistic rig's
+  // mid and high zooms), which one model does not match at both.
+  const double grip_um = (part.lead_height_fraction + 1) * part.height_um / 2;
+  std::vector<control::JawModelsAtHeight> sets;
+  for (const double over_plate_um : {grip_um, (grip_um + 650) / 2, 650.0}) {
+    taught.z_um = over_plate_um - look_z_um;
+    std::vector<track::TargetModel> jaws = teach_jaws(rig, taught);
+    sets.push_back({taught.z_um, jaws[0], jaws[1]});
+  }
+  return sets;
+}
+
+bool has_depth_of_field(const ExperimentRig& rig) { return has_defocus(rig); }
 
 AssemblyRunsResult run_assembly(const ExperimentRig& rig, const AssemblyRunsOptions& o) {
   if (o.runs < 1) throw InputError("assembly: runs must be at least 1");

@@ -50,6 +50,15 @@ struct AssemblyRunsResult {
 // The goal the issue sets: within 5 um and 0.5 deg of the target, by the truth.
 constexpr double kPlacementGoalUm = 5.0, kAngleGoalDeg = 0.5;
 
+// The jaws of `gripper` (its shape and opening) taught under the high zoom at the heights the assembly of
+// `part` works at: the grip's, midway and the safe height (650 um over the plate), with the stage's z where
+// the part's top is in focus (optics with a depth of field) or at 0.
+std::vector<control::JawModelsAtHeight> teach_jaw_sets(const ExperimentRig& rig, const sim::Gripper& gripper,
+                                                       const sim::PartSpec& part);
+
+// Whether the rig's optics blur with the distance to the focal plane (then the assembly focuses the part).
+bool has_depth_of_field(const ExperimentRig& rig);
+
 AssemblyRunsResult run_assembly(const ExperimentRig& rig, const AssemblyRunsOptions& options = {});
 
 }  // namespace multiscope::experiments

@@ -33,8 +33,16 @@ std::vector<cv::Mat> focused_frames(const rig::RigConfig& rig, const sim::Micros
 }
 }  // namespace
 
+db::PartShape demo_part_shape(const sim::PartSpec& s) {
+  return {s.height_um, s.lead_height_fraction * s.height_um, s.width_um + 2 * s.lead_length_um};
+}
+
 bool ensure_demo_part(db::PartsDb& db, const rig::RigConfig& rig, const sim::MicroscopeSimulator& simulator) {
-  if (db.contains(kDemoPartName)) return false;
+  if (db.contains(kDemoPartName)) {
+    // A database taught before parts had heights gets the simulator's, which assembly needs.
+    if (!db.get(kDemoPartName).shape) db.set_shape(kDemoPartName, demo_part_shape(sim::PlacedPart{}.spec));
+    return false;
+  }
   const sim::PlacedPart* ic = nullptr;
   for (const auto& p : simulator.scene().parts)
     if (p.spec.name == kDemoPartName) {
@@ -62,6 +70,7 @@ bool ensure_demo_part(db::PartsDb& db, const rig::RigConfig& rig, const sim::Mic
   part.grasp_um = cv::Point2d(0, 0);  // across the body's middle, between the leads
   part.notes = std::string("taught automatically on a fresh set-up from a render at the stage origin") +
                (focused ? ", its top focused in the high zoom" : "");
+  part.shape = demo_part_shape(s);
   return db.add_if_missing(part, db::teach_from_region_um(kDemoPartName, frames, views, region_um, part.size_um));
 }
 

@@ -229,6 +229,21 @@ void print_summary(const ex::DemoResult& r, const nlohmann::json& j) {
   }
 }
 
+void print_assembly(const ex::AssemblyRun& run) {
+  const control::AssemblyResult& t = run.task;
+  std::printf("  IC from (%.0f, %.0f) um, %.1f deg to (%.0f, %.0f) um, %.1f deg: %s in %.1f s of stage time",
+              run.start_um.x, run.start_um.y, run.start_angle_deg, run.goal.center_um.x, run.goal.center_um.y,
+              run.goal.angle_deg, t.succeeded ? "placed" : "NOT placed", t.time_s);
+  if (t.succeeded)
+    std::printf(", %.2f um and %.3f deg off the goal by the truth (vision %.2f um, %.3f deg)", run.truth_error_um,
+                run.truth_angle_error_deg, t.placement_error_um, t.angle_error_deg);
+  std::printf("\n  legs:");
+  for (const control::AssemblyLegReport& l : t.legs)
+    std::printf(" %s %.1f s%s", l.name.c_str(), l.time_s, l.ok ? "" : " FAILED");
+  std::printf("\n");
+  if (!t.succeeded) std::printf("  why: %s\n", t.reason.c_str());
+}
+
 nlohmann::json close_recording(record::Recorder& recorder, const ex::DemoResult& r, const std::string& dir) {
   recorder.add_event("task", {{"task", "center IC"}, {"servo", ex::to_json(r.servo)}});
   const record::RecorderStats s = recorder.close();
@@ -279,6 +294,17 @@ void run_demo_command(const DemoArgs& a) {
   };
   const ex::DemoResult r = ex::run_demo(rig, o);
   nlohmann::json j = result_json(rig, r);
+  // 5. One pick and place on the same rig: an IC at a random pose picked with the gripper and placed at a
+  // random goal (experiment assembly's first run of this seed).
+  std::optional<ex::AssemblyRunsResult> placed;
+  if (r.servo.succeeded) {
+    if (text) std::printf("5. pick and place: the gripper picks an IC and places it at a goal on the plate\n");
+    std::fflush(stdout);
+    ex::AssemblyRunsOptions ao;
+    ao.runs = 1;
+    placed = ex::run_assembly(rig, ao);
+    j["assembly"] = ex::to_json(*placed, false);
+  }
   if (recorder) j["recording"] = close_recording(*recorder, r, a.record);
   if (!r.servo.path_um.empty()) {
     write_plot(out, rig.rig.name, r, log.series);
@@ -297,12 +323,18 @@ void run_demo_command(const DemoArgs& a) {
   else
     print_summary(r, j);
   if (!r.servo.succeeded) throw RuntimeFailure("demo: selective field of view failed: " + r.servo.reason);
+  if (placed && text) print_assembly(placed->list.at(0));
+  if (placed && placed->succeeded != 1) {
+    const control::AssemblyResult& t = placed->list.at(0).task;
+    throw RuntimeFailure("demo: the pick and place failed" + (t.reason.empty() ? "" : ": " + t.reason));
+  }
 }
 }  // namespace
 
 void add_demo_command(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
-  CLI::App* c = app.add_subcommand("demo", "The main job on the simulator: centre the IC, then track everything");
+  CLI::App* c = app.add_subcommand(
+      "demo", "The main job on the simulator: centre the IC, track everything, then pick and place an IC");
   c->add_option("--rig", a->rig, "realistic (default), paper or a rig JSON file with \"sim\" cameras");
   c->add_option("--calibrate", a->calibrate, "auto (default), yes, no");
   c->add_option("--out", a->out, "Directory for the views, plots and the JSON log (default out/demo)");

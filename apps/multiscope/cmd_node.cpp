@@ -36,7 +36,8 @@ struct NodeArgs {
   bool json = false, gripper = false;
 };
 
-sim::Scene sim_scene(const std::vector<std::string>& place, uint64_t seed);
+sim::Scene sim_scene(const std::vector<std::string>& place, uint64_t seed,
+                     const std::vector<rig::AssemblySite>& sites = {});
 
 // Where the simulated arm parks: the jaws' tips at (1200, -1950) um in the world, clear of the parts
 // placed by default and seen by the low zoom, with their underside 650 um over the plate.
@@ -60,7 +61,7 @@ void run_stage_node(const NodeArgs& a) {
     const sim::GripperMount mount;
     o.manipulator_start =
         stage::StagePosition{kParkX - mount.origin_um.x, kParkY - mount.origin_um.y, kParkHeight - mount.z_origin_um};
-    o.world = gripping_stage_world(sim_scene(a.place, a.seed), mount);
+    o.world = gripping_stage_world(sim_scene(a.place, a.seed, r.sites), mount);
   }
   o.watchdog_ms = r.network.stage_watchdog_ms;
   o.publish_hz = a.publish_hz;
@@ -139,9 +140,19 @@ net::RequestClientOptions stage_client(const rig::RigConfig& r, const nodes::Cli
 }
 
 // The simulator's scene: the ICs of --place on the plate.
-sim::Scene sim_scene(const std::vector<std::string>& place, uint64_t seed) {
+sim::Scene sim_scene(const std::vector<std::string>& place, uint64_t seed,
+                     const std::vector<rig::AssemblySite>& sites) {
   sim::Scene scene = sim::default_scene(seed);
   scene.parts.clear();
+  // The rig's sites printed on the plate as marked spots, a cross small enough for the part's body to hide.
+  // (A socket's outline runs under the jaws' plate bands as they lower the part into it, which the jaws'
+  // models do not match through.)
+  for (const rig::AssemblySite& t : sites) {
+    sim::Site s;
+    s.name = t.name, s.x_um = t.x_um, s.y_um = t.y_um, s.angle_deg = t.angle_deg;
+    s.socket = false, s.length_um = 300;
+    scene.sites.push_back(s);
+  }
   for (const auto& text : place) {
     const cv::Point3d pose = parse_pose(text);
     sim::PlacedPart p;
@@ -161,7 +172,7 @@ nodes::OpenCamerasFn vision_cameras(const rig::RigConfig& r, const VisionArgs& a
       std::any_of(r.cameras.begin(), r.cameras.end(), [](const rig::CameraConfig& c) { return c.source == "sim"; });
   if (a.gripper && !simulated) throw InputError("--gripper: the simulated gripper needs the rig's simulated cameras");
   if (!simulated) return [r](stage::StagePositionFn) { return rig::open_rig_cameras(r); };
-  sim::Scene scene = sim_scene(a.place, a.seed);
+  sim::Scene scene = sim_scene(a.place, a.seed, a.gripper ? r.sites : std::vector<rig::AssemblySite>{});
   const sim::OpticsPreset optics = sim::optics_preset(r.simulator);
   db::PartsDb parts = db::PartsDb::open(parts_db);
   if (experiments::ensure_demo_part(parts, r, sim::MicroscopeSimulator(optics, sim::default_scene(a.seed))))
@@ -217,6 +228,10 @@ void run_vision_node(const VisionArgs& a) {
   std::shared_ptr<RenderedWorld> world;
   o.open_cameras = vision_cameras(r, a, o.parts_db, world);
   if (world) o.on_world = [world](const net::pb::SimWorld& w) { world->apply(w); };
+  if (a.gripper) {
+    std::fprintf(stderr, "vision node: teaching the simulated gripper's jaws\n");
+    o.assembly = simulated_assembly_setup(a.rig, r, a.seed);
+  }
   o.focus_truth = focus_truth(r, a);
   o.command_endpoint = r.network.vision;
   o.telemetry_endpoint = r.network.vision_telemetry;

@@ -34,6 +34,7 @@ struct PartsArgs {
   std::string db = "parts.sqlite";
   bool json = false;
   std::string name, description, size_um, grasp_um, notes;
+  double height_um = 0, lead_height_um = 0, lead_span_um = 0;  // 0: not given
   std::string rig = "paper", view, roi, scales = "1:1";
   std::vector<std::string> images;
   bool sim = false;
@@ -84,6 +85,10 @@ void run_add(const PartsArgs& a) {
   p.size_um = {size.x, size.y};
   if (!a.grasp_um.empty()) p.grasp_um = parse_pair(a.grasp_um, "--grasp-um");
   p.notes = a.notes;
+  if (a.height_um > 0)  // the leads' span defaults to the body's width (a part without leads)
+    p.shape = db::PartShape{a.height_um, a.lead_height_um, a.lead_span_um > 0 ? a.lead_span_um : p.size_um.height};
+  else if (a.lead_height_um > 0 || a.lead_span_um > 0)
+    throw InputError("--lead-height-um and --lead-span-um need the part's --height-um");
   db::PartsDb parts = db::PartsDb::open(a.db);
   parts.add(p);
   if (a.json)
@@ -125,6 +130,9 @@ void run_show(const PartsArgs& a) {
               {"created", p.created_utc},
               {"grasp_um", p.grasp_um ? json{p.grasp_um->x, p.grasp_um->y} : json(nullptr)},
               {"notes", p.notes},
+              {"height_um", p.shape ? json(p.shape->height_um) : json(nullptr)},
+              {"lead_height_um", p.shape ? json(p.shape->lead_height_um) : json(nullptr)},
+              {"lead_span_um", p.shape ? json(p.shape->lead_span_um) : json(nullptr)},
               {"model_angle_deg", p.models ? json(p.models->angle_deg) : json(nullptr)},
               {"views", p.models ? views_json(*p.models) : json::array()}};
     std::cout << j.dump() << "\n";
@@ -137,6 +145,11 @@ void run_show(const PartsArgs& a) {
     std::printf("  grasp point (%g, %g) um in the part frame\n", p.grasp_um->x, p.grasp_um->y);
   else
     std::printf("  grasp point: not set\n");
+  if (p.shape)
+    std::printf("  height %g um, leads %g um high across %g um\n", p.shape->height_um, p.shape->lead_height_um,
+                p.shape->lead_span_um);
+  else
+    std::printf("  heights: not set (assembly needs them)\n");
   if (!p.notes.empty()) std::printf("  notes: %s\n", p.notes.c_str());
   if (!p.models) {
     std::printf("  models: none (not taught)\n");
@@ -258,6 +271,12 @@ void add_parts_command(CLI::App& app) {
   add->add_option("--grasp-um", a->grasp_um,
                   "Grasp point x,y in um in the part frame (centre 0,0; x along the length)");
   add->add_option("--notes", a->notes, "Free text");
+  add->add_option("--height-um", a->height_um, "The part's top over the plate (assembly grips below it)")
+      ->check(CLI::PositiveNumber);
+  add->add_option("--lead-height-um", a->lead_height_um, "The leads' top over the plate (0: no leads)")
+      ->check(CLI::NonNegativeNumber);
+  add->add_option("--lead-span-um", a->lead_span_um, "Across the leads (default: the body's width)")
+      ->check(CLI::PositiveNumber);
   add->callback([a] { run_add(*a); });
 
   sub(c, a, "list", "List the parts")->callback([a] { run_list(*a); });

@@ -3,10 +3,14 @@
 // end and prints the result (center: the keys `experiment servo` prints per
 // run; focus: z, the error against the simulator's truth, frames, time).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <sstream>
 #include <thread>
 
 #include "commands.h"
@@ -24,6 +28,7 @@ namespace pb = net::pb;
 struct TaskArgs {
   std::string part, rig = "paper", vision, stage_state = ".multiscope/stage";
   double tolerance_px = 0.5, timeout_s = 60;
+  std::string to, to_site;  // assemble: the goal
   bool json = false;
 };
 
@@ -43,7 +48,8 @@ net::RequestClientOptions vision_client(const TaskArgs& a, const std::string& na
 
 // Starts the task `e` asks for on the vision node and polls until it ends.
 // A request the node refuses as bad (an unknown part) is an InputError.
-pb::TaskStatus run_task(const TaskArgs& a, const std::string& name, const pb::Envelope& e) {
+pb::TaskStatus run_task(const TaskArgs& a, const std::string& name, const pb::Envelope& e,
+                        const std::function<void(const pb::TaskStatus&)>& progress = {}) {
   const net::RequestClientOptions o = vision_client(a, name);
   zmq::context_t context(1);
   net::RequestClient client(context, o);
@@ -62,8 +68,21 @@ pb::TaskStatus run_task(const TaskArgs& a, const std::string& name, const pb::En
     const pb::Reply r2 = net::require_reply(client.request(q), o);
     if (!r2.ok()) net::throw_reply_error(r2, "vision node " + o.endpoint);
     s = r2.task();
+    if (progress) progress(s);
   }
   return s;
+}
+
+// "x,y,angle": the goal's plate pose (um, um, degrees counter-clockwise).
+cv::Point3d parse_goal(const std::string& text) {
+  std::istringstream in(text);
+  cv::Point3d p;
+  char c1 = 0, c2 = 0;
+  std::string rest;
+  if (!(in >> p.x >> c1 >> p.y >> c2 >> p.z) || c1 != ',' || c2 != ',' || (in >> rest) || !std::isfinite(p.x) ||
+      !std::isfinite(p.y) || !std::isfinite(p.z))
+    throw InputError("--to " + text + ": not x_um,y_um,angle_deg");
+  return p;
 }
 
 [[noreturn]] void task_failed(const std::string& what, const TaskArgs& a, const pb::TaskStatus& s) {
@@ -127,6 +146,62 @@ void run_focus_task(const TaskArgs& a) {
   if (!ok) task_failed("focus", a, s);
 }
 
+void run_assemble(const TaskArgs& a) {
+  pb::Envelope e;
+  pb::AssembleTarget* t = e.mutable_assemble_target();
+  t->set_part(a.part);
+  t->set_timeout_s(a.timeout_s);
+  if (!a.to_site.empty()) {
+    t->set_site(a.to_site);
+  } else {
+    const cv::Point3d goal = parse_goal(a.to);
+    t->set_x_um(goal.x), t->set_y_um(goal.y), t->set_angle_deg(goal.z);
+  }
+  std::string leg;  // progress: each leg as it starts, on stderr
+  const pb::TaskStatus s = run_task(a, "task-assemble", e, [&](const pb::TaskStatus& now) {
+    if (now.leg() == leg) return;
+    leg = now.leg();
+    std::fprintf(stderr, "assemble %s: %s (%.1f s)\n", a.part.c_str(), leg.c_str(), now.time_s());
+  });
+  const bool ok = s.state() == pb::TASK_SUCCEEDED;
+  const auto measured = [](double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  if (a.json) {
+    nlohmann::json legs = nlohmann::json::array();
+    for (const pb::AssemblyLeg& l : s.legs()) {
+      nlohmann::json j{{"name", l.name()}, {"time_s", l.time_s()}, {"ok", l.ok()}};
+      if (!l.ok()) j["why"] = l.why();
+      legs.push_back(j);
+    }
+    nlohmann::json j{{"part", s.part()},
+                     {"task_id", s.task_id()},
+                     {"succeeded", ok},
+                     {"goal", {s.goal_x_um(), s.goal_y_um(), s.goal_angle_deg()}},
+                     {"placement_error_um", ok ? measured(s.placement_error_um()) : nlohmann::json(nullptr)},
+                     {"angle_error_deg", ok ? measured(s.angle_error_deg()) : nlohmann::json(nullptr)},
+                     {"truth_error_um", s.truth_known() ? nlohmann::json(s.truth_error_um()) : nlohmann::json(nullptr)},
+                     {"truth_angle_error_deg",
+                      s.truth_known() ? nlohmann::json(s.truth_angle_error_deg()) : nlohmann::json(nullptr)},
+                     {"replacements", s.replacements()},
+                     {"time_s", s.time_s()},
+                     {"frames", s.frames()},
+                     {"legs", legs},
+                     {"state", pb::TaskState_Name(s.state())}};
+    if (!ok) j["reason"] = s.reason();
+    std::cout << j.dump() << std::endl;
+  } else {
+    std::printf("part %s: %s at (%.1f, %.1f) um, %.2f deg after %.1f s (%d frames)", s.part().c_str(),
+                ok ? "placed" : "NOT placed", s.goal_x_um(), s.goal_y_um(), s.goal_angle_deg(), s.time_s(), s.frames());
+    if (ok) std::printf(", %.2f um and %.3f deg off by vision", s.placement_error_um(), s.angle_error_deg());
+    if (s.truth_known())
+      std::printf(", %.2f um and %.3f deg by the truth", s.truth_error_um(), s.truth_angle_error_deg());
+    std::printf("\n");
+    for (const pb::AssemblyLeg& l : s.legs())
+      std::printf("  %-10s %6.2f s  %s%s\n", l.name().c_str(), l.time_s(), l.ok() ? "ok" : "FAILED: ", l.why().c_str());
+    std::fflush(stdout);
+  }
+  if (!ok) task_failed("assemble", a, s);
+}
+
 // The options every task takes.
 void add_common(CLI::App* c, TaskArgs& a) {
   c->add_option("--part", a.part, "The part's name in the parts database")->required();
@@ -153,6 +228,19 @@ void add_task_command(CLI::App& app) {
       "focus", "Autofocus: bring a part's top into the high zoom's focus on the stage's z through the vision node");
   add_common(f, *a);
   f->callback([a] { run_focus_task(*a); });
+  CLI::App* as = t->add_subcommand(
+      "assemble", "Pick a part with the gripper and place it at a goal on the plate through the vision node");
+  add_common(as, *a);
+  as->get_option("--timeout-s")->description("Give up after (default 300)");
+  as->preparse_callback([a](size_t) { a->timeout_s = 300; });
+  CLI::Option* to = as->add_option("--to", a->to, "The goal: X_UM,Y_UM,ANGLE_DEG in plate coordinates");
+  CLI::Option* site = as->add_option("--to-site", a->to_site, "The goal: a site of the rig (rig sites)");
+  to->excludes(site);
+  as->callback([a] {
+    if (a->to.empty() && a->to_site.empty())
+      throw InputError("task assemble: give the goal, --to X,Y,ANGLE or --to-site NAME");
+    run_assemble(*a);
+  });
 }
 
 }  // namespace multiscope::cli

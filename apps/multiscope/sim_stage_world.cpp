@@ -1,5 +1,7 @@
 #include "sim_stage_world.h"
 
+#include "experiments/assembly_runs.h"
+
 namespace multiscope::cli {
 
 namespace {
@@ -69,6 +71,22 @@ sim::MicroscopeSimulator RenderedWorld::simulator() const {
   std::lock_guard<std::mutex> lock(mu_);
   if (!known_) return base_;
   return base_.with_objects(parts_, gripper_);
+}
+
+nodes::AssemblySetup simulated_assembly_setup(const std::string& rig_spec, const rig::RigConfig& rig, uint64_t seed) {
+  experiments::RigSetup rs;
+  rs.rig = rig_spec;
+  rs.calibrate = experiments::Calibrate::no;  // the geometry the node tracks with
+  rs.seed = seed;
+  const experiments::ExperimentRig er = experiments::make_rig(rs);
+  sim::Gripper jaws;
+  jaws.opening_um = 960;  // open wider than the IC's leads, as the assembly approaches
+  nodes::AssemblySetup s;
+  s.jaw_models = experiments::teach_jaw_sets(er, jaws, sim::PlacedPart{}.spec);
+  s.mount_z_origin_um = rig.mount_z_origin_um;
+  s.mount_origin_um = rig.mount_origin_um;
+  s.focus = experiments::has_depth_of_field(er);
+  return s;
 }
 
 }  // namespace multiscope::cli

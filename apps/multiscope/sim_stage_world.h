@@ -6,7 +6,9 @@
 #include <memory>
 #include <mutex>
 
+#include "multiscope/nodes/assemble_task.h"
 #include "multiscope/nodes/stage_world.h"
+#include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/gripping.h"
 #include "multiscope/sim/microscope.h"
 
@@ -29,5 +31,11 @@ class RenderedWorld {
   std::optional<sim::Gripper> gripper_;
   bool known_ = false;
 };
+
+// The vision node's assembly on the simulator: the jaws of the simulator's
+// gripper taught from renders through the rig (`rig_spec`: a preset or a rig
+// file, its geometry as it is), at the heights the assembly of the simulator's
+// IC works at; the mount as the rig gives it; focus where the optics blur.
+nodes::AssemblySetup simulated_assembly_setup(const std::string& rig_spec, const rig::RigConfig& rig, uint64_t seed);
 
 }  // namespace multiscope::cli

@@ -66,6 +66,17 @@ TEST_F(PartsCli, AddListShowRemove) {
   const CliResult text = run({"show", "chip"});
   EXPECT_NE(text.out.find("800 x 400 um"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("not taught"), std::string::npos) << text.out;
+  EXPECT_EQ(show["height_um"], nullptr);
+  EXPECT_NE(text.out.find("heights: not set"), std::string::npos) << text.out;
+  ASSERT_EQ(run({"add", "tall", "--size-um", "1200,600", "--height-um", "300", "--lead-height-um", "100",
+                 "--lead-span-um", "760"})
+                .code,
+            0);
+  const json tall = run_json({"show", "tall"});
+  EXPECT_EQ(tall["height_um"], 300.0);
+  EXPECT_EQ(tall["lead_height_um"], 100.0);
+  EXPECT_EQ(tall["lead_span_um"], 760.0);
+  EXPECT_EQ(run_json({"remove", "tall"})["removed"], "tall");
   EXPECT_EQ(run_json({"remove", "chip"})["removed"], "chip");
   EXPECT_EQ(run_json({"list"})["parts"].size(), 1u);
 }
@@ -76,6 +87,8 @@ TEST_F(PartsCli, BadInputIsOneLineExit2AndChangesNothing) {
   expect_refused({"add", "flat", "--size-um", "10,0"}, "size");
   expect_refused({"add", "odd", "--size-um", "10"}, "--size-um");
   expect_refused({"remove", "ghost"}, "'ghost'");
+  expect_refused({"add", "low", "--size-um", "1200,600", "--height-um", "300", "--lead-span-um", "500"}, "lead span");
+  expect_refused({"add", "nohigh", "--size-um", "1200,600", "--lead-height-um", "50"}, "--height-um");
   expect_refused({"show", "ghost"}, "'ghost'");
   expect_refused({"teach", "ghost", "--view", "0", "--roi", "10,10,50,50", "--sim"}, "'ghost'");
   expect_refused({"teach", "IC", "--view", "0", "--roi", "10,10,50", "--sim"}, "--roi");

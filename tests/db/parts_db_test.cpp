@@ -77,6 +77,39 @@ TEST_F(Parts, BadPartsAreRefused) {
                InputError);
 }
 
+TEST_F(Parts, HeightsAndLeadSpanReadBackAndBadOnesAreRefused) {
+  PartsDb db = PartsDb::open(file("p.sqlite"));
+  NewPart ic{.name = "IC", .size_um = {1200, 600}, .shape = PartShape{300, 100, 760}};
+  db.add(ic);
+  db.add(chip("bare"));
+  const std::optional<PartShape> s = db.get("IC").shape;
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->height_um, 300);
+  EXPECT_EQ(s->lead_height_um, 100);
+  EXPECT_EQ(s->lead_span_um, 760);
+  EXPECT_FALSE(db.get("bare").shape);
+  db.set_shape("bare", {200, 0, 400});
+  EXPECT_EQ(db.get("bare").shape->height_um, 200);
+  const auto refused = [&](PartShape shape, const std::string& what) {
+    try {
+      db.set_shape("bare", shape);
+      ADD_FAILURE() << what << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(db.get("bare").shape->height_um, 200) << "the part changed";
+  };
+  refused({0, 0, 400}, "height must be positive");
+  refused({200, 250, 400}, "lead height");
+  refused({200, -1, 400}, "lead height");
+  refused({200, 50, 399}, "lead span must be at least the body's width");
+  refused({NAN, 50, 500}, "height must be positive");
+  EXPECT_THROW(db.set_shape("nobody", {200, 0, 400}), InputError);
+  ic.name = "IC2", ic.shape->lead_span_um = 10;
+  EXPECT_THROW(db.add(ic), InputError);
+  EXPECT_FALSE(db.contains("IC2"));
+}
+
 // The IC taught at the origin of the paper rig, to store and read back.
 struct TaughtIc {
   sim::MicroscopeSimulator sim{sim::optics_preset("paper"), sim::default_scene(4)};

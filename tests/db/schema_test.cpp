@@ -70,16 +70,17 @@ TEST_F(Schema, AVersion1FileIsMigratedKeepingItsParts) {
   EXPECT_NE(ro.find(path), std::string::npos) << ro;
 
   const PartsDb db = PartsDb::open(path);
-  EXPECT_EQ(db.schema_version(), 2);
+  EXPECT_EQ(db.schema_version(), kSchemaVersion);
   const Part p = db.get("chip");
   EXPECT_EQ(p.description, "an old one");
   EXPECT_EQ(p.size_um, cv::Size2d(1000, 500));
   EXPECT_EQ(p.created_utc, "2020-01-02T03:04:05Z");
   EXPECT_FALSE(p.grasp_um);
+  EXPECT_FALSE(p.shape);
   EXPECT_EQ(p.notes, "");
   EXPECT_FALSE(p.models);
   Connection c(path, Connection::Mode::read_only);
-  EXPECT_EQ(c.query_int("PRAGMA user_version"), 2);
+  EXPECT_EQ(c.query_int("PRAGMA user_version"), kSchemaVersion);
 }
 
 TEST_F(Schema, AFailedMigrationLeavesTheFileAtItsVersion) {

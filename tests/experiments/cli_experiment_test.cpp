@@ -115,6 +115,13 @@ TEST_F(DemoCli, CentresTheIcFromTheDatabaseAndTracksEverything) {
   for (const char* f : {"views_centred.png", "views_end.png", "demo.png", "demo.json"})
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / f)) << f;
   EXPECT_TRUE(std::filesystem::exists(db));  // the IC was taught into the database
+  // It ends with one pick and place, scored against the truth.
+  const auto& a = j["assembly"];
+  std::cout << "[ figures  ] demo pick and place (paper): " << a.dump() << "\n";
+  EXPECT_EQ(a["runs"], 1);
+  EXPECT_EQ(a["succeeded"], 1) << a.dump();
+  EXPECT_LE(a["placement_error_um"]["max"].get<double>(), 5.0);
+  EXPECT_LE(a["angle_error_deg"]["max"].get<double>(), 0.5);
 }
 
 // The realistic rig: the high zoom's 250 um depth of field blurs the IC's

@@ -52,6 +52,32 @@ TEST(RigConfig, JsonRoundTripKeepsEverything) {
   EXPECT_EQ(back.simulator, "realistic");
   EXPECT_EQ(back.manipulator_driver, "sim");
   EXPECT_DOUBLE_EQ(back.manipulator.z_max_um, 3000);
+  EXPECT_DOUBLE_EQ(back.mount_z_origin_um, -1000);
+  ASSERT_EQ(back.sites.size(), 2u);
+  EXPECT_EQ(back.site("socket-B").angle_deg, 90);
+  EXPECT_EQ(back.site("socket-A").x_um, -1500);
+}
+
+TEST(RigConfig, SitesAndTheMountReadBackAndAnUnknownSiteNamesTheRigsSites) {
+  RigConfig rig = rig_preset("paper");
+  rig.sites = {{"tray-1", 100, -200, 45}};
+  rig.mount_z_origin_um = -987.5;
+  rig.mount_origin_um = {12, -3};
+  const RigConfig back = rig_from_json_text(rig_to_json_text(rig), "x");
+  ASSERT_EQ(back.sites.size(), 1u);
+  EXPECT_EQ(back.sites[0].name, "tray-1");
+  EXPECT_EQ(back.sites[0].y_um, -200);
+  EXPECT_EQ(back.sites[0].angle_deg, 45);
+  EXPECT_DOUBLE_EQ(back.mount_z_origin_um, -987.5);
+  EXPECT_EQ(back.mount_origin_um, cv::Point2d(12, -3));
+  try {
+    back.site("socket-A");
+    ADD_FAILURE() << "an unknown site was found";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("site 'socket-A': the rig has tray-1"), std::string::npos) << e.what();
+  }
+  rig.sites.clear();
+  EXPECT_THROW(rig_from_json_text(rig_to_json_text(rig), "x").site("any"), InputError);
 }
 
 TEST(RigConfig, UnknownKeysAndBadValuesNameTheKey) {
@@ -74,6 +100,14 @@ TEST(RigConfig, UnknownKeysAndBadValuesNameTheKey) {
             std::string::npos);
   EXPECT_NE(with([](auto& k) { k["manipulator"]["z_um"] = {3000, 0}; }).find("manipulator.z_um"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k["manipulator"]["reach"] = 1; }).find("manipulator"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["manipulator"]["mount_z_origin_um"] = "low"; }).find("manipulator.mount_z_origin_um"),
+            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["sites"] = 3; }).find("sites: expected a list"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["sites"][0].erase("name"); }).find("sites[0].name: missing"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["sites"][1]["name"] = "socket-A"; }).find("sites[1].name: 'socket-A' is used twice"),
+            std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["sites"][0]["x_um"] = "left"; }).find("sites[0].x_um"), std::string::npos);
+  EXPECT_NE(with([](auto& k) { k["sites"][0]["depth"] = 1; }).find("unknown key 'depth'"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k.erase("cameras"); }).find("cameras: missing"), std::string::npos);
   EXPECT_NE(with([](auto& k) { k["cameras"][0]["size_px"] = {640}; }).find("size_px"), std::string::npos);
   EXPECT_NE(error_of("{not json").find("not valid JSON"), std::string::npos);

@@ -75,6 +75,7 @@ class AssemblyRun {
     double angle_deg = 0, opening_um = 0;
     stage::StagePosition arm;
     double wrist_deg = 0;
+    double jaw_width_um = 0;  // the manipulator's reading
     bool valid = false;
   } fix_;
   bool holding_at_goal_ = false;  // the legs that bring the held part onto the goal
@@ -142,12 +143,20 @@ void AssemblyRun::hint_lost_jaw() {
   const track::TargetState& minus = last_.targets.at(size_t(tg_.minus_jaw));
   const stage::StagePosition arm = io_.manipulator->position();
   if (plus.tracked && minus.tracked) {
-    fix_ = Fix{est_.tip_um, est_.angle_deg, est_.opening_um, arm, io_.manipulator->wrist_angle_deg(), true};
+    fix_ = Fix{est_.tip_um,
+               est_.angle_deg,
+               est_.opening_um,
+               arm,
+               io_.manipulator->wrist_angle_deg(),
+               io_.manipulator->jaw_width_um(),
+               true};
     return;
   }
   if (!fix_.valid) return;
   const double angle = fix_.angle_deg + (io_.manipulator->wrist_angle_deg() - fix_.wrist_deg);
-  const cv::Point2d across = track::jaw_normal(angle) * (fix_.opening_um / 2);
+  // Opened or closed since: the jaws lie as much further apart or nearer (a jaw lost while closing fast).
+  const double opening = fix_.opening_um + (io_.manipulator->jaw_width_um() - fix_.jaw_width_um);
+  const cv::Point2d across = track::jaw_normal(angle) * (opening / 2);
   cv::Point2d tip = fix_.tip_um + cv::Point2d(arm.x_um - fix_.arm.x_um, arm.y_um - fix_.arm.y_um);
   double jaw_angle = angle;  // the jaws are parallel: a lost one lies at the other's angle
   if (plus.tracked) tip = plus.um - across, jaw_angle = plus.angle_deg;
@@ -268,6 +277,7 @@ bool AssemblyRun::centre_and_focus(std::string& why) {
   };
   sio.wait = io_.wait;
   sio.stage = io_.stage;
+  sio.frame_stage = io_.frame_stage;
   const ServoResult r = center_target(tracker_, tg_.part, high_, sio, opt_.centre);
   t_ = r.time_s + opt_.frame_interval_s;
   if (!r.succeeded) return why = "selective field of view: " + r.reason, false;
@@ -409,6 +419,7 @@ void AssemblyRun::place_check(const AssemblyGoal& goal) {
 
 bool AssemblyRun::report(const std::string& name, double started, bool ok, const std::string& why) {
   res_.legs.push_back({name, t_ - started, ok, ok ? "" : why});
+  if (io_.leg_ended) io_.leg_ended(res_.legs.back());
   if (!ok) res_.reason = name + ": " + why, res_.failed_leg = name;
   return ok;
 }
@@ -429,6 +440,7 @@ bool AssemblyRun::pick_and_place(const AssemblyGoal& aim) {
   for (const PlanLeg& l : plan.legs) res_.planned_path.emplace_back(l.to.tip_um.x, l.to.tip_um.y, l.to.height_um);
   for (const PlanLeg& l : plan.legs) {
     const double started = t_;
+    if (io_.leg_started) io_.leg_started(l.name);
     const bool ok = check(l.precondition, why) && leg(l, plan, aim, why);
     if (!report(l.name, started, ok, why)) return abort_safely(plan.legs.front().to.height_um), false;
   }
@@ -438,6 +450,7 @@ bool AssemblyRun::pick_and_place(const AssemblyGoal& aim) {
 AssemblyResult AssemblyRun::run(const AssemblyGoal& goal) {
   std::string why;
   part_id_ = tg_.part;
+  if (io_.leg_started) io_.leg_started("centre");
   if (!report("centre", 0, centre_and_focus(why), why)) return res_.time_s = t_, res_;
   if (!report("jaws", t_, std::isfinite(measured_tip(opt_.settle_frames).x), "the jaws are not tracked"))
     return res_.time_s = t_, res_;

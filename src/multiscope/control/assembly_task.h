@@ -21,6 +21,13 @@
 
 namespace multiscope::control {
 
+struct AssemblyLegReport {
+  std::string name;
+  double time_s = 0;
+  bool ok = false;
+  std::string why;
+};
+
 struct AssemblyIO {
   std::function<std::vector<cv::Mat>()> capture;  // every view, through its pipeline
   std::function<void(double dt_s)> wait;          // simulated: advance the clocks; real: sleep
@@ -30,6 +37,12 @@ struct AssemblyIO {
   // Optional: focuses the centred part, as the tracker last saw it (the stage's z), and says how long it took
   // (seconds on wait's clock); false with why when it failed.
   std::function<bool(const track::TargetState& part, std::string& why, double& time_s)> focus;
+  // Optional: where the stage was when the last captured frames were taken (cameras that lag the stage's
+  // position; the selective field of view plans its moves from it, as ServoIO::frame_stage).
+  std::function<std::optional<stage::StagePosition>()> frame_stage;
+  // Optional: told when a leg starts (its name) and ends (its report), to follow the task's progress.
+  std::function<void(const std::string& leg)> leg_started;
+  std::function<void(const AssemblyLegReport& leg)> leg_ended;
 };
 
 // Models of both jaws taught with their tips at world height z_um: their blur in each view depends on it.
@@ -74,13 +87,6 @@ struct AssemblyOptions {
   int max_replacements = 1;
   ServoOptions centre;  // the selective field of view
   GripperReach reach;
-};
-
-struct AssemblyLegReport {
-  std::string name;
-  double time_s = 0;
-  bool ok = false;
-  std::string why;
 };
 
 struct AssemblyResult {

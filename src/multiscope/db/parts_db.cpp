@@ -13,6 +13,15 @@ namespace {
 
 std::string quoted(const std::string& name) { return "part '" + name + "'"; }
 
+void validate(const std::string& name, const PartShape& s, double body_width_um) {
+  if (!(std::isfinite(s.height_um) && s.height_um > 0)) throw InputError(quoted(name) + ": height must be positive");
+  if (!(std::isfinite(s.lead_height_um) && s.lead_height_um >= 0 && s.lead_height_um <= s.height_um))
+    throw InputError(quoted(name) + ": lead height must be between 0 and the part's height");
+  if (!(std::isfinite(s.lead_span_um) && s.lead_span_um >= body_width_um))
+    throw InputError(quoted(name) + ": lead span must be at least the body's width (" + std::to_string(body_width_um) +
+                     " um)");
+}
+
 void validate(const NewPart& p) {
   if (p.name.empty()) throw InputError("part name: must not be empty");
   if (p.name.size() > 200) throw InputError(quoted(p.name.substr(0, 40) + "...") + ": name longer than 200 characters");
@@ -25,6 +34,7 @@ void validate(const NewPart& p) {
     throw InputError(quoted(p.name) + ": size must be two positive lengths in um");
   if (p.grasp_um && !(std::isfinite(p.grasp_um->x) && std::isfinite(p.grasp_um->y)))
     throw InputError(quoted(p.name) + ": grasp point must be finite");
+  if (p.shape) validate(p.name, *p.shape, p.size_um.height);
 }
 
 void validate(const std::string& name, const TaughtModels& m) {
@@ -56,13 +66,18 @@ PartsDb PartsDb::open(const std::string& path, Access access) {
 int64_t PartsDb::insert_part(const NewPart& p) {
   sqlite::Statement s(c_,
                       "INSERT INTO parts (name, description, length_um, width_um, created_utc, grasp_x_um, "
-                      "grasp_y_um, notes) VALUES (?1, ?2, ?3, ?4, strftime('%Y-%m-%dT%H:%M:%SZ', 'now'), ?5, ?6, ?7)");
+                      "grasp_y_um, notes, height_um, lead_height_um, lead_span_um) "
+                      "VALUES (?1, ?2, ?3, ?4, strftime('%Y-%m-%dT%H:%M:%SZ', 'now'), ?5, ?6, ?7, ?8, ?9, ?10)");
   s.bind_text(1, p.name).bind_text(2, p.description).bind(3, p.size_um.width).bind(4, p.size_um.height);
   if (p.grasp_um)
     s.bind(5, p.grasp_um->x).bind(6, p.grasp_um->y);
   else
     s.bind_null(5).bind_null(6);
   s.bind_text(7, p.notes);
+  if (p.shape)
+    s.bind(8, p.shape->height_um).bind(9, p.shape->lead_height_um).bind(10, p.shape->lead_span_um);
+  else
+    s.bind_null(8).bind_null(9).bind_null(10);
   s.run();
   return c_.last_insert_rowid();
 }
@@ -119,6 +134,18 @@ void PartsDb::set_models(const std::string& name, const TaughtModels& m) {
   tx.commit();
 }
 
+void PartsDb::set_shape(const std::string& name, const PartShape& shape) {
+  sqlite::Transaction tx(c_);
+  sqlite::Statement q(c_, "SELECT id, width_um FROM parts WHERE name = ?1");
+  q.bind_text(1, name);
+  if (!q.step()) throw InputError(quoted(name) + ": no such part in " + path());
+  validate(name, shape, q.real(1));
+  sqlite::Statement s(c_, "UPDATE parts SET height_um = ?1, lead_height_um = ?2, lead_span_um = ?3 WHERE id = ?4");
+  s.bind(1, shape.height_um).bind(2, shape.lead_height_um).bind(3, shape.lead_span_um).bind(4, q.int64(0));
+  s.run();
+  tx.commit();
+}
+
 void PartsDb::remove(const std::string& name) {
   sqlite::Transaction tx(c_);
   sqlite::Statement s(c_, "SELECT id FROM parts WHERE name = ?1");
@@ -146,7 +173,7 @@ std::optional<Part> PartsDb::find(const std::string& name) const {
   const sqlite::ReadSnapshot snapshot(c_);
   sqlite::Statement s(c_,
                       "SELECT id, name, description, length_um, width_um, created_utc, grasp_x_um, grasp_y_um, notes, "
-                      "model_angle_deg FROM parts WHERE name = ?1");
+                      "model_angle_deg, height_um, lead_height_um, lead_span_um FROM parts WHERE name = ?1");
   s.bind_text(1, name);
   if (!s.step()) return std::nullopt;
   Part p;
@@ -158,6 +185,7 @@ std::optional<Part> PartsDb::find(const std::string& name) const {
   if (!s.is_null(6) && !s.is_null(7)) p.grasp_um = cv::Point2d(s.real(6), s.real(7));
   p.notes = s.text(8);
   const double angle = s.is_null(9) ? 0.0 : s.real(9);
+  if (!s.is_null(10) && !s.is_null(11) && !s.is_null(12)) p.shape = PartShape{s.real(10), s.real(11), s.real(12)};
   sqlite::Statement m(c_,
                       "SELECT zoom, view_index, view_name, model, source_png, mask_png, model_width_px, "
                       "model_height_px, region_cx_px, region_cy_px, region_w_px, region_h_px, region_angle_deg, "

@@ -40,12 +40,21 @@ struct TaughtModels {
   std::vector<ViewModel> views{};  // ascending zoom, one per view that could be taught
 };
 
+// What assembly needs beyond the size (length x body width): the part's heights over the plate and the span
+// across its leads (its outline's width; the body's width where it has none).
+struct PartShape {
+  double height_um = 0;       // its top
+  double lead_height_um = 0;  // the leads' top (0: no leads)
+  double lead_span_um = 0;    // across the leads, at least the body's width
+};
+
 struct NewPart {
   std::string name{};
   std::string description{};
   cv::Size2d size_um{};                   // length x width
   std::optional<cv::Point2d> grasp_um{};  // in the part frame: body centre = (0, 0), x along the length
   std::string notes{};
+  std::optional<PartShape> shape{};
 };
 
 struct Part {
@@ -55,6 +64,7 @@ struct Part {
   std::string created_utc{};  // ISO 8601
   std::optional<cv::Point2d> grasp_um{};
   std::string notes{};
+  std::optional<PartShape> shape{};      // empty until measured
   std::optional<TaughtModels> models{};  // empty until taught
 };
 
@@ -86,6 +96,8 @@ class PartsDb {
   bool add_if_missing(const NewPart& part, const TaughtModels& models);
   // Replaces the part's models (InputError: unknown part, no models).
   void set_models(const std::string& name, const TaughtModels& models);
+  // Sets the part's heights and lead span (InputError: unknown part, a bad shape).
+  void set_shape(const std::string& name, const PartShape& shape);
   void remove(const std::string& name);  // InputError: unknown part
 
   bool contains(const std::string& name) const;

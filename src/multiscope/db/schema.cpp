@@ -46,6 +46,12 @@ ALTER TABLE parts ADD COLUMN grasp_x_um REAL;
 ALTER TABLE parts ADD COLUMN grasp_y_um REAL;
 ALTER TABLE parts ADD COLUMN notes TEXT NOT NULL DEFAULT '';
 )sql",
+      // 2 -> 3: what assembly needs: the part's heights and the span of its leads.
+      R"sql(
+ALTER TABLE parts ADD COLUMN height_um REAL;
+ALTER TABLE parts ADD COLUMN lead_height_um REAL;
+ALTER TABLE parts ADD COLUMN lead_span_um REAL;
+)sql",
   };
   return steps;
 }

@@ -15,7 +15,7 @@
 namespace multiscope::db {
 
 constexpr int32_t kApplicationId = 0x4d535044;  // "MSPD": multiscope parts database
-constexpr int kSchemaVersion = 2;
+constexpr int kSchemaVersion = 3;
 
 // The SQL of step N -> N+1, for N = 0 .. kSchemaVersion-1 (docs/db.md).
 const std::vector<std::string>& migration_steps();

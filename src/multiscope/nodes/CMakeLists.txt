@@ -11,11 +11,13 @@ add_library(multiscope_nodes
   remote_manipulator.cpp
   frame_handoff.cpp
   center_task.cpp
+  assemble_task.cpp
   target_messages.cpp
   vision_node.cpp
   vision_targets.cpp
   vision_requests.cpp
   vision_task.cpp
+  vision_assembly.cpp
   vision_focus.cpp
   master_device.cpp
   operator_node.cpp

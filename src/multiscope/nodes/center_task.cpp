@@ -110,12 +110,7 @@ pb::TaskStatus CenterTask::focus(stage::Stage& st) {
     FrameHandoff::Frames f = next_frames();
     for (int k = 0; k < 15 && std::abs(f.stage.z_um - z) > 0.5; ++k) f = next_frames();
     ++frame_count_;
-    camera::CameraCapture c;
-    c.raw = *f.raw;
-    c.filtered = *f.views;
-    for (camera::Frame& r : c.raw)
-      if (!r.stage_um) r.stage_um = cv::Point3d(f.stage.x_um, f.stage.y_um, f.stage.z_um);
-    return c;
+    return to_capture(f);
   };
   io.wait = [&](double dt_s) {
     if (frames_.cancelled()) throw TaskCancelled{};

@@ -21,6 +21,7 @@
 #include "multiscope/net/protocol.h"
 #include "multiscope/net/request_client.h"
 #include "multiscope/nodes/frame_handoff.h"
+#include "multiscope/nodes/node_task.h"
 
 namespace multiscope::nodes {
 
@@ -48,23 +49,24 @@ struct CenterTaskSpec {
   stage::StageTravel travel;
 };
 
-class CenterTask {
+class CenterTask : public NodeTask {
  public:
   // Starts the thread. `tracker` holds the target (seeded by the node) as its only target.
   CenterTask(CenterTaskSpec spec, std::unique_ptr<track::MultiViewTracker> tracker, FrameHandoff& frames);
-  ~CenterTask();  // cancels (if still running) and joins
+  ~CenterTask() override;  // cancels (if still running) and joins
   CenterTask(const CenterTask&) = delete;
   CenterTask& operator=(const CenterTask&) = delete;
 
   const CenterTaskSpec& spec() const { return spec_; }
-  bool done() const { return done_; }
-  // Stops the task with `why` and waits until its thread has stopped the stage.
-  void cancel(const std::string& why);
-  // RUNNING, with its frames and time so far: what the node reports until it
-  // has taken the result (finish_task_if_done).
-  net::pb::TaskStatus running_status() const;
-  net::pb::TaskStatus result() const;  // once done()
-  std::string kind_name() const { return spec_.kind == TaskKind::focus ? "focus" : "center"; }
+  const std::string& id() const override { return spec_.id; }
+  std::string kind_name() const override { return spec_.kind == TaskKind::focus ? "focus" : "center"; }
+  const std::string& part() const override { return spec_.part; }
+  int target_id() const override { return spec_.target_id; }
+  bool done() const override { return done_; }
+  void cancel(const std::string& why) override;
+  // With its frames and time so far.
+  net::pb::TaskStatus running_status() const override;
+  net::pb::TaskStatus result() const override;
 
  private:
   void run();

@@ -15,14 +15,14 @@ std::string seconds_text(std::chrono::milliseconds t) {
 }  // namespace
 
 void FrameHandoff::publish(const std::vector<cv::Mat>& views, uint64_t frame, stage::StagePosition stage,
-                           const std::vector<camera::Frame>& raw) {
+                           const std::vector<camera::Frame>& raw, std::int64_t state_unix_ns) {
   auto copy = std::make_shared<std::vector<cv::Mat>>();
   for (const cv::Mat& m : views) copy->push_back(m.clone());
   auto raw_copy = std::make_shared<std::vector<camera::Frame>>(raw);
   for (camera::Frame& f : *raw_copy) f.image = f.image.clone();
   {
     std::lock_guard<std::mutex> lock(mu_);
-    latest_ = Frames{std::move(copy), std::move(raw_copy), frame, stage};
+    latest_ = Frames{std::move(copy), std::move(raw_copy), frame, stage, state_unix_ns};
   }
   cv_.notify_all();
 }
@@ -52,6 +52,20 @@ void FrameHandoff::reset() {
   std::lock_guard<std::mutex> lock(mu_);
   latest_.reset();
   cancelled_ = false;
+}
+
+uint64_t FrameHandoff::latest_frame() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return latest_ ? latest_->frame : 0;
+}
+
+camera::CameraCapture to_capture(const FrameHandoff::Frames& f) {
+  camera::CameraCapture c;
+  if (f.raw) c.raw = *f.raw;
+  if (f.views) c.filtered = *f.views;
+  for (camera::Frame& r : c.raw)
+    if (!r.stage_um) r.stage_um = cv::Point3d(f.stage.x_um, f.stage.y_um, f.stage.z_um);
+  return c;
 }
 
 }  // namespace multiscope::nodes

@@ -22,7 +22,8 @@ std::chrono::steady_clock::duration period_of(double hz) {
 // The requests that change the node: remembered against retries, and recorded.
 bool changes_node(const pb::Envelope& e) {
   return e.has_add_target() || e.has_remove_target() || e.has_set_pipeline() || e.has_center_target() ||
-         e.has_cancel_task() || e.has_take_over() || e.has_hand_back();
+         e.has_focus_target() || e.has_assemble_target() || e.has_cancel_task() || e.has_take_over() ||
+         e.has_hand_back();
 }
 nlohmann::json message_json(const google::protobuf::Message& m) {
   std::string text;
@@ -78,7 +79,8 @@ VisionNode::VisionNode(VisionNodeOptions options) : options_(std::move(options))
   if (!options_.stage_telemetry.endpoint.empty()) {
     net::SubscriberOptions sub = options_.stage_telemetry;
     sub.topics = {"stage.position"};
-    if (options_.on_world) sub.topics.push_back("stage.world");
+    // The simulated world: rendered, and an assembly's truth.
+    if (options_.on_world || options_.assembly) sub.topics.push_back("stage.world");
     stage_sub_ = std::make_unique<net::Subscriber>(context_, sub);
   }
   start_ = next_frame_ = Clock::now();
@@ -143,9 +145,14 @@ void VisionNode::read_stage_telemetry() {
     if (m->message.has_stage_position()) {
       stage_ = m->message.stage_position();
       stage_known_ = true;
+      stage_sent_ns_ = m->message.sent_unix_ns();
       if (options_.recorder) with_recorder([&](record::Recorder& r) { r.add_event("stage", message_json(stage_)); });
     }
-    if (m->message.has_sim_world() && options_.on_world) options_.on_world(m->message.sim_world());
+    if (m->message.has_sim_world()) {
+      world_ = m->message.sim_world();
+      world_sent_ns_ = m->message.sent_unix_ns();
+      if (options_.on_world) options_.on_world(*world_);
+    }
   }
 }
 
@@ -207,8 +214,11 @@ void VisionNode::process_frame() {
     std::optional<cv::Point3d> seen;
     for (const camera::Frame& r : latest_.raw)
       if (!r.image.empty() && !seen) seen = r.stage_um;
+    // The devices' state the frames can show: the older of the stage's position and the simulated world.
+    const std::int64_t state_ns = world_ ? std::min(stage_sent_ns_, world_sent_ns_) : stage_sent_ns_;
     task_frames_.publish(latest_.filtered, frame_,
-                         seen ? stage::StagePosition{seen->x, seen->y, seen->z} : telemetry_stage(), latest_.raw);
+                         seen ? stage::StagePosition{seen->x, seen->y, seen->z} : telemetry_stage(), latest_.raw,
+                         state_ns);
   }
   const track::TrackFrame f = tracker_->update(latest_.filtered, seconds(t0 - start_));
   with_recorder([&](record::Recorder& r) { r.add_track(plane, f); });

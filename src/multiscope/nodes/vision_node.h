@@ -37,6 +37,7 @@
 #include "multiscope/net/request_server.h"
 #include "multiscope/net/telemetry.h"
 #include "multiscope/net/zap_handler.h"
+#include "multiscope/nodes/assemble_task.h"
 #include "multiscope/nodes/center_task.h"
 #include "multiscope/nodes/frame_handoff.h"
 #include "multiscope/nodes/node_security.h"
@@ -49,6 +50,9 @@ namespace multiscope::nodes {
 
 // Opens the rig's cameras. `stage` tells where the stage is at any moment
 // (from the stage node's telemetry), for sources that need it.
+// Whether an assembly's status says the part was in the jaws when it ended (closed on, not released).
+bool holds_part(const net::pb::TaskStatus& s);
+
 using OpenCamerasFn = std::function<camera::CameraSet(stage::StagePositionFn stage)>;
 
 struct VisionNodeOptions {
@@ -77,6 +81,9 @@ struct VisionNodeOptions {
   // The stage node's simulated world as it publishes it ("stage.world"), for
   // cameras that render it (the simulator's); called on the loop's thread.
   std::function<void(const net::pb::SimWorld&)> on_world;
+  // What an assembly needs beyond the parts database (the jaws' models, the
+  // mount): without it, AssembleTarget is refused.
+  std::optional<AssemblySetup> assembly;
 };
 
 class VisionNode {
@@ -149,6 +156,7 @@ class VisionNode {
   net::pb::Reply set_pipeline(const net::pb::Envelope& e);
   net::pb::Reply center_target(const net::pb::Envelope& e);
   net::pb::Reply focus_target(const net::pb::Envelope& e);
+  net::pb::Reply assemble_target(const net::pb::Envelope& e);  // vision_assembly.cpp
   // The target a task asks for (by id, or by part name: added when not
   // tracked yet), or an error reply naming what is wrong.
   std::variant<int, net::pb::Reply> task_target(const net::pb::Envelope& e, const std::string& what,
@@ -164,6 +172,11 @@ class VisionNode {
   // Stops the running task (if any) with `why` and waits for its thread.
   void cancel_task(const std::string& why);
   void finish_task_if_done();
+  // The assembly (vision_assembly.cpp): started for the target, and the
+  // simulator's truth of a finished one (when the stage node publishes its world).
+  void start_assembly(const std::string& task_id, const net::pb::AssembleTarget& request, int target_id,
+                      const control::AssemblyGoal& goal);
+  void add_assembly_truth(net::pb::TaskStatus& s) const;
   void publish_task_progress();
 
   VisionNodeOptions options_;
@@ -188,14 +201,17 @@ class VisionNode {
   Clock::time_point start_, next_frame_;
   net::pb::StagePosition stage_;
   bool stage_known_ = false;
+  std::int64_t stage_sent_ns_ = 0, world_sent_ns_ = 0;  // when the stage node sent stage_ and world_
   std::optional<Stream> stream_;
   std::string recorded_task_;  // the last finished task recorded (serialised)
 
   // The task, and what the operator's take-over interrupted.
   FrameHandoff task_frames_;
-  std::unique_ptr<CenterTask> task_;
-  std::optional<net::pb::TaskStatus> last_task_;      // the newest finished task
-  std::optional<net::pb::CenterTarget> interrupted_;  // the task the operator's take-over stopped
+  std::unique_ptr<NodeTask> task_;
+  std::optional<net::pb::TaskStatus> last_task_;  // the newest finished task
+  std::optional<net::pb::Envelope> interrupted_;  // the request of the task the operator's take-over stopped
+  // The stage node's simulated world, as its telemetry last said.
+  std::optional<net::pb::SimWorld> world_;
   bool operator_in_control_ = false;
 };
 

@@ -37,6 +37,8 @@ pb::Reply VisionNode::handle(const pb::Envelope& e) {
       return center_target(e);
     case pb::Envelope::kFocusTarget:
       return focus_target(e);
+    case pb::Envelope::kAssembleTarget:
+      return assemble_target(e);
     case pb::Envelope::kGetTaskStatus:
       return task_status(e);
     case pb::Envelope::kCancelTask:
@@ -87,7 +89,7 @@ pb::Reply VisionNode::remove_target(const pb::Envelope& e) {
   if (it == targets_.end())
     return net::error_reply(e.command_id(), pb::UNKNOWN_TARGET,
                             "remove_target.target_id: no target " + std::to_string(id));
-  if (task_ && task_->spec().target_id == id)
+  if (task_ && task_->target_id() == id)
     return net::error_reply(e.command_id(), pb::BUSY,
                             "target " + std::to_string(id) + " is being centred (cancel the task first)");
   targets_.erase(it);
@@ -152,14 +154,14 @@ pb::Reply VisionNode::center_target(const pb::Envelope& e) {
   const pb::CenterTarget& c = e.center_target();
   if (operator_in_control_)
     return net::error_reply(e.command_id(), pb::BUSY, "the operator has the stage (until the operator hands back)");
-  if (task_) return net::error_reply(e.command_id(), pb::BUSY, "task " + task_->spec().id + " is running");
+  if (task_) return net::error_reply(e.command_id(), pb::BUSY, "task " + task_->id() + " is running");
   if (c.tolerance_px() < 0 || c.timeout_s() < 0 || c.speed_um_s() < 0)
     return net::error_reply(e.command_id(), pb::BAD_ARGUMENT,
                             "center_target: tolerance_px, timeout_s and speed_um_s must not be negative");
   const auto id = task_target(e, "center_target", c.part(), c.by_id(), c.target_id());
   if (const pb::Reply* r = std::get_if<pb::Reply>(&id)) return *r;
   start_task(e.command_id(), c, std::get<int>(id));
-  log("task " + e.command_id() + ": centring target " + std::to_string(std::get<int>(id)) + " (" + task_->spec().part +
+  log("task " + e.command_id() + ": centring target " + std::to_string(std::get<int>(id)) + " (" + task_->part() +
       ") for client '" + e.client() + "'");
   return reply_with_task(e.command_id(), task_->running_status());
 }
@@ -168,7 +170,7 @@ pb::Reply VisionNode::focus_target(const pb::Envelope& e) {
   const pb::FocusTarget& f = e.focus_target();
   if (operator_in_control_)
     return net::error_reply(e.command_id(), pb::BUSY, "the operator has the stage (until the operator hands back)");
-  if (task_) return net::error_reply(e.command_id(), pb::BUSY, "task " + task_->spec().id + " is running");
+  if (task_) return net::error_reply(e.command_id(), pb::BUSY, "task " + task_->id() + " is running");
   if (f.timeout_s() < 0)
     return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, "focus_target.timeout_s: must not be negative");
   const auto id = task_target(e, "focus_target", f.part(), f.by_id(), f.target_id());
@@ -177,14 +179,14 @@ pb::Reply VisionNode::focus_target(const pb::Envelope& e) {
   c.set_part(f.part());
   c.set_timeout_s(f.timeout_s());
   start_task(e.command_id(), c, std::get<int>(id), TaskKind::focus);
-  log("task " + e.command_id() + ": focusing target " + std::to_string(std::get<int>(id)) + " (" + task_->spec().part +
+  log("task " + e.command_id() + ": focusing target " + std::to_string(std::get<int>(id)) + " (" + task_->part() +
       ") for client '" + e.client() + "'");
   return reply_with_task(e.command_id(), task_->running_status());
 }
 
 pb::Reply VisionNode::task_status(const pb::Envelope& e) {
   const std::string& id = e.get_task_status().task_id();
-  if (task_ && (id.empty() || id == task_->spec().id)) return reply_with_task(e.command_id(), task_->running_status());
+  if (task_ && (id.empty() || id == task_->id())) return reply_with_task(e.command_id(), task_->running_status());
   if (last_task_ && (id.empty() || id == last_task_->task_id())) return reply_with_task(e.command_id(), *last_task_);
   return net::error_reply(
       e.command_id(), pb::UNKNOWN_TASK,
@@ -237,11 +239,23 @@ pb::Reply VisionNode::take_over(const pb::Envelope& e) {
   if (task_) {
     // Kept to resume on hand-back: the same request, for the same target (a
     // focus is not resumed: the operator may have moved the z).
-    if (task_->spec().kind == TaskKind::center) {
-      interrupted_ = task_->spec().request;
-      interrupted_->set_part(task_->spec().part);
-      interrupted_->set_by_id(true);
-      interrupted_->set_target_id(task_->spec().target_id);
+    const auto* centring = dynamic_cast<const CenterTask*>(task_.get());
+    const auto* assembly = dynamic_cast<const AssembleTask*>(task_.get());
+    if (centring && centring->spec().kind == TaskKind::center) {
+      pb::CenterTarget* c = interrupted_.emplace().mutable_center_target();
+      *c = centring->spec().request;
+      c->set_part(task_->part());
+      c->set_by_id(true);
+      c->set_target_id(task_->target_id());
+    } else if (assembly) {
+      pb::AssembleTarget* a = interrupted_.emplace().mutable_assemble_target();
+      a->set_part(task_->part());
+      a->set_by_id(true);
+      a->set_target_id(task_->target_id());
+      a->set_x_um(assembly->spec().goal.center_um.x);
+      a->set_y_um(assembly->spec().goal.center_um.y);
+      a->set_angle_deg(assembly->spec().goal.angle_deg);
+      a->set_timeout_s(assembly->spec().timeout_s);
     }
     const std::string why = e.take_over().reason();
     cancel_task("the operator took over" + (why.empty() ? "" : ": " + why));
@@ -255,11 +269,20 @@ pb::Reply VisionNode::hand_back(const pb::Envelope& e) {
   operator_in_control_ = false;
   log("the operator ('" + e.client() + "') handed the stage back");
   pb::Reply r = net::ok_reply(e.command_id());
-  if (e.hand_back().resume() && interrupted_ && !task_) {
-    const int id = interrupted_->target_id();
-    if (std::any_of(targets_.begin(), targets_.end(), [&](const Target& t) { return t.id == id; })) {
-      start_task(e.command_id(), *interrupted_, id);
-      log("task " + e.command_id() + ": resumes centring " + interrupted_->part());
+  if (e.hand_back().resume() && interrupted_ && interrupted_->has_assemble_target() && last_task_ &&
+      holds_part(*last_task_)) {
+    // Started again, it would look for the part on the plate; the operator finishes this one by hand.
+    r.set_reason("not resumed: the part is in the jaws (the assembly was taken over after the jaws closed on it)");
+    log("task " + last_task_->task_id() + " not resumed: the part is in the jaws");
+  } else if (e.hand_back().resume() && interrupted_ && !task_) {
+    // The interrupted request again, as a new task under this command's id; a
+    // target removed meanwhile is not resumed.
+    pb::Envelope again = *interrupted_;
+    again.set_command_id(e.command_id());
+    again.set_client(e.client());
+    const pb::Reply started = again.has_center_target() ? center_target(again) : assemble_target(again);
+    if (started.ok() && task_) {
+      log("task " + e.command_id() + ": resumes " + task_->kind_name() + " of " + task_->part());
       *r.mutable_task() = task_->running_status();
     }
   }

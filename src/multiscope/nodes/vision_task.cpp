@@ -46,9 +46,12 @@ void VisionNode::finish_task_if_done() {
   task_->cancel("finished");  // joins the thread; the reason is not used once done
   last_task_ = task_->result();
   task_.reset();
+  if (last_task_->kind() == "assemble") add_assembly_truth(*last_task_);
   const pb::TaskStatus& s = *last_task_;
-  const std::string outcome = s.kind() == "focus" ? "z " + std::to_string(s.z_um()) + " um"
-                                                  : "residual " + std::to_string(s.residual_px()) + " px";
+  const std::string outcome = s.kind() == "focus"      ? "z " + std::to_string(s.z_um()) + " um"
+                              : s.kind() == "assemble" ? "placed " + std::to_string(s.placement_error_um()) + " um, " +
+                                                             std::to_string(s.angle_error_deg()) + " deg off the goal"
+                                                       : "residual " + std::to_string(s.residual_px()) + " px";
   log("task " + s.task_id() + " (" + s.kind() + "): " + pb::TaskState_Name(s.state()) +
       (s.reason().empty() ? "" : ": " + s.reason()) + " after " + std::to_string(s.frames()) + " frames, " + outcome);
   pb::Telemetry t;
@@ -60,10 +63,10 @@ void VisionNode::publish_task_progress() {
   pb::Telemetry t;
   pb::TaskStatus* s = t.mutable_task_status();
   *s = task_->running_status();
-  if (task_->spec().kind == TaskKind::focus) s->set_z_um(stage_.z_um());
+  if (task_->kind_name() == "focus") s->set_z_um(stage_.z_um());
   // The loop's own view of the part: how far it is from the high zoom's centre.
-  const pb::TargetState* st = last_state(task_->spec().target_id);
-  if (task_->spec().kind == TaskKind::center && st && st->tracked() && high_view_ < st->views_size()) {
+  const pb::TargetState* st = last_state(task_->target_id());
+  if (task_->kind_name() == "center" && st && st->tracked() && high_view_ < st->views_size()) {
     const geometry::ViewGeometry& g = views_[size_t(high_view_)];
     const cv::Point2d centre((g.size_px.width - 1) / 2.0, (g.size_px.height - 1) / 2.0);
     const pb::ViewObservation& o = st->views(high_view_);

@@ -205,6 +205,20 @@ json network_to_json(const NetworkEndpoints& n) {
                      {"authenticate_telemetry", s.authenticate_telemetry}};
   return j;
 }
+std::vector<AssemblySite> sites_from_json(const json& j, const std::string& what) {
+  if (!j.is_array()) throw InputError(what + ": expected a list");
+  std::vector<AssemblySite> sites;
+  for (size_t i = 0; i < j.size(); ++i) {
+    Reader t(j[i], what + "[" + std::to_string(i) + "]");
+    t.allow({"name", "x_um", "y_um", "angle_deg"});
+    AssemblySite s{t.text("name"), t.number("x_um"), t.number("y_um"), t.number_or("angle_deg", 0)};
+    if (s.name.empty()) throw InputError(t.key("name") + ": empty");
+    for (const AssemblySite& o : sites)
+      if (o.name == s.name) throw InputError(t.key("name") + ": '" + s.name + "' is used twice");
+    sites.push_back(s);
+  }
+  return sites;
+}
 }  // namespace
 
 int RigConfig::reference_camera() const {
@@ -214,6 +228,15 @@ int RigConfig::reference_camera() const {
   return best;
 }
 
+const AssemblySite& RigConfig::site(const std::string& site_name) const {
+  std::string known;
+  for (const AssemblySite& t : sites) {
+    if (t.name == site_name) return t;
+    known += (known.empty() ? "" : ", ") + t.name;
+  }
+  throw InputError("site '" + site_name + "': the rig " + (known.empty() ? "has no sites" : "has " + known));
+}
+
 RigConfig rig_preset(const std::string& name) {
   if (name != "paper" && name != "realistic")
     throw InputError("rig: unknown preset '" + name + "' (use paper, realistic or a JSON file)");
@@ -221,6 +244,8 @@ RigConfig rig_preset(const std::string& name) {
   rig.name = name;
   rig.simulator = name;
   rig.manipulator_driver = "sim";
+  // Two sockets printed on the plate, left and right of its centre, one turned a quarter.
+  rig.sites = {{"socket-A", -1500, 600, 0}, {"socket-B", 1500, -600, 90}};
   // The paper's black and white references (§3.1): black 30; white 0 (none),
   // 150 and 110 for the three cameras, for the realistic preset.
   const struct {
@@ -251,7 +276,8 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
   const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) throw InputError(what + ": not valid JSON");
   Reader r(j, what);
-  r.allow({"format", "version", "name", "simulator", "cameras", "stage", "manipulator", "parts_db", "network"});
+  r.allow(
+      {"format", "version", "name", "simulator", "cameras", "stage", "manipulator", "sites", "parts_db", "network"});
   if (r.text("format") != kFormat) throw InputError(what + ".format: expected '" + std::string(kFormat) + "'");
   if (r.number("version") != kVersion)
     throw InputError(what + ".version: " + r.at("version").dump() + " is not supported (this build reads " +
@@ -280,12 +306,16 @@ RigConfig rig_from_json_text(const std::string& text, const std::string& what) {
   }
   if (r.has("manipulator")) {
     Reader m(r.at("manipulator"), r.key("manipulator"));
-    rig.manipulator = stage::travel_from_json(r.at("manipulator"), r.key("manipulator"), rig.manipulator, {"driver"});
+    rig.manipulator = stage::travel_from_json(r.at("manipulator"), r.key("manipulator"), rig.manipulator,
+                                              {"driver", "mount_z_origin_um", "mount_x_um", "mount_y_um"});
     rig.manipulator_driver = m.text_or("driver", rig.manipulator_driver);
+    rig.mount_z_origin_um = m.number_or("mount_z_origin_um", rig.mount_z_origin_um);
+    rig.mount_origin_um = {m.number_or("mount_x_um", 0), m.number_or("mount_y_um", 0)};
     if (rig.manipulator_driver != "sim" && rig.manipulator_driver != "none")
       throw InputError(m.key("driver") + ": unknown manipulator driver '" + rig.manipulator_driver +
                        "' (use sim or none)");
   }
+  if (r.has("sites")) rig.sites = sites_from_json(r.at("sites"), r.key("sites"));
   rig.parts_db = r.text_or("parts_db", rig.parts_db);
   if (r.has("network")) rig.network = network_from_json(r.at("network"), r.key("network"));
   return rig;
@@ -298,9 +328,22 @@ std::string rig_to_json_text(const RigConfig& rig) {
   stage["driver"] = rig.stage_driver;
   json manipulator = stage::travel_to_json(rig.manipulator);
   manipulator["driver"] = rig.manipulator_driver;
-  json j = {{"format", kFormat},          {"version", kVersion},      {"name", rig.name},
-            {"simulator", rig.simulator}, {"cameras", cams},          {"stage", stage},
-            {"manipulator", manipulator}, {"parts_db", rig.parts_db}, {"network", network_to_json(rig.network)}};
+  manipulator["mount_z_origin_um"] = rig.mount_z_origin_um;
+  manipulator["mount_x_um"] = rig.mount_origin_um.x;
+  manipulator["mount_y_um"] = rig.mount_origin_um.y;
+  json sites = json::array();
+  for (const AssemblySite& t : rig.sites)
+    sites.push_back({{"name", t.name}, {"x_um", t.x_um}, {"y_um", t.y_um}, {"angle_deg", t.angle_deg}});
+  json j = {{"format", kFormat},
+            {"version", kVersion},
+            {"name", rig.name},
+            {"simulator", rig.simulator},
+            {"cameras", cams},
+            {"stage", stage},
+            {"manipulator", manipulator},
+            {"sites", sites},
+            {"parts_db", rig.parts_db},
+            {"network", network_to_json(rig.network)}};
   return j.dump(2) + "\n";
 }
 

@@ -49,6 +49,12 @@ struct NetworkEndpoints {
   NetworkSecurity security;
 };
 
+// A place on the plate a part is assembled to: its centre and angle (plate um, degrees counter-clockwise).
+struct AssemblySite {
+  std::string name;
+  double x_um = 0, y_um = 0, angle_deg = 0;
+};
+
 struct RigConfig {
   std::string name;
   std::string simulator;  // optics preset the "sim" sources render ("paper", "realistic")
@@ -62,11 +68,20 @@ struct RigConfig {
   // (the simulated one's: 2 mm each way in x and y, 3 mm in z, 1 mm/s).
   std::string manipulator_driver = "none";
   stage::StageTravel manipulator{-2000, 2000, -2000, 2000, 0, 3000, 1000};
+  // The jaws' world z (their underside, over the plate with the stage's z at 0) with the arm's z at 0:
+  // measured by focus (focus/gripper_height.h) and written here. The simulator's mount: -1000.
+  double mount_z_origin_um = -1000;
+  // The jaws' tips' world xy with the arm at x, y 0 (the simulator's: the origin).
+  cv::Point2d mount_origin_um{0, 0};
+  // Named target sites on the plate (plate coordinates), for `task assemble --to-site`.
+  std::vector<AssemblySite> sites;
   std::string parts_db = "parts.sqlite";
   NetworkEndpoints network;
 
   // The highest-zoom camera: its centre is the world origin.
   int reference_camera() const;
+  // The site of that name; InputError listing the rig's sites when there is none.
+  const AssemblySite& site(const std::string& name) const;
 };
 
 // "paper" or "realistic" (nominal geometry: the realistic rig's true
