@@ -21,6 +21,7 @@
 #include "multiscope/rig/rig_cameras.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/sim/sim_camera.h"
+#include "pose_text.h"
 #include "sim_stage_world.h"
 #include "stop_signals.h"
 
@@ -112,18 +113,6 @@ struct VisionArgs {
   bool json = false, gripper = false;
 };
 
-// "x,y,angle": a part's plate pose (um, um, degrees counter-clockwise).
-cv::Point3d parse_pose(const std::string& text) {
-  std::istringstream s(text);
-  cv::Point3d p;
-  char c1 = 0, c2 = 0;
-  std::string rest;
-  if (!(s >> p.x >> c1 >> p.y >> c2 >> p.z) || c1 != ',' || c2 != ',' || (s >> rest) || !std::isfinite(p.x) ||
-      !std::isfinite(p.y) || !std::isfinite(p.z))
-    throw InputError("--place " + text + ": not x,y,angle");
-  return p;
-}
-
 // The stage node as a client of this rig sees it (keys, endpoints).
 net::RequestClientOptions stage_client(const rig::RigConfig& r, const nodes::ClientSecurity& keys,
                                        const std::string& endpoint, const std::string& name) {
@@ -154,7 +143,7 @@ sim::Scene sim_scene(const std::vector<std::string>& place, uint64_t seed,
     scene.sites.push_back(s);
   }
   for (const auto& text : place) {
-    const cv::Point3d pose = parse_pose(text);
+    const cv::Point3d pose = parse_pose_text(text, "--place");
     sim::PlacedPart p;
     p.spec.seed = seed;  // the IC of the default scene: the demo part's model fits it
     p.x_um = pose.x, p.y_um = pose.y, p.angle_deg = pose.z;

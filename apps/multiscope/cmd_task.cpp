@@ -19,6 +19,7 @@
 #include "multiscope/nodes/endpoints.h"
 #include "multiscope/nodes/node_security.h"
 #include "multiscope/rig/rig_config.h"
+#include "pose_text.h"
 
 namespace multiscope::cli {
 
@@ -71,18 +72,6 @@ pb::TaskStatus run_task(const TaskArgs& a, const std::string& name, const pb::En
     if (progress) progress(s);
   }
   return s;
-}
-
-// "x,y,angle": the goal's plate pose (um, um, degrees counter-clockwise).
-cv::Point3d parse_goal(const std::string& text) {
-  std::istringstream in(text);
-  cv::Point3d p;
-  char c1 = 0, c2 = 0;
-  std::string rest;
-  if (!(in >> p.x >> c1 >> p.y >> c2 >> p.z) || c1 != ',' || c2 != ',' || (in >> rest) || !std::isfinite(p.x) ||
-      !std::isfinite(p.y) || !std::isfinite(p.z))
-    throw InputError("--to " + text + ": not x_um,y_um,angle_deg");
-  return p;
 }
 
 [[noreturn]] void task_failed(const std::string& what, const TaskArgs& a, const pb::TaskStatus& s) {
@@ -154,7 +143,7 @@ void run_assemble(const TaskArgs& a) {
   if (!a.to_site.empty()) {
     t->set_site(a.to_site);
   } else {
-    const cv::Point3d goal = parse_goal(a.to);
+    const cv::Point3d goal = parse_pose_text(a.to, "--to");
     t->set_x_um(goal.x), t->set_y_um(goal.y), t->set_angle_deg(goal.z);
   }
   std::string leg;  // progress: each leg as it starts, on stderr

@@ -21,6 +21,38 @@ TEST(WebApiRequests, ReadsEachRoutesBody) {
   EXPECT_EQ(c.view, 2);
   EXPECT_EQ(c.y_px, 240);
   EXPECT_EQ(parse_focus_part(R"({"part": "IC"})"), "IC");
+  const AssembleRequest a = parse_assemble(
+      R"({"part": "IC", "view": 0, "x_px": 10, "y_px": 20, "goal_view": 1, "goal_x_px": 30, "goal_y_px": 40,
+          "angle_deg": -45})",
+      3);
+  EXPECT_EQ(a.part.part, "IC");
+  EXPECT_EQ(a.part.y_px, 20);
+  EXPECT_EQ(a.goal_view, 1);
+  EXPECT_EQ(a.goal_x_px, 30);
+  EXPECT_EQ(a.angle_deg, -45);
+  EXPECT_TRUE(a.site.empty());
+  EXPECT_EQ(parse_assemble(R"({"part": "IC", "view": 0, "site": "socket-A"})", 3).site, "socket-A");
+}
+
+TEST(WebApiRequests, AnAssemblyNeedsAPartAndAGoal) {
+  const auto error_of = [](const std::string& body) {
+    try {
+      parse_assemble(body, 3);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error_of(R"({"view": 0, "site": "A"})").find("part is required"), std::string::npos);
+  EXPECT_NE(error_of(R"({"part": "IC", "view": 0})").find("a site, or goal_x_px and goal_y_px"), std::string::npos);
+  EXPECT_NE(error_of(R"({"part": "IC", "view": 0, "goal_x_px": 1})").find("goal_y_px"), std::string::npos);
+  EXPECT_NE(error_of(R"({"part": "IC", "view": 5, "site": "A"})").find("no view 5"), std::string::npos);
+  EXPECT_NE(error_of(R"({"part": "IC", "view": 0, "site": "A", "goal_view": 1.5})").find("assemble goal: no view"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"part": "IC", "view": 0, "site": 3})").find("site: not a string"), std::string::npos);
+  EXPECT_NE(error_of(R"({"part": "IC", "view": 0, "goal_x_px": 1, "goal_y_px": 2, "angle_deg": "big"})")
+                .find("angle_deg: not a number"),
+            std::string::npos);
 }
 
 TEST(WebApiRequests, BadBodiesAreInputErrorsNamingTheField) {

@@ -33,13 +33,16 @@ export function writeTestRig(dir, preset = 'paper') {
   return file;
 }
 
-export async function startRig({ token, vision = true, fps, preset = 'paper', place } = {}) {
+// gripper: the simulated gripper on both nodes (the IC of `place`, or the vision node's default, on both).
+export async function startRig({ token, vision = true, fps, preset = 'paper', place, gripper = false } = {}) {
   const dir = mkdtempSync(join(tmpdir(), 'multiscope-web-'));
   const rig = writeTestRig(dir, preset);
   const state = join(dir, 'stage-state');
   const running = [];
   try {
-    const stage = await startNode('stage', ['node', 'stage', '--rig', rig, '--state', state], dir);
+    const stageArgs = ['node', 'stage', '--rig', rig, '--state', state];
+    if (gripper) stageArgs.push('--gripper', '--place', place || '700,450,15');
+    const stage = await startNode('stage', stageArgs, dir);
     running.push(stage.child);
     const parts = join(dir, 'parts.sqlite');
     const webArgs = ['web', '--rig', rig, '--bind', '127.0.0.1:0', '--stage', stage.info.commands,
@@ -50,6 +53,7 @@ export async function startRig({ token, vision = true, fps, preset = 'paper', pl
         '--stage', stage.info.commands, '--stage-telemetry', stage.info.telemetry, '--db', parts];
       if (fps) visionArgs.push('--fps', String(fps));
       if (place) visionArgs.push('--place', place);
+      if (gripper) visionArgs.push('--gripper');
       const v = await startNode('vision', visionArgs, dir);
       running.push(v.child);
       webArgs.push('--vision', v.info.commands, '--vision-telemetry', v.info.telemetry);

@@ -6,7 +6,7 @@
 // header), so the page asks for a frame only when it has drawn the last one
 // and a slow browser never builds a queue (docs/web.md).
 import { getJson, postJson, sleep } from './api.js';
-import { drawOverlay } from './overlay.js';
+import { drawOverlay, drawPaths } from './overlay.js';
 import { HistogramChart } from './histogram_chart.js';
 import { TrackPlot } from './track_plot.js';
 
@@ -112,6 +112,7 @@ export class LiveView {
         this.ctx.drawImage(bitmap, 0, 0, this.canvas.width, this.canvas.height);
         bitmap.close();
         drawOverlay(this.ctx, this.view, meta, this.fields);
+        this.canvas.dataset.pathPoints = drawPaths(this.ctx, this.view, meta.stage_um, this.paths);
         if (meta.captured_unix_ms) this.recordLatency(Date.now() - meta.captured_unix_ms);
         this.seq = meta.seq;
         this.frames += 1;
@@ -135,6 +136,11 @@ export class LiveView {
         await sleep(500);
       }
     }
+  }
+
+  // An assembly's planned and executed paths ({planned, executed}: plate µm), drawn over every frame from now.
+  setPaths(paths) {
+    this.paths = paths;
   }
 
   recordLatency(ms) {

@@ -3,9 +3,11 @@
 // the web node's HTTP API.
 import { getJson, postJson, sleep } from './api.js';
 import { LiveView } from './live_view.js';
+import { AssemblyPanel, showAssembly } from './assembly.js';
 
 const $ = (id) => document.getElementById(id);
 let selectedPart = null;
+let views = [];
 
 function status(text, isError = false) {
   $('status').textContent = text;
@@ -14,8 +16,8 @@ function status(text, isError = false) {
 
 async function stop() {
   try {
-    await postJson('/api/stage/stop', { reason: 'operator pressed stop' });
-    status('stopped');
+    const r = await postJson('/api/stage/stop', { reason: 'operator pressed stop' });
+    status(r.task_cancelled ? 'stopped (the task cancelled)' : 'stopped');
   } catch (e) {
     status(`stop: ${e.message}`, true);
   }
@@ -78,6 +80,10 @@ function showTask(t) {
   const task = $('task');
   task.dataset.state = t.state;
   task.dataset.kind = t.kind || 'center';
+  if (t.kind === 'assemble') {
+    task.textContent = showAssembly(t, views);
+    return;
+  }
   const r = t.result;
   const focus = t.kind === 'focus';
   if (t.state === 'running' || !r) {
@@ -117,9 +123,12 @@ async function main() {
   setupStage(config);
   loadParts();
   $('focus').addEventListener('click', () => runTask('focus', '/api/focus', {}));
-  const views = config.views.map((v) => new LiveView($('views'), v, config, {
+  const assembly = new AssemblyPanel(config, {
+    status, selectedPart: () => selectedPart, startTask: (what, path, body) => runTask(what, path, body),
+  });
+  views = config.views.map((v) => new LiveView($('views'), v, config, {
     onStatus: status,
-    onClick: (index, x, y) => index === config.low_zoom_view && centre(index, x, y),
+    onClick: (index, x, y) => index === config.low_zoom_view && !assembly.click(index, x, y) && centre(index, x, y),
     selectedPart: () => selectedPart,
   }));
   views.find((v) => v.view.index === config.low_zoom_view)?.canvas.classList.add('clickable');

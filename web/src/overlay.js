@@ -48,3 +48,31 @@ export function drawOverlay(ctx, view, meta, fields) {
   ctx.fillText(`${um} µm`, x0, y0 - 6 * s);
   ctx.restore();
 }
+
+// An assembly's paths over a frame: the jaws' tip planned (dashed) and as measured, plate µm turned into
+// this view's pixels at the frame's stage position (world = plate + stage). The number of points drawn.
+export function drawPaths(ctx, view, stageUm, paths) {
+  if (!paths || !stageUm || !view.px_from_um) return 0;
+  const [a, b] = view.px_from_um;
+  const px = ([x, y]) => {
+    const wx = x + stageUm[0], wy = y + stageUm[1];
+    return [a[0] * wx + a[1] * wy + a[2], b[0] * wx + b[1] * wy + b[2]];
+  };
+  const s = ctx.canvas.width / 640;
+  let drawn = 0;
+  ctx.save();
+  for (const [points, colour, dash] of [[paths.planned, '#4fc3f7', [8 * s, 5 * s]], [paths.executed, '#ff9800', []]]) {
+    if (!points || points.length === 0) continue;
+    ctx.strokeStyle = colour;
+    ctx.fillStyle = colour;
+    ctx.lineWidth = 2 * s;
+    ctx.setLineDash(dash);
+    ctx.beginPath();
+    points.map(px).forEach(([x, y], k) => (k ? ctx.lineTo(x, y) : ctx.moveTo(x, y)));
+    ctx.stroke();
+    if (dash.length) for (const [x, y] of points.map(px)) ctx.fillRect(x - 2 * s, y - 2 * s, 4 * s, 4 * s);
+    drawn += points.length;
+  }
+  ctx.restore();
+  return drawn;
+}

@@ -96,7 +96,10 @@ void AssemblyRun::frame() {
   est_ = path_.update(t_, last_.targets.at(size_t(tg_.plus_jaw)), last_.targets.at(size_t(tg_.minus_jaw)), jaw_z_um);
   hint_lost_jaw();
   const cv::Point2d s = stage_xy();
-  if (est_.tracked) res_.executed_path.emplace_back(est_.tip_um.x - s.x, est_.tip_um.y - s.y, jaw_height_um());
+  if (est_.tracked) {
+    res_.executed_path.emplace_back(est_.tip_um.x - s.x, est_.tip_um.y - s.y, jaw_height_um());
+    if (io_.tip_seen) io_.tip_seen(res_.executed_path.back());
+  }
   io_.wait(opt_.frame_interval_s);
   t_ += opt_.frame_interval_s;
 }
@@ -438,6 +441,7 @@ bool AssemblyRun::pick_and_place(const AssemblyGoal& aim) {
   const AssemblyPlan plan = plan_assembly(part_plate_, aim, jaws_deg, others, opt_.reach);
   if (!report("plan", t_, plan.ok, plan.why)) return false;
   for (const PlanLeg& l : plan.legs) res_.planned_path.emplace_back(l.to.tip_um.x, l.to.tip_um.y, l.to.height_um);
+  if (io_.planned) io_.planned(res_.planned_path);
   for (const PlanLeg& l : plan.legs) {
     const double started = t_;
     if (io_.leg_started) io_.leg_started(l.name);

@@ -43,6 +43,10 @@ struct AssemblyIO {
   // Optional: told when a leg starts (its name) and ends (its report), to follow the task's progress.
   std::function<void(const std::string& leg)> leg_started;
   std::function<void(const AssemblyLegReport& leg)> leg_ended;
+  // Optional: the path planned (the legs' waypoints, as AssemblyResult::planned_path) each time a pick and
+  // place is planned, and the tip as each frame measures it (as executed_path).
+  std::function<void(const std::vector<cv::Point3d>& planned)> planned;
+  std::function<void(const cv::Point3d& tip)> tip_seen;
 };
 
 // Models of both jaws taught with their tips at world height z_um: their blur in each view depends on it.

@@ -10,6 +10,7 @@ add_library(multiscope_nodes
   remote_stage.cpp
   remote_manipulator.cpp
   frame_handoff.cpp
+  node_task.cpp
   center_task.cpp
   assemble_task.cpp
   target_messages.cpp

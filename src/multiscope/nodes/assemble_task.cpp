@@ -17,35 +17,17 @@ using namespace std::chrono_literals;
 namespace {
 // Thrown inside the task's capture and wait when the task is to stop.
 struct TaskCancelled {};
+constexpr size_t kMaxPathPoints = 300;  // of the executed path in a status
 }  // namespace
 
 AssembleTask::AssembleTask(AssembleTaskSpec spec, std::unique_ptr<track::MultiViewTracker> tracker,
                            FrameHandoff& frames)
-    : spec_(std::move(spec)), tracker_(std::move(tracker)), frames_(frames), started_(Clock::now()) {
+    : ThreadedTask(frames), spec_(std::move(spec)), tracker_(std::move(tracker)) {
   if (spec_.setup.jaw_models.empty()) throw InputError("assemble: no jaw models");
-  frames_.reset();
-  thread_ = std::thread([this] { run(); });
+  start();
 }
 
-AssembleTask::~AssembleTask() {
-  if (thread_.joinable()) cancel("vision node shut down");
-}
-
-void AssembleTask::cancel(const std::string& why) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (cancel_reason_.empty()) cancel_reason_ = why;
-  }
-  frames_.cancel();
-  if (thread_.joinable()) thread_.join();  // the stage and the arm are stopped when this returns
-}
-
-pb::TaskStatus AssembleTask::result() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return result_;
-}
-
-double AssembleTask::elapsed_s() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
+AssembleTask::~AssembleTask() { stop("vision node shut down"); }
 
 void AssembleTask::fill(pb::TaskStatus& s) const {
   s.set_task_id(spec_.id);
@@ -60,6 +42,15 @@ void AssembleTask::fill(pb::TaskStatus& s) const {
 }
 
 void AssembleTask::add_progress(pb::TaskStatus& s) const {
+  const auto add = [](google::protobuf::RepeatedPtrField<pb::PathPoint>* to, const cv::Point3d& p) {
+    pb::PathPoint* q = to->Add();
+    q->set_x_um(p.x), q->set_y_um(p.y), q->set_z_um(p.z);
+  };
+  std::lock_guard<std::mutex> lock(progress_mu_);
+  for (const cv::Point3d& p : planned_) add(s.mutable_planned_path(), p);
+  // At most kMaxPathPoints of the executed path, evenly spread, the newest always among them.
+  const size_t n = executed_.size(), step = std::max<size_t>(1, (n + kMaxPathPoints - 1) / kMaxPathPoints);
+  for (size_t i = (n - 1) % step; i < n; i += step) add(s.mutable_executed_path(), executed_[i]);
   s.set_leg(leg_);
   for (const control::AssemblyLegReport& l : legs_) {
     pb::AssemblyLeg* m = s.add_legs();
@@ -71,7 +62,6 @@ pb::TaskStatus AssembleTask::running_status() const {
   pb::TaskStatus s;
   fill(s);
   s.set_state(pb::TASK_RUNNING);
-  std::lock_guard<std::mutex> lock(mu_);
   add_progress(s);
   return s;
 }
@@ -125,12 +115,20 @@ pb::TaskStatus AssembleTask::assemble(stage::Stage& st, stage::Manipulator& arm)
   io.frame_stage = [this]() -> std::optional<stage::StagePosition> { return frame_stage_; };
   io.mount_z_origin_um = spec_.setup.mount_z_origin_um;
   io.leg_started = [this](const std::string& leg) {
-    std::lock_guard<std::mutex> lock(mu_);
+    std::lock_guard<std::mutex> lock(progress_mu_);
     leg_ = leg;
   };
   io.leg_ended = [this](const control::AssemblyLegReport& l) {
-    std::lock_guard<std::mutex> lock(mu_);
+    std::lock_guard<std::mutex> lock(progress_mu_);
     legs_.push_back(l);
+  };
+  io.planned = [this](const std::vector<cv::Point3d>& path) {
+    std::lock_guard<std::mutex> lock(progress_mu_);
+    planned_ = path;
+  };
+  io.tip_seen = [this](const cv::Point3d& seen) {
+    std::lock_guard<std::mutex> lock(progress_mu_);
+    executed_.push_back(seen);
   };
   if (spec_.setup.focus) {
     io.focus = [this, &st](const track::TargetState& part, std::string& why, double& time_s) {
@@ -178,7 +176,7 @@ void AssembleTask::stop_devices(pb::TaskStatus& s, stage::Stage* st, stage::Mani
   }
 }
 
-void AssembleTask::run() {
+pb::TaskStatus AssembleTask::body() {
   pb::TaskStatus s;
   std::unique_ptr<RemoteStage> st;
   std::unique_ptr<RemoteManipulator> arm;
@@ -187,26 +185,17 @@ void AssembleTask::run() {
     arm = std::make_unique<RemoteManipulator>(spec_.stage, spec_.arm_travel);
     s = assemble(*st, *arm);
   } catch (const TaskCancelled&) {
-    std::string why;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      why = cancel_reason_;
-    }
     s.set_state(pb::TASK_CANCELLED);
-    s.set_reason(why);
-    stop_devices(s, st.get(), arm.get(), why);
+    s.set_reason(cancel_reason());
+    stop_devices(s, st.get(), arm.get(), s.reason());
   } catch (const std::exception& e) {
     s.set_state(pb::TASK_FAILED);
     s.set_reason(e.what());
     stop_devices(s, st.get(), arm.get(), std::string("vision task failed: ") + e.what());
   }
   fill(s);
-  arm.reset();
-  st.reset();
-  std::lock_guard<std::mutex> lock(mu_);
   add_progress(s);
-  result_ = s;
-  done_ = true;
+  return s;
 }
 
 }  // namespace multiscope::nodes

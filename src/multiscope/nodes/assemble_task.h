@@ -54,51 +54,38 @@ struct AssembleTaskSpec {
   stage::StageTravel travel, arm_travel;
 };
 
-class AssembleTask : public NodeTask {
+class AssembleTask : public ThreadedTask {
  public:
   // Starts the thread. `tracker` holds the part (seeded by the node) as target 0 and spec.others.
   AssembleTask(AssembleTaskSpec spec, std::unique_ptr<track::MultiViewTracker> tracker, FrameHandoff& frames);
   ~AssembleTask() override;  // cancels (if still running) and joins
-  AssembleTask(const AssembleTask&) = delete;
-  AssembleTask& operator=(const AssembleTask&) = delete;
 
   const AssembleTaskSpec& spec() const { return spec_; }
   const std::string& id() const override { return spec_.id; }
   std::string kind_name() const override { return "assemble"; }
   const std::string& part() const override { return spec_.part; }
   int target_id() const override { return spec_.target_id; }
-  bool done() const override { return done_; }
-  void cancel(const std::string& why) override;
   // With the leg running and the legs done.
   net::pb::TaskStatus running_status() const override;
-  net::pb::TaskStatus result() const override;
 
  private:
-  void run();
+  net::pb::TaskStatus body() override;
   net::pb::TaskStatus assemble(stage::Stage& st, stage::Manipulator& arm);
   // The first frame set the cameras began after this call: the arm and the
   // stage where they are now (the loop may be rendering one from before).
   std::vector<cv::Mat> capture();
   void check_running() const;  // TaskCancelled, or RuntimeFailure past the timeout
-  double elapsed_s() const;
   void stop_devices(net::pb::TaskStatus& s, stage::Stage* st, stage::Manipulator* arm, const std::string& why);
   void fill(net::pb::TaskStatus& s) const;          // id, kind, part, goal, frames, time
-  void add_progress(net::pb::TaskStatus& s) const;  // the leg and the legs done (mu_ held)
+  void add_progress(net::pb::TaskStatus& s) const;  // the leg, the legs done, the paths
 
-  using Clock = std::chrono::steady_clock;
   AssembleTaskSpec spec_;
   std::unique_ptr<track::MultiViewTracker> tracker_;
-  FrameHandoff& frames_;
-  Clock::time_point started_;
-  std::atomic<int> frame_count_{0};
   std::optional<stage::StagePosition> frame_stage_;  // of the last set captured (the task's thread only)
-  std::atomic<bool> done_{false};
-  mutable std::mutex mu_;  // cancel_reason_, leg_, legs_ and result_
-  std::string cancel_reason_;
+  mutable std::mutex progress_mu_;                   // leg_, legs_ and the paths
   std::string leg_;
   std::vector<control::AssemblyLegReport> legs_;
-  net::pb::TaskStatus result_;
-  std::thread thread_;
+  std::vector<cv::Point3d> planned_, executed_;
 };
 
 }  // namespace multiscope::nodes

@@ -17,28 +17,11 @@ struct TaskCancelled {};
 }  // namespace
 
 CenterTask::CenterTask(CenterTaskSpec spec, std::unique_ptr<track::MultiViewTracker> tracker, FrameHandoff& frames)
-    : spec_(std::move(spec)), tracker_(std::move(tracker)), frames_(frames), started_(Clock::now()) {
-  frames_.reset();
-  thread_ = std::thread([this] { run(); });
+    : ThreadedTask(frames), spec_(std::move(spec)), tracker_(std::move(tracker)) {
+  start();
 }
 
-CenterTask::~CenterTask() {
-  if (thread_.joinable()) cancel("vision node shut down");
-}
-
-void CenterTask::cancel(const std::string& why) {
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (cancel_reason_.empty()) cancel_reason_ = why;
-  }
-  frames_.cancel();
-  if (thread_.joinable()) thread_.join();  // the task has stopped the stage when this returns
-}
-
-pb::TaskStatus CenterTask::result() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  return result_;
-}
+CenterTask::~CenterTask() { stop("vision node shut down"); }
 
 pb::TaskStatus CenterTask::running_status() const {
   pb::TaskStatus s;
@@ -48,11 +31,9 @@ pb::TaskStatus CenterTask::running_status() const {
   s.set_part(spec_.part);
   s.set_target_id(spec_.target_id);
   s.set_frames(frame_count_);
-  s.set_time_s(std::chrono::duration<double>(Clock::now() - started_).count());
+  s.set_time_s(elapsed_s());
   return s;
 }
-
-double CenterTask::elapsed_s() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
 
 FrameHandoff::Frames CenterTask::next_frames() {
   const std::optional<FrameHandoff::Frames> f = frames_.wait_newer(seen_, 10s);
@@ -142,21 +123,16 @@ void CenterTask::stop_stage(pb::TaskStatus& s, stage::Stage* st, const std::stri
   }
 }
 
-void CenterTask::run() {
+pb::TaskStatus CenterTask::body() {
   pb::TaskStatus s;
   std::unique_ptr<RemoteStage> st;
   try {
     st = std::make_unique<RemoteStage>(spec_.stage, spec_.travel);
     s = spec_.kind == TaskKind::focus ? focus(*st) : servo(*st);
   } catch (const TaskCancelled&) {
-    std::string why;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      why = cancel_reason_;
-    }
     s.set_state(pb::TASK_CANCELLED);
-    s.set_reason(why);
-    stop_stage(s, st.get(), why);
+    s.set_reason(cancel_reason());
+    stop_stage(s, st.get(), s.reason());
   } catch (const std::exception& e) {
     s.set_state(pb::TASK_FAILED);
     s.set_reason(e.what());
@@ -168,10 +144,7 @@ void CenterTask::run() {
   s.set_target_id(spec_.target_id);
   s.set_frames(frame_count_);
   s.set_time_s(elapsed_s());
-  st.reset();
-  std::lock_guard<std::mutex> lock(mu_);
-  result_ = s;
-  done_ = true;
+  return s;
 }
 
 }  // namespace multiscope::nodes

@@ -49,46 +49,31 @@ struct CenterTaskSpec {
   stage::StageTravel travel;
 };
 
-class CenterTask : public NodeTask {
+class CenterTask : public ThreadedTask {
  public:
   // Starts the thread. `tracker` holds the target (seeded by the node) as its only target.
   CenterTask(CenterTaskSpec spec, std::unique_ptr<track::MultiViewTracker> tracker, FrameHandoff& frames);
   ~CenterTask() override;  // cancels (if still running) and joins
-  CenterTask(const CenterTask&) = delete;
-  CenterTask& operator=(const CenterTask&) = delete;
 
   const CenterTaskSpec& spec() const { return spec_; }
   const std::string& id() const override { return spec_.id; }
   std::string kind_name() const override { return spec_.kind == TaskKind::focus ? "focus" : "center"; }
   const std::string& part() const override { return spec_.part; }
   int target_id() const override { return spec_.target_id; }
-  bool done() const override { return done_; }
-  void cancel(const std::string& why) override;
   // With its frames and time so far.
   net::pb::TaskStatus running_status() const override;
-  net::pb::TaskStatus result() const override;
 
  private:
-  void run();
+  net::pb::TaskStatus body() override;
   net::pb::TaskStatus servo(stage::Stage& st);
   net::pb::TaskStatus focus(stage::Stage& st);
   // The next frame set from the loop (newer than the last one taken).
   FrameHandoff::Frames next_frames();
-  double elapsed_s() const;
   void stop_stage(net::pb::TaskStatus& s, stage::Stage* st, const std::string& why);
 
-  using Clock = std::chrono::steady_clock;
   CenterTaskSpec spec_;
   std::unique_ptr<track::MultiViewTracker> tracker_;
-  FrameHandoff& frames_;
-  Clock::time_point started_;
   uint64_t seen_ = 0;  // the last frame set taken (the task's thread only)
-  std::atomic<int> frame_count_{0};
-  std::atomic<bool> done_{false};
-  mutable std::mutex mu_;  // cancel_reason_ and result_
-  std::string cancel_reason_;
-  net::pb::TaskStatus result_;
-  std::thread thread_;
 };
 
 }  // namespace multiscope::nodes

@@ -45,6 +45,12 @@ void RemoteStage::stop(const std::string& why) {
   motions_.call(std::move(e));
 }
 
+void RemoteStage::stop_all(const std::string& why) {
+  pb::Envelope e;
+  e.mutable_stop()->set_reason(why);  // no device: every one the node serves
+  motions_.call(std::move(e));
+}
+
 void RemoteStage::set_velocity(double um_s) {
   pb::Envelope e;
   e.mutable_set_velocity()->set_speed_um_s(um_s);

@@ -20,6 +20,7 @@ class RemoteStage : public stage::Stage {
 
   std::future<stage::MoveResult> move_to(const stage::MoveRequest& request) override;
   void stop(const std::string& why) override;  // the stage only (not the node's manipulator)
+  void stop_all(const std::string& why);       // the stage and the node's manipulator
   std::future<stage::MoveResult> home() override;
   void set_velocity(double um_s) override;  // InputError with the node's reason when refused
   double velocity() const override;

@@ -81,19 +81,45 @@ std::string parse_focus_part(const std::string& body) {
   return part;
 }
 
+namespace {
+int view_field(const json& b, const char* key, std::size_t views, const std::string& what) {
+  // Checked as a double: a view of 1e300 converted to int first is undefined.
+  const double view = number_field(b, key, 0);
+  if (!(view >= 0 && view < double(views)) || view != std::floor(view))
+    throw InputError(what + ": no view " + b.at(key).dump());
+  return int(view);
+}
+}  // namespace
+
 CenterRequest parse_center(const std::string& body, std::size_t views) {
   const json b = request_body(body);
   CenterRequest c;
   c.part = string_field(b, "part", "");
   if (c.part.empty()) throw InputError("center: part is required");
-  // Checked as a double: a view of 1e300 converted to int first is undefined.
-  const double view = number_field(b, "view", 0);
-  if (!(view >= 0 && view < double(views)) || view != std::floor(view))
-    throw InputError("center: no view " + b.at("view").dump());
-  c.view = int(view);
+  c.view = view_field(b, "view", views, "center");
   c.x_px = number_field(b, "x_px", 0);
   c.y_px = number_field(b, "y_px", 0);
   return c;
+}
+
+AssembleRequest parse_assemble(const std::string& body, std::size_t views) {
+  const json b = request_body(body);
+  AssembleRequest a;
+  a.part.part = string_field(b, "part", "");
+  if (a.part.part.empty()) throw InputError("assemble: part is required");
+  a.part.view = view_field(b, "view", views, "assemble");
+  a.part.x_px = number_field(b, "x_px", 0);
+  a.part.y_px = number_field(b, "y_px", 0);
+  a.site = string_field(b, "site", "");
+  if (a.site.empty() && !(b.contains("goal_x_px") && b.contains("goal_y_px")))
+    throw InputError("assemble: a site, or goal_x_px and goal_y_px, is required");
+  a.goal_view = view_field(b, "goal_view", views, "assemble goal");
+  a.goal_x_px = number_field(b, "goal_x_px", 0);
+  a.goal_y_px = number_field(b, "goal_y_px", 0);
+  a.angle_deg = number_field(b, "angle_deg", 0);
+  if (!std::isfinite(a.goal_x_px) || !std::isfinite(a.goal_y_px) || !std::isfinite(a.angle_deg))
+    throw InputError("assemble: the goal must be finite");
+  return a;
 }
 
 }  // namespace multiscope::web

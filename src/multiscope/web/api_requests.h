@@ -41,10 +41,20 @@ struct CenterRequest {
   int view = 0;
   double x_px = 0, y_px = 0;
 };
+// The part clicked in a view, and its goal: a site, or a pixel of a view (the
+// goal's centre, world) and an angle.
+struct AssembleRequest {
+  CenterRequest part;
+  std::string site;
+  int goal_view = 0;
+  double goal_x_px = 0, goal_y_px = 0, angle_deg = 0;
+};
 
 JogRequest parse_jog(const std::string& body);
 MoveToRequest parse_move_to(const std::string& body);  // x_um and y_um required
 std::string parse_stop_reason(const std::string& body);
+// {part, view, x_px, y_px, site} or {..., goal_view, goal_x_px, goal_y_px, angle_deg}.
+AssembleRequest parse_assemble(const std::string& body, std::size_t views);
 LevelsRequest parse_levels(const std::string& body);  // black and white required
 // part required; view one of `views` views.
 CenterRequest parse_center(const std::string& body, std::size_t views);

@@ -32,7 +32,11 @@ nlohmann::json page_config(const rig::RigConfig& rig) {
       fields.push_back({{"in_view", in}, {"of_view", of}, {"name", rig.cameras[of].name}, {"corners_px", corners}});
     }
   }
-  return {{"rig", rig.name}, {"views", views}, {"low_zoom_view", low}, {"high_zoom_view", high}, {"fields", fields}};
+  nlohmann::json sites = nlohmann::json::array();
+  for (const rig::AssemblySite& t : rig.sites)
+    sites.push_back({{"name", t.name}, {"x_um", t.x_um}, {"y_um", t.y_um}, {"angle_deg", t.angle_deg}});
+  return {{"rig", rig.name},        {"views", views},   {"low_zoom_view", low},
+          {"high_zoom_view", high}, {"fields", fields}, {"sites", sites}};
 }
 
 }  // namespace multiscope::web

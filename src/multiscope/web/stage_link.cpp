@@ -90,6 +90,6 @@ void StageLink::move_to(double x_um, double y_um) {
   note_refusal(f);
 }
 
-void StageLink::stop(const std::string& why) { stage_->stop(why); }
+void StageLink::stop(const std::string& why) { stage_->stop_all(why); }
 
 }  // namespace multiscope::web

@@ -43,7 +43,7 @@ class StageLink {
   // Relative to the current position; InputError with the node's reason when refused.
   void jog(double dx_um, double dy_um);
   void move_to(double x_um, double y_um);
-  void stop(const std::string& why);
+  void stop(const std::string& why);  // the stage and the node's manipulator
 
  private:
   void listen();

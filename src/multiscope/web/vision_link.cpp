@@ -203,28 +203,28 @@ std::string VisionLink::set_levels(int view, double black, double white) {
   return text;
 }
 
-std::string VisionLink::center_part(const std::string& part, double x_um, double y_um, double radius_um) {
-  // A target of this part already tracked near the point is the one to centre.
+int VisionLink::target_near(const std::string& part, double x_um, double y_um, double radius_um) {
+  // A target of this part already tracked near the point is the one.
   pb::Envelope list;
   list.mutable_list_targets();
   const pb::Reply listed = call(std::move(list));
   if (!listed.ok()) net::throw_reply_error(listed, "vision node");
-  int target_id = -1;
   for (const pb::TargetState& t : listed.targets().targets())
-    if (t.name() == part && t.tracked() && std::hypot(t.x_um() - x_um, t.y_um() - y_um) <= radius_um)
-      target_id = t.id();
-  if (target_id < 0) {
-    pb::Envelope add;
-    pb::AddTarget* a = add.mutable_add_target();
-    a->set_part(part);
-    a->set_near(true);
-    a->set_near_x_um(x_um);
-    a->set_near_y_um(y_um);
-    a->set_radius_um(radius_um);
-    const pb::Reply added = call(std::move(add));
-    if (!added.ok()) net::throw_reply_error(added, "vision node");
-    target_id = added.targets().added_id();
-  }
+    if (t.name() == part && t.tracked() && std::hypot(t.x_um() - x_um, t.y_um() - y_um) <= radius_um) return t.id();
+  pb::Envelope add;
+  pb::AddTarget* a = add.mutable_add_target();
+  a->set_part(part);
+  a->set_near(true);
+  a->set_near_x_um(x_um);
+  a->set_near_y_um(y_um);
+  a->set_radius_um(radius_um);
+  const pb::Reply added = call(std::move(add));
+  if (!added.ok()) net::throw_reply_error(added, "vision node");
+  return added.targets().added_id();
+}
+
+std::string VisionLink::center_part(const std::string& part, double x_um, double y_um, double radius_um) {
+  const int target_id = target_near(part, x_um, y_um, radius_um);
   pb::Envelope c;
   c.set_command_id(net::new_command_id());
   const std::string task_id = c.command_id();
@@ -236,6 +236,39 @@ std::string VisionLink::center_part(const std::string& part, double x_um, double
   std::lock_guard<std::mutex> lock(mu_);
   if (r.has_task()) task_ = r.task();
   return task_id;
+}
+
+std::string VisionLink::assemble_part(const std::string& part, double x_um, double y_um, double radius_um,
+                                      double goal_x_um, double goal_y_um, double goal_angle_deg,
+                                      const std::string& site) {
+  const int target_id = target_near(part, x_um, y_um, radius_um);
+  pb::Envelope e;
+  e.set_command_id(net::new_command_id());
+  const std::string task_id = e.command_id();
+  pb::AssembleTarget* a = e.mutable_assemble_target();
+  a->set_target_id(target_id);
+  a->set_by_id(true);
+  a->set_part(part);
+  if (site.empty())
+    a->set_x_um(goal_x_um), a->set_y_um(goal_y_um), a->set_angle_deg(goal_angle_deg);
+  else
+    a->set_site(site);
+  const pb::Reply r = call(std::move(e));
+  if (!r.ok()) net::throw_reply_error(r, "vision node");
+  std::lock_guard<std::mutex> lock(mu_);
+  if (r.has_task()) task_ = r.task();
+  return task_id;
+}
+
+bool VisionLink::cancel_task(const std::string& why) {
+  pb::Envelope e;
+  e.mutable_cancel_task()->set_reason(why);
+  const pb::Reply r = call(std::move(e));
+  if (!r.ok() && r.code() == pb::UNKNOWN_TASK) return false;
+  if (!r.ok()) net::throw_reply_error(r, "vision node");
+  std::lock_guard<std::mutex> lock(mu_);
+  if (r.has_task()) task_ = r.task();
+  return true;
 }
 
 std::string VisionLink::focus_part(const std::string& part) {
@@ -250,30 +283,59 @@ std::string VisionLink::focus_part(const std::string& part) {
   return task_id;
 }
 
+namespace {
+json path_json(const google::protobuf::RepeatedPtrField<pb::PathPoint>& path) {
+  json points = json::array();
+  for (const pb::PathPoint& p : path) points.push_back({p.x_um(), p.y_um(), p.z_um()});
+  return points;
+}
+
+// An assembly's own: the goal, the leg running, the legs done, the paths, and at the end the placement.
+void add_assembly(const pb::TaskStatus& t, json& status, json& result) {
+  json legs = json::array();
+  for (const pb::AssemblyLeg& l : t.legs())
+    legs.push_back({{"name", l.name()}, {"time_s", l.time_s()}, {"ok", l.ok()}, {"why", l.why()}});
+  status["goal"] = {{"x_um", t.goal_x_um()}, {"y_um", t.goal_y_um()}, {"angle_deg", t.goal_angle_deg()}};
+  status["leg"] = t.leg();
+  status["legs"] = legs;
+  status["planned_path"] = path_json(t.planned_path());
+  status["executed_path"] = path_json(t.executed_path());
+  const auto measured = [](double v) { return v >= 0 ? json(v) : json(nullptr); };
+  result["placement_error_um"] = measured(t.placement_error_um());
+  result["angle_error_deg"] = measured(t.angle_error_deg());
+  result["truth_error_um"] = t.truth_known() ? json(t.truth_error_um()) : json(nullptr);
+  result["truth_angle_error_deg"] = t.truth_known() ? json(t.truth_angle_error_deg()) : json(nullptr);
+}
+}  // namespace
+
 json VisionLink::task() const {
   std::lock_guard<std::mutex> lock(mu_);
   if (!task_) return json::object();
   const pb::TaskStatus& t = *task_;
-  const bool focus = t.kind() == "focus";
+  const std::string kind = t.kind().empty() ? "center" : t.kind();
   json result{{"succeeded", t.state() == pb::TASK_SUCCEEDED}, {"time_s", t.time_s()}, {"frames", t.frames()}};
-  if (focus) {
+  std::string progress = std::to_string(t.frames()) + " frames, ";
+  if (kind == "focus") {
     result["z_um"] = t.z_um();
     result["error_um"] = t.truth_known() ? json(t.error_um()) : json(nullptr);
+    progress += "z " + std::to_string(t.z_um()) + " um";
+  } else if (kind == "assemble") {
+    progress += t.leg().empty() ? "starting" : "leg " + t.leg();
   } else {
     result["residual_px"] = t.residual_px();
     result["residual_um"] = t.residual_um();
+    progress += "residual " + std::to_string(t.residual_px()) + " px";
   }
-  const std::string progress =
-      std::to_string(t.frames()) + " frames, " +
-      (focus ? "z " + std::to_string(t.z_um()) + " um" : "residual " + std::to_string(t.residual_px()) + " px");
-  return {{"task_id", t.task_id()},
-          {"kind", focus ? "focus" : "center"},
-          {"state", task_state_name(t.state())},
-          {"part", t.part()},
-          {"target_id", t.target_id()},
-          {"progress", progress},
-          {"reason", t.reason()},
-          {"result", result}};
+  json status{{"task_id", t.task_id()},
+              {"kind", kind},
+              {"state", task_state_name(t.state())},
+              {"part", t.part()},
+              {"target_id", t.target_id()},
+              {"progress", progress},
+              {"reason", t.reason()}};
+  if (kind == "assemble") add_assembly(t, status, result);
+  status["result"] = result;
+  return status;
 }
 
 }  // namespace multiscope::web

@@ -66,6 +66,12 @@ class VisionLink {
   // Autofocus on the part (the vision node tracks it, or acquires it);
   // returns the task id.
   std::string focus_part(const std::string& part);
+  // Picks the part nearest to (x_um, y_um) (world) with the gripper and places it at the goal: (goal_x_um,
+  // goal_y_um, goal_angle_deg) on the plate, or the rig's site `site` when not empty; returns the task id.
+  std::string assemble_part(const std::string& part, double x_um, double y_um, double radius_um, double goal_x_um,
+                            double goal_y_um, double goal_angle_deg, const std::string& site);
+  // Cancels the running task (false when none runs).
+  bool cancel_task(const std::string& why);
   // The newest task's status as JSON ({} before the first task).
   nlohmann::json task() const;
 
@@ -74,6 +80,8 @@ class VisionLink {
   void on_vision_frame(const net::pb::VisionFrame& f);
   void on_images(const net::pb::FrameImages& images);
   net::pb::Reply call(net::pb::Envelope e);
+  // The target of `part` tracked within radius_um of (x_um, y_um), or one added to be acquired there.
+  int target_near(const std::string& part, double x_um, double y_um, double radius_um);
   void renew_stream_if_watched();
 
   VisionLinkOptions options_;

@@ -48,6 +48,13 @@ json parts_json(const std::string& path) {
                    {"zooms", p.zooms}});
   return out;
 }
+
+// How near a click a part is looked for: within its own length (500 um when it is not in the database).
+double part_radius_um(const std::string& parts_db, const std::string& part) {
+  for (const json& p : parts_json(parts_db))
+    if (p["name"] == part) return std::max(p["size_um"][0].get<double>(), p["size_um"][1].get<double>());
+  return 500;
+}
 }  // namespace
 
 WebNode::WebNode(WebNodeOptions options) : options_(std::move(options)) {
@@ -167,11 +174,14 @@ void WebNode::add_routes() {
     stage_->move_to(m.x_um, m.y_um);
     reply_json(res, {{"ok", true}});
   });
+  // Stop halts everything: the stage and the manipulator first, then the running task.
   s.Post("/api/stage/stop", [this](const httplib::Request& req, httplib::Response& res) {
     if (!stage_) return reply_error(res, 503, "no stage node");
-    stage_->stop(parse_stop_reason(req.body));
-    log("stop from " + req.remote_addr);
-    reply_json(res, {{"ok", true}});
+    const std::string why = parse_stop_reason(req.body);
+    stage_->stop(why);
+    const bool cancelled = vision_ && vision_->cancel_task(why);
+    log("stop from " + req.remote_addr + (cancelled ? " (the task cancelled)" : ""));
+    reply_json(res, {{"ok", true}, {"task_cancelled", cancelled}});
   });
 
   add_view_routes();
@@ -224,10 +234,7 @@ void WebNode::add_view_routes() {
     const std::string& part = c.part;
     const geometry::ViewGeometry& g = options_.rig.cameras[std::size_t(c.view)].geometry;
     const cv::Point2d um = g.to_um({c.x_px, c.y_px});
-    // Near enough: within the part's own length of the click.
-    double radius_um = 500;
-    for (const json& p : parts_json(options_.parts_db))
-      if (p["name"] == part) radius_um = std::max(p["size_um"][0].get<double>(), p["size_um"][1].get<double>());
+    const double radius_um = part_radius_um(options_.parts_db, part);
     const std::string task_id = vision_->center_part(part, um.x, um.y, radius_um);
     log("centre " + part + " near (" + std::to_string(um.x) + ", " + std::to_string(um.y) + ") um: task " + task_id);
     json t = vision_->task();
@@ -244,6 +251,31 @@ void WebNode::add_view_routes() {
     json t = vision_->task();
     if (t.empty() || t.value("task_id", "") != task_id)
       t = {{"task_id", task_id}, {"kind", "focus"}, {"state", "running"}, {"part", part}};
+    reply_json(res, t);
+  });
+  // Pick and place: the part clicked in a view, to a site or to a point clicked in a view (world, at the
+  // stage's position now: the goal is kept in plate coordinates).
+  s.Post("/api/assemble", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    const AssembleRequest a = parse_assemble(req.body, options_.rig.cameras.size());
+    const cv::Point2d part_um =
+        options_.rig.cameras[std::size_t(a.part.view)].geometry.to_um({a.part.x_px, a.part.y_px});
+    cv::Point2d goal_um = options_.rig.cameras[std::size_t(a.goal_view)].geometry.to_um({a.goal_x_px, a.goal_y_px});
+    if (a.site.empty()) {
+      if (!stage_) return reply_error(res, 503, "no stage node: a clicked goal needs the stage's position");
+      const StageReadout r = stage_->readout();
+      if (!r.known) return reply_error(res, 503, "no position from the stage node yet");
+      goal_um -= cv::Point2d(r.x_um, r.y_um);
+    }
+    const std::string task_id =
+        vision_->assemble_part(a.part.part, part_um.x, part_um.y, part_radius_um(options_.parts_db, a.part.part),
+                               goal_um.x, goal_um.y, a.angle_deg, a.site);
+    std::string to = a.site;
+    if (to.empty()) to = cv::format("(%.1f, %.1f) um", goal_um.x, goal_um.y);
+    log("assemble " + a.part.part + " to " + to + ": task " + task_id);
+    json t = vision_->task();
+    if (t.empty() || t.value("task_id", "") != task_id)
+      t = {{"task_id", task_id}, {"kind", "assemble"}, {"state", "running"}, {"part", a.part.part}};
     reply_json(res, t);
   });
   s.Get("/api/task", [this](const httplib::Request&, httplib::Response& res) {
