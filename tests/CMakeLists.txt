@@ -157,8 +157,11 @@ multiscope_test(test_net net/protocol_test.cpp LINK multiscope::net THREADED)
 # The stage, vision and operator nodes, serve and task center (real processes on loopback).
 multiscope_test(test_nodes nodes/stage_node_test.cpp nodes/stage_node_arm_test.cpp nodes/gripper_world_test.cpp nodes/remote_stage_test.cpp nodes/vision_node_test.cpp
   nodes/operator_node_test.cpp nodes/serve_test.cpp nodes/vision_focus_test.cpp LINK multiscope::nodes multiscope::sim THREADED)
-# The assembly through the nodes (the simulated gripper; real processes on loopback).
-multiscope_test(test_nodes_assembly nodes/assemble_task_test.cpp LINK multiscope::nodes THREADED)
+# The assembly through the nodes (the simulated gripper; real processes on loopback). Alone: the station runs
+# in real time, and with the other tests taking the two cores the jaws' tracking loses frames it needs
+# (docs/control.md).
+multiscope_test(test_nodes_assembly nodes/assemble_task_test.cpp LINK multiscope::nodes THREADED
+  PROPERTIES RUN_SERIAL TRUE)
 # The nodes' request handling in process, with the inputs the fuzzers found crashing.
 multiscope_test(test_nodes_requests nodes/request_regressions_test.cpp LINK multiscope::nodes THREADED)
 # The stage node on a real driver, against each stage emulator.
