@@ -46,7 +46,7 @@ pb::Reply VisionNode::assemble_target(const pb::Envelope& e) {
     return refuse(pb::BAD_ARGUMENT, "the goal must be finite x_um, y_um and an angle_deg within +-360");
   // The stage brings the goal under the high zoom, whose centre is the world origin: it must reach -goal.
   const stage::StageTravel& t = options_.rig.stage;
-  if (!within(-goal.center_um.x, t.x_min_um, t.x_max_um) || !within(-goal.center_um.y, t.y_min_um, t.y_max_um))
+  if (!t.contains(-goal.center_um.x, -goal.center_um.y))
     return refuse(pb::BAD_ARGUMENT, "the goal (" + std::to_string(goal.center_um.x) + ", " +
                                         std::to_string(goal.center_um.y) +
                                         ") um is where the stage cannot bring it under the high zoom (travel x " +
