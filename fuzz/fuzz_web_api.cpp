@@ -11,7 +11,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1 || size > 8192) return 0;
   namespace w = multiscope::web;
-  const uint8_t route = data[0] % 9;
+  const uint8_t route = data[0] % 10;
   const std::string text = multiscope::fuzz::text_of(data + 1, size - 1);
   multiscope::fuzz::expect_only_input_errors([&] {
     switch (route) {
@@ -44,8 +44,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       case 7:
         w::view_index(text);
         break;
-      default:
+      case 8:
         w::parse_assemble(text, 3);
+        break;
+      default:
+        w::parse_master(text);
         break;
     }
   });

@@ -156,7 +156,7 @@ endif()
 multiscope_test(test_net net/protocol_test.cpp LINK multiscope::net THREADED)
 # The stage, vision and operator nodes, serve and task center (real processes on loopback).
 multiscope_test(test_nodes nodes/stage_node_test.cpp nodes/stage_node_arm_test.cpp nodes/gripper_world_test.cpp nodes/remote_stage_test.cpp nodes/vision_node_test.cpp
-  nodes/operator_node_test.cpp nodes/serve_test.cpp nodes/vision_focus_test.cpp LINK multiscope::nodes multiscope::sim THREADED)
+  nodes/operator_node_test.cpp nodes/relayed_master_test.cpp nodes/serve_test.cpp nodes/vision_focus_test.cpp LINK multiscope::nodes multiscope::sim THREADED)
 # The assembly through the nodes (the simulated gripper; real processes on loopback). Alone: the station runs
 # in real time, and with the other tests taking the two cores the jaws' tracking loses frames it needs
 # (docs/control.md).

@@ -1,6 +1,7 @@
 // multiscope node stage: the stage node as its own process. The node itself
 // is multiscope::nodes::StageNode; this shell reads the rig, the keys and the
 // signals, prints the endpoints and runs it until SIGINT or SIGTERM.
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -276,12 +277,18 @@ void run_vision_node(const VisionArgs& a) {
 
 struct OperatorArgs {
   std::string rig = "paper", stage_state = ".multiscope/stage", stage, vision, master = "idle";
-  double scale_um_per_mm = 100, input_timeout_ms = 100;
+  double scale_um_per_mm = 100, input_timeout_ms = 0;  // 0: 100 ms, 250 ms for the page's master
   bool json = false;
 };
 
-std::unique_ptr<nodes::MasterDevice> make_master(const std::string& spec) {
+std::unique_ptr<nodes::MasterDevice> make_master(const std::string& spec, const nodes::OperatorNodeOptions& o) {
   if (spec == "keyboard") return std::make_unique<nodes::KeyboardMaster>();
+  if (spec == "page") {  // the operator page's gamepad, relayed by the web node
+    nodes::RelayedMasterLimits limits;
+    limits.arm = bool(o.arm_travel);
+    limits.max_scale_um_s = std::max(o.travel.max_speed_um_s, o.arm_travel ? o.arm_travel->max_speed_um_s : 0.0);
+    return std::make_unique<nodes::RelayedMaster>(limits);
+  }
   // A master that never says anything: the operator never moves the stage.
   if (spec == "idle") return std::make_unique<nodes::ScriptedMaster>(std::vector<nodes::ScriptSegment>{}, "idle");
   if (spec.rfind("script:", 0) == 0) {
@@ -292,7 +299,7 @@ std::unique_ptr<nodes::MasterDevice> make_master(const std::string& spec) {
     ss << f.rdbuf();
     return std::make_unique<nodes::ScriptedMaster>(nodes::parse_master_script(ss.str(), file), file);
   }
-  throw InputError("--master " + spec + ": not idle, keyboard or script:FILE");
+  throw InputError("--master " + spec + ": not idle, keyboard, page or script:FILE");
 }
 
 void run_operator_node(const OperatorArgs& a) {
@@ -314,8 +321,10 @@ void run_operator_node(const OperatorArgs& a) {
     o.vision = v;
   }
   o.travel = r.stage;
+  if (r.manipulator_driver != "none") o.arm_travel = r.manipulator;
   o.scale_um_per_mm = a.scale_um_per_mm;
-  o.input_timeout_ms = a.input_timeout_ms;
+  // The page's samples cross the browser's timers and two network hops.
+  o.input_timeout_ms = a.input_timeout_ms > 0 ? a.input_timeout_ms : (a.master == "page" ? 250 : 100);
   o.log = [](const std::string& line) { std::fprintf(stderr, "operator node: %s\n", line.c_str()); };
   const bool json = a.json;
   o.on_event = [json](const std::string& ev, const std::string& detail) {
@@ -325,7 +334,7 @@ void run_operator_node(const OperatorArgs& a) {
       std::cout << ev << (detail.empty() ? "" : ": " + detail) << std::endl;
   };
   const std::atomic<bool>& stop = install_stop_signals();
-  auto master = make_master(a.master);
+  auto master = make_master(a.master, o);
   const std::string master_name = master->describe();
   nodes::OperatorNode node(o, std::move(master));
   if (json) {
@@ -398,11 +407,13 @@ void add_node_command(CLI::App& app) {
   oc->add_option("--stage", op->stage, "The stage node's command endpoint (default: the rig's)");
   oc->add_option("--vision", op->vision,
                  "The vision node's command endpoint (default: the rig's; none: no vision node)");
-  oc->add_option("--master", op->master, "idle, keyboard or script:FILE (a JSON script, docs/net.md; default idle)");
+  oc->add_option("--master", op->master,
+                 "idle, keyboard, page (the operator page's gamepad, through the web node) or script:FILE (a JSON "
+                 "script, docs/net.md; default idle)");
   oc->add_option("--scale", op->scale_um_per_mm, "Motion scaling: stage um per stylus mm (default 100)")
       ->check(CLI::PositiveNumber);
   oc->add_option("--input-timeout-ms", op->input_timeout_ms,
-                 "Dead-man: stop after this long without input (default 100)")
+                 "Dead-man: stop after this long without input (default 100; 250 with --master page)")
       ->check(CLI::PositiveNumber);
   oc->add_flag("--json", op->json, "Print the endpoints and then each event as one JSON object per line");
   oc->callback([op] { run_operator_node(*op); });

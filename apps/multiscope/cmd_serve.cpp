@@ -31,7 +31,7 @@ namespace multiscope::cli {
 namespace {
 
 struct ServeArgs {
-  std::string rig = "paper", state_dir = ".multiscope", master = "idle", db, web_bind = "127.0.0.1:8080", record;
+  std::string rig = "paper", state_dir = ".multiscope", master, db, web_bind = "127.0.0.1:8080", record;
   std::vector<std::string> place;
   double fps = 30;
   bool json = false, no_web = false, gripper = false;
@@ -144,7 +144,7 @@ nlohmann::json start_node(std::vector<Child>& children, const std::string& name,
 
 // The web node as a client of the nodes just started.
 std::vector<std::string> web_args(const ServeArgs& a, const nlohmann::json& stage, const nlohmann::json& vision,
-                                  const std::string& stage_state) {
+                                  const nlohmann::json& op, const std::string& stage_state) {
   std::vector<std::string> args = {"web",
                                    "--rig",
                                    a.rig,
@@ -160,6 +160,8 @@ std::vector<std::string> web_args(const ServeArgs& a, const nlohmann::json& stag
                                    vision.at("telemetry").get<std::string>(),
                                    "--keys-state",
                                    stage_state,
+                                   "--operator",
+                                   op.at("commands").get<std::string>(),
                                    "--json"};
   if (!a.db.empty()) args.insert(args.end(), {"--parts", a.db});
   return args;
@@ -202,6 +204,12 @@ std::vector<std::string> stage_args(const ServeArgs& a, const std::string& stage
   return args;
 }
 
+// The operator page's gamepad when the page runs, else a master that never moves anything.
+std::string master_of(const ServeArgs& a) {
+  if (!a.master.empty()) return a.master;
+  return a.no_web ? "idle" : "page";
+}
+
 NodeEndpoints start_all(const ServeArgs& a, std::vector<Child>& children, const std::atomic<bool>& stop) {
   const std::string stage_state = (std::filesystem::path(a.state_dir) / "stage").string();
   const std::string vision_state = (std::filesystem::path(a.state_dir) / "vision").string();
@@ -212,9 +220,9 @@ NodeEndpoints start_all(const ServeArgs& a, std::vector<Child>& children, const 
   e.op = start_node(children, "operator",
                     {"node", "operator", "--rig", a.rig, "--stage-state", stage_state, "--stage",
                      e.stage.at("commands").get<std::string>(), "--vision", e.vision.at("commands").get<std::string>(),
-                     "--master", a.master, "--json"},
+                     "--master", master_of(a), "--json"},
                     stop);
-  if (!a.no_web) e.web = start_node(children, "web", web_args(a, e.stage, e.vision, stage_state), stop);
+  if (!a.no_web) e.web = start_node(children, "web", web_args(a, e.stage, e.vision, e.op, stage_state), stop);
   return e;
 }
 
@@ -290,7 +298,10 @@ void add_serve_command(CLI::App& app) {
       "serve", "Start the stage, vision and operator nodes and the operator page on this machine (simulator)");
   c->add_option("--rig", a->rig, "paper, realistic or a rig JSON file (default paper)");
   c->add_option("--state", a->state_dir, "Folder for the nodes' state and keys (default .multiscope)");
-  c->add_option("--master", a->master, "The operator's master: idle, keyboard or script:FILE (default idle)");
+  c->add_option(
+      "--master", a->master,
+      "The operator's master: page (the operator page's gamepad), idle, keyboard or script:FILE (default page; "
+      "idle with --no-web)");
   c->add_option("--db", a->db, "Parts database (default: the rig's parts_db)");
   c->add_option("--place", a->place, "Simulator: an IC at x,y,angle on the plate (repeatable; default 700,450,15)");
   c->add_option("--fps", a->fps, "Camera rate (default 30)")->check(CLI::Range(0.1, 1000.0));

@@ -24,7 +24,7 @@ namespace multiscope::cli {
 namespace {
 struct WebArgs {
   std::string rig = "paper", bind = "127.0.0.1:8080", token, token_file, assets;
-  std::string stage, stage_telemetry, vision, vision_telemetry, keys_state = ".multiscope/stage", parts;
+  std::string stage, stage_telemetry, vision, vision_telemetry, operator_node, keys_state = ".multiscope/stage", parts;
   double stream_fps = 30;
   bool no_stage = false, no_vision = false, json = false;
 };
@@ -109,6 +109,19 @@ void run_web_node(const WebArgs& a) {
     v.stream_fps = a.stream_fps;
     o.vision = v;
   }
+  if (!a.operator_node.empty()) {
+    const nodes::ClientSecurity sec = nodes::client_security(r.network.security, a.keys_state);
+    web::OperatorLinkOptions op;
+    op.commands.endpoint = client_endpoint(a.operator_node, "--operator");
+    op.commands.client_name = "web";
+    op.commands.curve = true;
+    op.commands.client_keys = sec.client_keys;
+    op.commands.server_public_z85 = sec.server_public_z85;
+    // A sample late by more than the operator's input timeout is worth nothing: no retry.
+    op.commands.timeout = std::chrono::milliseconds(300);
+    op.commands.attempts = 1;
+    o.operator_node = op;
+  }
   o.log = [](const std::string& line) { std::fprintf(stderr, "web node: %s\n", line.c_str()); };
   const std::atomic<bool>& stop = install_stop_signals();
   std::signal(SIGPIPE, SIG_IGN);  // a browser closing a connection must not end the node
@@ -122,6 +135,7 @@ void run_web_node(const WebArgs& a) {
                                 {"assets", o.assets_dir},
                                 {"stage", o.stage ? o.stage->commands.endpoint : ""},
                                 {"vision", o.vision ? o.vision->commands.endpoint : ""},
+                                {"operator", o.operator_node ? o.operator_node->commands.endpoint : ""},
                                 {"parts_db", o.parts_db}}
                      .dump()
               << std::endl;
@@ -153,6 +167,9 @@ void add_web_command(CLI::App& app) {
   c->add_option("--vision", a->vision, "The vision node's command endpoint (default: the rig's)");
   c->add_option("--vision-telemetry", a->vision_telemetry, "The vision node's telemetry endpoint (default: the rig's)");
   c->add_flag("--no-vision", a->no_vision, "Run without a vision node (no views)");
+  c->add_option("--operator", a->operator_node,
+                "The operator node's command endpoint, for the page's gamepad (run it with --master page; default: "
+                "no gamepad)");
   c->add_option("--stream-fps", a->stream_fps, "Frame rate asked of the vision node while a page watches (default 30)")
       ->check(CLI::Range(1.0, 120.0));
   c->add_option("--parts", a->parts, "Parts database (default: the rig's parts_db)");

@@ -58,17 +58,28 @@ class NodesTest : public StageNodeTest {
     ASSERT_EQ(j.at("cameras").get<int>(), 3);
   }
 
-  void start_operator(const std::string& script_json, const std::string& vision = "") {
+  // master "": the script; else --master MASTER (page: the relayed master, fed by operator_client()).
+  void start_operator(const std::string& script_json, const std::string& vision = "", const std::string& master = "",
+                      const std::string& rig_file = "") {
     std::ofstream(dir_ / "script.json") << script_json;
     op_ = std::make_unique<NodeProcess>(
-        std::vector<std::string>{"node", "operator", "--rig", (dir_ / "rig.json").string(), "--stage", commands_,
-                                 "--vision", vision.empty() ? "none" : vision, "--master",
-                                 "script:" + (dir_ / "script.json").string(), "--scale", "100", "--json"},
+        std::vector<std::string>{
+            "node", "operator", "--rig", rig_file.empty() ? (dir_ / "rig.json").string() : rig_file, "--stage",
+            commands_, "--vision", vision.empty() ? "none" : vision, "--master",
+            master.empty() ? "script:" + (dir_ / "script.json").string() : master, "--scale", "100", "--json"},
         dir_ / "operator-stderr.txt");
     ASSERT_TRUE(op_->started());
     const auto line = op_->read_line(60s);
     ASSERT_TRUE(line) << "the operator node printed no endpoints; stderr: " << slurp(dir_ / "operator-stderr.txt");
-    ASSERT_EQ(nlohmann::json::parse(*line).at("node"), "operator");
+    const auto j = nlohmann::json::parse(*line);
+    ASSERT_EQ(j.at("node"), "operator");
+    operator_commands_ = j.at("commands").get<std::string>();
+  }
+
+  std::unique_ptr<net::RequestClient> operator_client(const std::string& name = "web") {
+    auto o = client_options(name, client_keys_);
+    o.endpoint = operator_commands_;
+    return std::make_unique<net::RequestClient>(context_, o);
   }
 
   // The operator's next event line of this name; the detail.
@@ -138,6 +149,7 @@ class NodesTest : public StageNodeTest {
   std::string vision_log() const { return slurp(dir_ / "vision-stderr.txt"); }
 
   std::unique_ptr<NodeProcess> vision_, op_;
+  std::string operator_commands_;
   std::string vision_commands_, vision_telemetry_;
 };
 

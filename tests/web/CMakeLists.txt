@@ -6,7 +6,7 @@ set(MULTISCOPE_WEB_TEST_ENV
   MULTISCOPE_WEB_NODE_MODULES=${MULTISCOPE_WEB_NODE_MODULES}
   MULTISCOPE_WEB_ARTIFACTS=${CMAKE_CURRENT_BINARY_DIR}/web-artifacts)
 if(NOT MULTISCOPE_TEST_BINARIES OR "test_web_e2e" IN_LIST MULTISCOPE_TEST_BINARIES)
-foreach(suite stage views centre focus assemble)
+foreach(suite stage views centre focus assemble gamepad)
   add_test(NAME test_web_e2e_${suite}
     COMMAND ${MULTISCOPE_NODE} --test --test-concurrency=1 ${CMAKE_CURRENT_SOURCE_DIR}/${suite}.test.mjs)
   set_tests_properties(test_web_e2e_${suite} PROPERTIES ENVIRONMENT "${MULTISCOPE_WEB_TEST_ENV}" TIMEOUT 300

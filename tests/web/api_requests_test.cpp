@@ -55,6 +55,40 @@ TEST(WebApiRequests, AnAssemblyNeedsAPartAndAGoal) {
             std::string::npos);
 }
 
+TEST(WebApiRequests, AGamepadSampleIsReadWithItsTypesChecked) {
+  const MasterRequest m = parse_master(
+      R"({"seq": 1700000000000001, "vx": 0.5, "vy": -1, "dead_man": true, "take_over": true, "device": "arm",
+          "scale_um_s": 200, "source": "pad"})");
+  EXPECT_EQ(m.seq, 1700000000000001u);
+  EXPECT_EQ(m.vx, 0.5);
+  EXPECT_EQ(m.vy, -1);
+  EXPECT_EQ(m.vz, 0);
+  EXPECT_TRUE(m.dead_man);
+  EXPECT_TRUE(m.take_over);
+  EXPECT_FALSE(m.hand_back);
+  EXPECT_TRUE(m.resume);
+  EXPECT_EQ(m.device, "arm");
+  EXPECT_EQ(m.scale_um_s, 200);
+  EXPECT_EQ(parse_master(R"({"seq": 1, "scale_um_s": 100})").device, "stage");
+  const auto error_of = [](const std::string& body) {
+    try {
+      parse_master(body);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error_of(R"({"scale_um_s": 100})").find("seq, a whole non-negative number, is required"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"seq": -3, "scale_um_s": 100})").find("seq"), std::string::npos);
+  EXPECT_NE(error_of(R"({"seq": 1.5, "scale_um_s": 100})").find("seq"), std::string::npos);
+  EXPECT_NE(error_of(R"({"seq": 1})").find("scale_um_s is required"), std::string::npos);
+  EXPECT_NE(error_of(R"({"seq": 1, "scale_um_s": "fast"})").find("scale_um_s: not a number"), std::string::npos);
+  EXPECT_NE(error_of(R"({"seq": 1, "scale_um_s": 1, "dead_man": 1})").find("dead_man: not true or false"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"seq": 1, "scale_um_s": 1, "device": 2})").find("device: not a string"), std::string::npos);
+}
+
 TEST(WebApiRequests, BadBodiesAreInputErrorsNamingTheField) {
   EXPECT_THROW(parse_jog("[1, 2]"), InputError);
   EXPECT_THROW(parse_jog("{"), InputError);

@@ -34,7 +34,8 @@ export function writeTestRig(dir, preset = 'paper') {
 }
 
 // gripper: the simulated gripper on both nodes (the IC of `place`, or the vision node's default, on both).
-export async function startRig({ token, vision = true, fps, preset = 'paper', place, gripper = false } = {}) {
+// operator: an operator node with the page's master (the gamepad), which the web node relays to.
+export async function startRig({ token, vision = true, fps, preset = 'paper', place, gripper = false, operator = false } = {}) {
   const dir = mkdtempSync(join(tmpdir(), 'multiscope-web-'));
   const rig = writeTestRig(dir, preset);
   const state = join(dir, 'stage-state');
@@ -59,6 +60,13 @@ export async function startRig({ token, vision = true, fps, preset = 'paper', pl
       webArgs.push('--vision', v.info.commands, '--vision-telemetry', v.info.telemetry);
     } else {
       webArgs.push('--no-vision');
+    }
+    if (operator) {
+      const opArgs = ['node', 'operator', '--rig', rig, '--stage-state', state, '--stage', stage.info.commands,
+        '--master', 'page', '--vision', vision ? webArgs[webArgs.indexOf('--vision') + 1] : 'none'];
+      const op = await startNode('operator', opArgs, dir);
+      running.push(op.child);
+      webArgs.push('--operator', op.info.commands);
     }
     if (token) webArgs.push('--token', token);
     const web = await startNode('web', webArgs, dir);

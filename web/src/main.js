@@ -4,6 +4,7 @@
 import { getJson, postJson, sleep } from './api.js';
 import { LiveView } from './live_view.js';
 import { AssemblyPanel, showAssembly } from './assembly.js';
+import { GamepadMaster } from './gamepad.js';
 
 const $ = (id) => document.getElementById(id);
 let selectedPart = null;
@@ -46,6 +47,10 @@ function setupStage(config) {
         $('stage-moving').textContent = s.moving ? 'moving' : '';
         $('stage-x').dataset.um = s.x_um;
         $('stage-y').dataset.um = s.y_um;
+        const arm = $('arm');
+        arm.textContent = s.arm ? `arm (${s.arm.x_um.toFixed(1)}, ${s.arm.y_um.toFixed(1)}, ${s.arm.z_um.toFixed(1)}) µm, ` +
+          `jaws ${s.arm.jaw_width_um.toFixed(0)} µm${s.arm.moving ? ', moving' : ''}` : '';
+        if (s.arm) Object.assign(arm.dataset, { x: s.arm.x_um, y: s.arm.y_um, z: s.arm.z_um });
         $('stage-last').textContent = s.last_move ? `last move: ${s.last_move.state} ${s.last_move.reason || ''}` : '';
       } catch (e) {
         status(`stage: ${e.message}`, true);
@@ -126,6 +131,7 @@ async function main() {
   const assembly = new AssemblyPanel(config, {
     status, selectedPart: () => selectedPart, startTask: (what, path, body) => runTask(what, path, body),
   });
+  new GamepadMaster(config, { status });
   views = config.views.map((v) => new LiveView($('views'), v, config, {
     onStatus: status,
     onClick: (index, x, y) => index === config.low_zoom_view && !assembly.click(index, x, y) && centre(index, x, y),

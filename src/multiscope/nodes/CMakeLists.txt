@@ -21,6 +21,7 @@ add_library(multiscope_nodes
   vision_assembly.cpp
   vision_focus.cpp
   master_device.cpp
+  relayed_master.cpp
   operator_node.cpp
 )
 add_library(multiscope::nodes ALIAS multiscope_nodes)

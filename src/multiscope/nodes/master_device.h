@@ -12,13 +12,18 @@
 
 namespace multiscope::nodes {
 
+// What the operator's motion drives.
+enum class MasterTarget { stage, arm };
+
 struct MasterSample {
   cv::Point3d pose_mm;        // stylus position
-  cv::Point3d velocity_mm_s;  // stylus velocity
-  bool dead_man = false;      // the enabling button is held: without it, no motion
-  bool take_over = false;     // pressed since the last sample
-  bool hand_back = false;     // pressed since the last sample
-  bool resume = true;         // with hand_back: the interrupted automatic task starts again
+  cv::Point3d velocity_mm_s;  // stylus velocity (a gamepad: its deflection, in [-1, 1])
+  MasterTarget target = MasterTarget::stage;
+  double scale_um_per_mm = 0;  // > 0: this sample's own scaling (a gamepad: um/s at full deflection); 0: the node's
+  bool dead_man = false;       // the enabling button is held: without it, no motion
+  bool take_over = false;      // pressed since the last sample
+  bool hand_back = false;      // pressed since the last sample
+  bool resume = true;          // with hand_back: the interrupted automatic task starts again
   bool quit = false;
 };
 

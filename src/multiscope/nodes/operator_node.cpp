@@ -13,6 +13,7 @@ using namespace std::chrono_literals;
 OperatorNode::OperatorNode(OperatorNodeOptions options, std::unique_ptr<MasterDevice> master)
     : options_(std::move(options)), master_(std::move(master)), context_(1) {
   if (!master_) throw InputError("operator node: no master device");
+  relayed_ = dynamic_cast<RelayedMaster*>(master_.get());
   if (!(options_.scale_um_per_mm > 0)) throw InputError("operator node: scale_um_per_mm must be positive");
   if (!(options_.input_timeout_ms > 0)) throw InputError("operator node: input_timeout_ms must be positive");
   if (!(options_.rate_hz > 0 && options_.rate_hz <= 1000))
@@ -70,9 +71,18 @@ void OperatorNode::run(const std::atomic<bool>& stop) {
   if (moving_) stop_motion(quit_ ? "the operator quit" : "operator node stopped");
 }
 
-pb::Reply OperatorNode::handle(const pb::Envelope& e) const {
-  if (!e.has_get_operator_status())
-    return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD, "the operator node serves get_operator_status only");
+pb::Reply OperatorNode::handle(const pb::Envelope& e) {
+  if (e.has_master_input()) {
+    if (!relayed_)
+      return net::error_reply(e.command_id(), pb::REFUSED,
+                              "this operator node's master is the " + master_->describe() +
+                                  ", not the page's (start it with --master page)");
+    const std::string why = relayed_->offer(e.master_input());
+    if (!why.empty()) return net::error_reply(e.command_id(), pb::BAD_ARGUMENT, why);
+  } else if (!e.has_get_operator_status()) {
+    return net::error_reply(e.command_id(), pb::UNKNOWN_PAYLOAD,
+                            "the operator node serves get_operator_status and master_input only");
+  }
   pb::Reply r = net::ok_reply(e.command_id());
   *r.mutable_operator_status() = status();
   return r;
@@ -97,6 +107,11 @@ pb::OperatorStatus OperatorNode::status() const {
   s.set_force_z_n(force_n_.z);
   s.set_master(master_->describe());
   s.set_last_stop_reason(last_stop_reason_);
+  s.set_device(target_ == MasterTarget::arm ? "arm" : "stage");
+  if (relayed_) {
+    s.set_input_seq(relayed_->last_seq());
+    s.set_input_source(relayed_->source());
+  }
   return s;
 }
 
@@ -107,6 +122,8 @@ void OperatorNode::turn() {
     last_input_ = now;
     had_input_ = true;
     dead_man_ = s->dead_man;
+    sample_scale_um_per_mm_ = s->scale_um_per_mm;
+    if (s->target != target_) switch_target(s->target);
     if (s->quit) quit_ = true;
     if (s->take_over && !in_control_) take_over();
     if (s->hand_back && in_control_) hand_back(s->resume);
@@ -116,8 +133,8 @@ void OperatorNode::turn() {
   cv::Point3d v(0, 0, 0);
   if (s) stylus_velocity_mm_s_ = s->velocity_mm_s;
   if (in_control_ && input_fresh_ && dead_man_) {
-    v = stylus_velocity_mm_s_ * options_.scale_um_per_mm;
-    const double speed = cv::norm(v), limit = options_.travel.max_speed_um_s;
+    v = stylus_velocity_mm_s_ * (sample_scale_um_per_mm_ > 0 ? sample_scale_um_per_mm_ : options_.scale_um_per_mm);
+    const double speed = cv::norm(v), limit = target_travel().max_speed_um_s;
     if (speed > limit) v *= limit / speed;
   }
   velocity_um_s_ = v;
@@ -141,6 +158,29 @@ void OperatorNode::turn() {
 }
 
 void OperatorNode::note_position(const pb::StagePosition& p) { position_um_ = {p.x_um(), p.y_um(), p.z_um()}; }
+void OperatorNode::note_arm(const pb::ArmState& a) { arm_position_um_ = {a.x_um(), a.y_um(), a.z_um()}; }
+
+const stage::StageTravel& OperatorNode::target_travel() const {
+  return target_ == MasterTarget::arm && options_.arm_travel ? *options_.arm_travel : options_.travel;
+}
+cv::Point3d& OperatorNode::target_position() { return target_ == MasterTarget::arm ? arm_position_um_ : position_um_; }
+
+// The motion moves to the other device: the one moving stops first, and the
+// new one starts from where it is.
+void OperatorNode::switch_target(MasterTarget target) {
+  if (target == MasterTarget::arm && !options_.arm_travel) return;  // a relayed sample was checked; a script may not
+  if (moving_)
+    stop_motion("the operator switched to the " + std::string(target == MasterTarget::arm ? "arm" : "stage"));
+  target_ = target;
+  pb::Envelope g;
+  g.mutable_get_position();
+  const std::optional<pb::Reply> p = stage_->request(g);
+  if (p && p->ok()) {
+    note_position(p->position());
+    if (p->has_arm_state()) note_arm(p->arm_state());
+  }
+  event("device", target == MasterTarget::arm ? "arm" : "stage");
+}
 
 void OperatorNode::take_over() {
   std::string detail;
@@ -158,7 +198,10 @@ void OperatorNode::take_over() {
   pb::Envelope g;
   g.mutable_get_position();
   const std::optional<pb::Reply> p = stage_->request(g);
-  if (p && p->ok()) note_position(p->position());
+  if (p && p->ok()) {
+    note_position(p->position());
+    if (p->has_arm_state()) note_arm(p->arm_state());
+  }
   in_control_ = true;
   event("take_over", detail);
 }
@@ -180,34 +223,46 @@ void OperatorNode::hand_back(bool resume) {
 }
 
 void OperatorNode::command_motion(const cv::Point3d& v) {
-  const stage::StageTravel& t = options_.travel;
-  cv::Point3d target = position_um_ + v * options_.lookahead_s;
+  const stage::StageTravel& t = target_travel();
+  const bool arm = target_ == MasterTarget::arm;
+  cv::Point3d& position_um = target_position();
+  cv::Point3d target = position_um + v * options_.lookahead_s;
   target.x = std::clamp(target.x, t.x_min_um, t.x_max_um);
   target.y = std::clamp(target.y, t.y_min_um, t.y_max_um);
   target.z = std::clamp(target.z, t.z_min_um, t.z_max_um);
-  if (cv::norm(target - position_um_) < 1e-6) {  // against the travel's end: nothing to do
+  if (cv::norm(target - position_um) < 1e-6) {  // against the travel's end: nothing to do
     if (moving_) stop_motion("at the end of the travel");
     return;
   }
   pb::Envelope e;
-  pb::MoveTo* m = e.mutable_move_to();
-  m->set_x_um(target.x);
-  m->set_y_um(target.y);
-  m->set_z_um(target.z);
-  m->set_speed_um_s(std::min(cv::norm(v), t.max_speed_um_s));
-  m->set_timeout_s(5);
+  const double speed = std::min(cv::norm(v), t.max_speed_um_s);
+  if (arm) {
+    pb::ArmMoveTo* m = e.mutable_arm_move_to();
+    m->set_x_um(target.x), m->set_y_um(target.y), m->set_z_um(target.z);
+    m->set_speed_um_s(speed), m->set_timeout_s(5);
+  } else {
+    pb::MoveTo* m = e.mutable_move_to();
+    m->set_x_um(target.x), m->set_y_um(target.y), m->set_z_um(target.z);
+    m->set_speed_um_s(speed), m->set_timeout_s(5);
+  }
   const std::optional<pb::Reply> r = stage_->request(e);
   if (!r) {
     log("the stage node did not answer a move");
     moving_ = false;
     return;
   }
+  auto note = [&](const pb::MoveCompletion& c) {
+    if (arm)
+      note_arm(c.arm());
+    else
+      note_position(c.position());
+  };
   if (!r->ok()) {
     log("move refused: " + r->reason());
-    if (r->has_move()) note_position(r->move().position());
+    if (r->has_move()) note(r->move());
     return;
   }
-  note_position(r->move().position());
+  note(r->move());
   if (!moving_) event("moving");
   moving_ = true;
 }
@@ -215,8 +270,10 @@ void OperatorNode::command_motion(const cv::Point3d& v) {
 void OperatorNode::stop_motion(const std::string& why) {
   pb::Envelope e;
   e.mutable_stop()->set_reason("operator: " + why);
+  if (options_.arm_travel) e.mutable_stop()->set_device(target_ == MasterTarget::arm ? "arm" : "stage");
   const std::optional<pb::Reply> r = stage_->request(e);
   if (r && r->ok() && r->has_position()) note_position(r->position());
+  if (r && r->ok() && r->has_arm_state()) note_arm(r->arm_state());
   moving_ = false;
   last_stop_reason_ = why;
   event("stop", why);
@@ -224,14 +281,15 @@ void OperatorNode::stop_motion(const std::string& why) {
 
 cv::Point3d OperatorNode::wall_force(const cv::Point3d& v) const {
   // A spring pushing back against motion towards a travel limit, from wall_um away.
-  const stage::StageTravel& t = options_.travel;
+  const stage::StageTravel& t = target_travel();
+  const cv::Point3d& position_um = target_ == MasterTarget::arm ? arm_position_um_ : position_um_;
   auto axis = [&](double p, double vel, double lo, double hi) {
     if (vel > 0 && hi - p < options_.wall_um) return -options_.wall_n_per_um * (options_.wall_um - (hi - p));
     if (vel < 0 && p - lo < options_.wall_um) return options_.wall_n_per_um * (options_.wall_um - (p - lo));
     return 0.0;
   };
-  return {axis(position_um_.x, v.x, t.x_min_um, t.x_max_um), axis(position_um_.y, v.y, t.y_min_um, t.y_max_um),
-          axis(position_um_.z, v.z, t.z_min_um, t.z_max_um)};
+  return {axis(position_um.x, v.x, t.x_min_um, t.x_max_um), axis(position_um.y, v.y, t.y_min_um, t.y_max_um),
+          axis(position_um.z, v.z, t.z_min_um, t.z_max_um)};
 }
 
 }  // namespace multiscope::nodes

@@ -11,6 +11,7 @@ add_library(multiscope_web
   vision_link.cpp
   page_config.cpp
   stage_link.cpp
+  operator_link.cpp
   web_node.cpp
 )
 add_library(multiscope::web ALIAS multiscope_web)

@@ -82,6 +82,34 @@ std::string parse_focus_part(const std::string& body) {
 }
 
 namespace {
+bool bool_field(const json& body, const char* key, bool fallback) {
+  if (!body.contains(key)) return fallback;
+  if (!body.at(key).is_boolean()) throw InputError(std::string(key) + ": not true or false");
+  return body.at(key).get<bool>();
+}
+}  // namespace
+
+MasterRequest parse_master(const std::string& body) {
+  const json b = request_body(body);
+  MasterRequest m;
+  if (!b.contains("seq") || !b.at("seq").is_number_unsigned())
+    throw InputError("master: seq, a whole non-negative number, is required");
+  m.seq = b.at("seq").get<std::uint64_t>();
+  if (!b.contains("scale_um_s")) throw InputError("master: scale_um_s is required");
+  m.scale_um_s = number_field(b, "scale_um_s", 0);
+  m.vx = number_field(b, "vx", 0);
+  m.vy = number_field(b, "vy", 0);
+  m.vz = number_field(b, "vz", 0);
+  m.dead_man = bool_field(b, "dead_man", false);
+  m.take_over = bool_field(b, "take_over", false);
+  m.hand_back = bool_field(b, "hand_back", false);
+  m.resume = bool_field(b, "resume", true);
+  m.device = string_field(b, "device", "stage");
+  m.source = string_field(b, "source", "");
+  return m;
+}
+
+namespace {
 int view_field(const json& b, const char* key, std::size_t views, const std::string& what) {
   // Checked as a double: a view of 1e300 converted to int first is undefined.
   const double view = number_field(b, key, 0);

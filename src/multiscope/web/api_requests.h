@@ -50,6 +50,17 @@ struct AssembleRequest {
   double goal_x_px = 0, goal_y_px = 0, angle_deg = 0;
 };
 
+// One sample of the page's gamepad (POST /api/master), for the operator
+// node. The types are checked here; the values (deflections in [-1, 1], the
+// scale, the device) by the operator node, which knows the rig.
+struct MasterRequest {
+  std::uint64_t seq = 0;
+  double vx = 0, vy = 0, vz = 0;
+  bool dead_man = false, take_over = false, hand_back = false, resume = true;
+  std::string device = "stage", source;
+  double scale_um_s = 0;
+};
+
 JogRequest parse_jog(const std::string& body);
 MoveToRequest parse_move_to(const std::string& body);  // x_um and y_um required
 std::string parse_stop_reason(const std::string& body);
@@ -58,6 +69,8 @@ AssembleRequest parse_assemble(const std::string& body, std::size_t views);
 LevelsRequest parse_levels(const std::string& body);  // black and white required
 // part required; view one of `views` views.
 CenterRequest parse_center(const std::string& body, std::size_t views);
+// seq (a whole number) and scale_um_s required.
+MasterRequest parse_master(const std::string& body);
 // POST /api/focus: the part's name, required.
 std::string parse_focus_part(const std::string& body);
 

@@ -35,8 +35,14 @@ nlohmann::json page_config(const rig::RigConfig& rig) {
   nlohmann::json sites = nlohmann::json::array();
   for (const rig::AssemblySite& t : rig.sites)
     sites.push_back({{"name", t.name}, {"x_um", t.x_um}, {"y_um", t.y_um}, {"angle_deg", t.angle_deg}});
-  return {{"rig", rig.name},        {"views", views},   {"low_zoom_view", low},
-          {"high_zoom_view", high}, {"fields", fields}, {"sites", sites}};
+  return {{"rig", rig.name},
+          {"views", views},
+          {"low_zoom_view", low},
+          {"high_zoom_view", high},
+          {"fields", fields},
+          {"sites", sites},
+          {"manipulator", rig.manipulator_driver != "none"},
+          {"max_speed_um_s", rig.stage.max_speed_um_s}};
 }
 
 }  // namespace multiscope::web

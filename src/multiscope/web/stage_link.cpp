@@ -50,6 +50,12 @@ void StageLink::listen() {
       readout_.z_um = p.z_um();
       readout_.moving = p.moving();
       readout_sent_ns_ = t.sent_unix_ns();
+    } else if (t.has_arm_state()) {
+      const auto& a = t.arm_state();
+      readout_.arm_known = true;
+      readout_.arm_x_um = a.x_um(), readout_.arm_y_um = a.y_um(), readout_.arm_z_um = a.z_um();
+      readout_.jaw_width_um = a.jaw_width_um();
+      readout_.arm_moving = a.moving();
     } else if (t.has_move_completion()) {
       readout_.last_move_state = state_name(t.move_completion().state());
       readout_.last_move_reason = t.move_completion().reason();

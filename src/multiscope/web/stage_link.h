@@ -30,6 +30,9 @@ struct StageReadout {
   bool moving = false;
   double age_s = 0;                               // since the position was sent
   std::string last_move_state, last_move_reason;  // the newest move's end ("" before one)
+  bool arm_known = false;                         // the node has a manipulator and published it
+  double arm_x_um = 0, arm_y_um = 0, arm_z_um = 0, jaw_width_um = 0;
+  bool arm_moving = false;
 };
 
 class StageLink {

@@ -63,6 +63,7 @@ WebNode::WebNode(WebNodeOptions options) : options_(std::move(options)) {
     throw InputError("--assets " + options_.assets_dir + ": no index.html (build the page: cmake --build builds it)");
   if (options_.stage) stage_ = std::make_unique<StageLink>(*options_.stage);
   if (options_.vision) vision_ = std::make_unique<VisionLink>(*options_.vision);
+  if (options_.operator_node) operator_link_ = std::make_unique<OperatorLink>(*options_.operator_node);
   server_ = std::make_unique<httplib::Server>();
   const int threads = options_.http_threads;
   server_->new_task_queue = [threads] { return new httplib::ThreadPool(std::size_t(threads)); };
@@ -151,6 +152,7 @@ void WebNode::add_routes() {
     json c = config;
     c["stage"] = bool(stage_);
     c["vision"] = bool(vision_);
+    c["operator"] = bool(operator_link_);
     reply_json(res, c);
   });
 
@@ -160,6 +162,12 @@ void WebNode::add_routes() {
     if (!r.known) return reply_error(res, 503, "no position from the stage node yet");
     json j{{"x_um", r.x_um}, {"y_um", r.y_um}, {"z_um", r.z_um}, {"moving", r.moving}, {"age_s", r.age_s}};
     if (!r.last_move_state.empty()) j["last_move"] = {{"state", r.last_move_state}, {"reason", r.last_move_reason}};
+    if (r.arm_known)
+      j["arm"] = {{"x_um", r.arm_x_um},
+                  {"y_um", r.arm_y_um},
+                  {"z_um", r.arm_z_um},
+                  {"jaw_width_um", r.jaw_width_um},
+                  {"moving", r.arm_moving}};
     reply_json(res, j);
   });
   s.Post("/api/stage/jog", [this](const httplib::Request& req, httplib::Response& res) {
@@ -185,10 +193,25 @@ void WebNode::add_routes() {
   });
 
   add_view_routes();
+  add_operator_routes();
 
   const std::string parts_db = options_.parts_db;
   s.Get("/api/parts",
         [parts_db](const httplib::Request&, httplib::Response& res) { reply_json(res, parts_json(parts_db)); });
+}
+
+// The page's gamepad: each sample relayed to the operator node, which owns
+// the dead-man rule; the reply is the operator node's status.
+void WebNode::add_operator_routes() {
+  httplib::Server& s = *server_;
+  s.Post("/api/master", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!operator_link_) return reply_error(res, 503, "no operator node (start the web node with --operator)");
+    reply_json(res, operator_link_->relay(parse_master(req.body)));
+  });
+  s.Get("/api/operator", [this](const httplib::Request&, httplib::Response& res) {
+    if (!operator_link_) return reply_error(res, 503, "no operator node (start the web node with --operator)");
+    reply_json(res, operator_link_->status());
+  });
 }
 
 }  // namespace multiscope::web

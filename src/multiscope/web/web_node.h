@@ -13,6 +13,7 @@
 #include "multiscope/net/zap_handler.h"
 #include "multiscope/rig/rig_config.h"
 #include "multiscope/web/access.h"
+#include "multiscope/web/operator_link.h"
 #include "multiscope/web/stage_link.h"
 #include "multiscope/web/vision_link.h"
 
@@ -27,10 +28,11 @@ struct WebNodeOptions {
   std::string token;       // "" = none (loopback only, see check_access_settings)
   std::string assets_dir;  // index.html, app.js, ...
   rig::RigConfig rig;
-  std::optional<StageLinkOptions> stage;    // none: the stage routes answer 503
-  std::optional<VisionLinkOptions> vision;  // none: no views (the view routes answer 503)
-  std::string parts_db;                     // "" or a missing file: no parts
-  int http_threads = 16;                    // each open view holds one during its long poll
+  std::optional<StageLinkOptions> stage;             // none: the stage routes answer 503
+  std::optional<VisionLinkOptions> vision;           // none: no views (the view routes answer 503)
+  std::optional<OperatorLinkOptions> operator_node;  // none: no gamepad master (its routes answer 503)
+  std::string parts_db;                              // "" or a missing file: no parts
+  int http_threads = 16;                             // each open view holds one during its long poll
   // Each connection holds a request thread while the server waits for it
   // (cpp-httplib: a thread per connection). A client that does not take a
   // response in `write_timeout` loses its connection, and one that sends
@@ -56,12 +58,14 @@ class WebNode {
  private:
   void add_routes();
   void add_view_routes();
+  void add_operator_routes();
   void log(const std::string& line) const;
 
   WebNodeOptions options_;
   std::unique_ptr<httplib::Server> server_;
   std::unique_ptr<StageLink> stage_;
   std::unique_ptr<VisionLink> vision_;
+  std::unique_ptr<OperatorLink> operator_link_;
   int port_ = 0;
 };
 
