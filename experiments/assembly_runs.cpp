@@ -136,6 +136,15 @@ AssemblyRun assemble_once(const ExperimentRig& rig, const AssemblyKit& kit, cons
   io.wait = [&cell](double dt) { cell.advance(dt); };
   io.stage = &cell.stage();
   io.manipulator = &cell.arm();
+  int stop_in_frames = -1;  // the injected stop's countdown: frames of the arm moving in the faulty leg
+  if (!faults.stop_arm_in_leg.empty()) {
+    io.leg_started = [&](const std::string& leg) { stop_in_frames = leg == faults.stop_arm_in_leg ? 3 : -1; };
+    io.wait = [&](double dt) {
+      if (stop_in_frames >= 0 && cell.arm().moving() && stop_in_frames-- == 0)
+        cell.arm().stop("injected fault: the arm stopped");
+      cell.advance(dt);
+    };
+  }
   io.mount_z_origin_um = kit.mount_z_origin_um + faults.mount_z_error_um;
   if (focus) io.focus = focus_step(rig, cell);
   AssemblyRun run;
@@ -144,7 +153,8 @@ AssemblyRun assemble_once(const ExperimentRig& rig, const AssemblyKit& kit, cons
   run.goal = goal;
   run.task = control::assemble(tracker, tg, goal, rig.rig.reference_camera(), io, opt);
   const sim::PlacedPart& now = cell.world().scene().parts.at(0);
-  run.truth_error_um = cv::norm(cv::Point2d(now.x_um, now.y_um) - goal.center_um);
+  run.end_um = {now.x_um, now.y_um};
+  run.truth_error_um = cv::norm(run.end_um - goal.center_um);
   run.truth_angle_error_deg = std::abs(std::remainder(now.angle_deg - goal.angle_deg, 360.0));
   for (const sim::GripEvent& e : cell.events())
     run.grip_events.push_back(sim::to_string(e.kind) + (e.detail.empty() ? "" : " (" + e.detail + ")"));

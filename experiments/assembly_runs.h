@@ -18,6 +18,7 @@ struct AssemblyFaults {
   double mount_z_error_um = 0;       // the mount height the task is given, less the true one
   double told_outline_width_um = 0;  // the part's outline (and at most body) width the task plans with (0: true)
   double nudge_um = 0;               // the part shoved this far along x as the jaws come below 400 um (0: not)
+  std::string stop_arm_in_leg;       // the manipulator stops (a device fault) a few frames into this leg
 };
 
 struct AssemblyRunsOptions {
@@ -34,6 +35,7 @@ struct AssemblyRun {
   control::AssemblyGoal goal;  // plate
   control::AssemblyResult task;
   double truth_error_um = NAN, truth_angle_error_deg = NAN;  // the part's true pose against the goal
+  cv::Point2d end_um;                                        // the part's true plate position at the end
   std::vector<std::string> grip_events;                      // what the simulator's gripping saw
 };
 

@@ -101,5 +101,36 @@ TEST(AssemblyExperiment, APartPushedOnTheWayDownIsNoticed) {
   EXPECT_FALSE(saw(run, "grasped"));
 }
 
+// The arm stops while it lowers the held part onto the goal: the task aborts, and puts the part down there
+// (a clear place) instead of keeping it in the jaws.
+TEST(AssemblyExperiment, AnAbortWithThePartInTheJawsPutsItDownOverTheGoal) {
+  AssemblyFaults f;
+  f.stop_arm_in_leg = "lower";
+  const AssemblyRun run = faulty_run(f);
+  EXPECT_FALSE(run.task.succeeded);
+  EXPECT_EQ(run.task.failed_leg, "lower");
+  EXPECT_NE(run.task.reason.find("injected fault: the arm stopped"), std::string::npos) << run.task.reason;
+  EXPECT_NE(run.task.reason.find("the part was put down over the goal and let go"), std::string::npos)
+      << run.task.reason;
+  ASSERT_FALSE(run.task.legs.empty());
+  EXPECT_EQ(run.task.legs.back().name, "put_down");
+  EXPECT_TRUE(run.task.legs.back().ok) << run.task.legs.back().why;
+  EXPECT_TRUE(saw(run, "grasped"));
+  EXPECT_TRUE(saw(run, "released"));
+  EXPECT_FALSE(saw(run, "hit_plate"));
+  EXPECT_LE(run.truth_error_um, 50);  // on the plate, near the goal: within reach of a new task
+}
+
+// The arm stops while it lifts the part: put back where it was picked from.
+TEST(AssemblyExperiment, AnAbortWhileLiftingPutsThePartBack) {
+  AssemblyFaults f;
+  f.stop_arm_in_leg = "lift";
+  const AssemblyRun run = faulty_run(f);
+  EXPECT_EQ(run.task.failed_leg, "lift");
+  EXPECT_NE(run.task.reason.find("put down where it was picked from"), std::string::npos) << run.task.reason;
+  EXPECT_TRUE(saw(run, "released"));
+  EXPECT_LE(cv::norm(run.end_um - run.start_um), 50);
+}
+
 }  // namespace
 }  // namespace multiscope::experiments

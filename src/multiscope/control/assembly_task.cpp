@@ -1,172 +1,15 @@
 #include "multiscope/control/assembly_task.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
 #include "multiscope/common/error.h"
+#include "multiscope/control/assembly_run.h"
 
 namespace multiscope::control {
 
-namespace {
-
-double wrap180(double a) { return std::remainder(a, 360.0); }
-// The jaws' direction in the world for an angle (counter-clockwise on screen, y down).
-cv::Point2d along(double deg) { return {std::cos(deg * CV_PI / 180), -std::sin(deg * CV_PI / 180)}; }
-double wrap90(double a) { return std::remainder(a, 180.0); }
-
-template <class T>
-bool ready(std::future<T>& f) {
-  return f.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
-}
-
-class AssemblyRun {
- public:
-  AssemblyRun(track::MultiViewTracker& tracker, const AssemblyTargets& targets, int high, AssemblyIO& io,
-              const AssemblyOptions& opt)
-      : tracker_(tracker), tg_(targets), high_(high), io_(io), opt_(opt) {}
-
-  AssemblyResult run(const AssemblyGoal& goal);
-
- private:
-  cv::Point2d stage_xy() const { return {io_.stage->position().x_um, io_.stage->position().y_um}; }
-  double jaw_height_um() const {
-    return io_.mount_z_origin_um + io_.manipulator->position().z_um + io_.stage->position().z_um;
-  }
-  void frame();
-  void hint_lost_jaw();
-  void choose_jaw_models(double jaw_z_um);  // the set taught nearest the jaws' height
-  void drop_mismatched_jaw();
-  template <class T>
-  bool wait_for(std::future<T>& f, T& out);
-  // World um, averaged over `frames` frames at rest (which also measure the wrist's offset).
-  cv::Point2d measured_tip(int frames);
-  double wrist_offset_deg() const { return offset_n_ ? offset_sum_deg_ / offset_n_ : 0.0; }
-  bool correct_xy(const Waypoint& plate_wp, double tol_um, std::string& why);
-  bool arm_to(const Waypoint& plate_wp, double tol_um, std::string& why);
-  bool set_jaws(double width_um, stage::JawResult& out, std::string& why);
-  bool move_arm(double dx, double dy, double z, std::string& why);
-  bool leg(const PlanLeg& l, const AssemblyPlan& plan, const AssemblyGoal& goal, std::string& why);
-  bool check(Precondition p, std::string& why);
-  bool part_still_there(std::string& why);
-  bool close_on_part(const PlanLeg& l, const AssemblyPlan& plan, std::string& why);
-  bool measure_grip_depth(std::string& why);
-  bool travel(const PlanLeg& l, const AssemblyGoal& goal, std::string& why);
-  PartFootprint footprint(int target) const;
-  bool centre_and_focus(std::string& why);
-  void place_check(const AssemblyGoal& goal);
-  void abort_safely(double safe_height_um);
-  bool report(const std::string& name, double started, bool ok, const std::string& why);
-  bool pick_and_place(const AssemblyGoal& aim);
-
-  track::MultiViewTracker& tracker_;
-  const AssemblyTargets& tg_;
-  int high_;
-  AssemblyIO& io_;
-  const AssemblyOptions& opt_;
-  track::GripperPathEstimator path_;
-  track::TrackFrame last_;
-  track::GripperEstimate est_;
-  double t_ = 0;
-  int jaw_models_in_use_ = -1;  // the index in tg_.jaw_models the tracker searches the jaws with
-  int part_id_ = 0;             // the tracker's target that follows the part (a new one if it had to be found again)
-  double grip_depth_um_ = 0;    // the held part's centre behind the tips (measured at the grip)
-  struct Fix {                  // the last frame that saw both jaws: what the arm's moves are counted from
-    cv::Point2d tip_um;
-    double angle_deg = 0, opening_um = 0;
-    stage::StagePosition arm;
-    double wrist_deg = 0;
-    double jaw_width_um = 0;  // the manipulator's reading
-    bool valid = false;
-  } fix_;
-  bool holding_at_goal_ = false;  // the legs that bring the held part onto the goal
-  AssemblyGoal goal_;
-  double measured_angle_deg_ = NAN;  // the jaws' world angle, as the last measured_tip() saw it
-  double offset_sum_deg_ = 0;        // the jaws' measured angle less the wrist's reading, summed at rest
-  int offset_n_ = 0;
-  bool gripped_ = false, released_ = false, lifted_ = false, at_height_ = false;
-  PartFootprint part_plate_;  // the part as planned, plate coordinates
-  AssemblyResult res_;
-};
-
-void AssemblyRun::frame() {
-  const double jaw_z_um = io_.mount_z_origin_um + io_.manipulator->position().z_um;
-  choose_jaw_models(jaw_z_um);
-  last_ = tracker_.update(io_.capture(), t_);
-  drop_mismatched_jaw();
-  est_ = path_.update(t_, last_.targets.at(size_t(tg_.plus_jaw)), last_.targets.at(size_t(tg_.minus_jaw)), jaw_z_um);
-  hint_lost_jaw();
-  const cv::Point2d s = stage_xy();
-  if (est_.tracked) {
-    res_.executed_path.emplace_back(est_.tip_um.x - s.x, est_.tip_um.y - s.y, jaw_height_um());
-    if (io_.tip_seen) io_.tip_seen(res_.executed_path.back());
-  }
-  io_.wait(opt_.frame_interval_s);
-  t_ += opt_.frame_interval_s;
-}
-
-void AssemblyRun::choose_jaw_models(double jaw_z_um) {
-  if (tg_.jaw_models.empty()) return;
-  size_t best = 0;
-  for (size_t i = 1; i < tg_.jaw_models.size(); ++i)
-    if (std::abs(tg_.jaw_models[i].z_um - jaw_z_um) < std::abs(tg_.jaw_models[best].z_um - jaw_z_um)) best = i;
-  if (int(best) == jaw_models_in_use_) return;
-  tracker_.replace_model(tg_.plus_jaw, tg_.jaw_models[best].plus);
-  tracker_.replace_model(tg_.minus_jaw, tg_.jaw_models[best].minus);
-  jaw_models_in_use_ = int(best);
-}
-
-// Both jaws tracked must lie one opening apart, side by side and parallel. A jaw model that slid onto
-// something else (an edge of the gripper, a part, the other jaw turned half a turn) breaks that: the jaw
-// further from where the arm's moves since the last good sight put it is the wrong one.
-void AssemblyRun::drop_mismatched_jaw() {
-  track::TargetState& plus = last_.targets.at(size_t(tg_.plus_jaw));
-  track::TargetState& minus = last_.targets.at(size_t(tg_.minus_jaw));
-  if (!plus.tracked || !minus.tracked || !fix_.valid) return;
-  const double width = io_.manipulator->jaw_width_um();
-  const cv::Point2d d = plus.um - minus.um, n = track::jaw_normal(plus.angle_deg);
-  const double across = d.dot(n), lengthwise = d.dot(along(plus.angle_deg));
-  if (std::abs(wrap180(plus.angle_deg - minus.angle_deg)) <= opt_.jaw_mismatch_deg &&
-      std::abs(across - width) <= opt_.jaw_mismatch_um && std::abs(lengthwise) <= opt_.jaw_mismatch_um)
-    return;
-  const stage::StagePosition arm = io_.manipulator->position();
-  const double angle = fix_.angle_deg + (io_.manipulator->wrist_angle_deg() - fix_.wrist_deg);
-  const cv::Point2d tip = fix_.tip_um + cv::Point2d(arm.x_um - fix_.arm.x_um, arm.y_um - fix_.arm.y_um);
-  const cv::Point2d half = track::jaw_normal(angle) * (width / 2);
-  const bool plus_wrong = cv::norm(plus.um - (tip + half)) > cv::norm(minus.um - (tip - half));
-  track::TargetState& right = plus_wrong ? minus : plus;
-  const cv::Point2d other = right.um + track::jaw_normal(right.angle_deg) * (plus_wrong ? width : -width);
-  tracker_.reacquire(plus_wrong ? tg_.plus_jaw : tg_.minus_jaw, other, opt_.jaw_hint_radius_um, right.angle_deg);
-  (plus_wrong ? plus : minus).tracked = false;
-}
-
-// A jaw lost (passing over a part, say) is taken back only where it must be: one opening across from the
-// other jaw's corner when that one is seen, else where the arm's own moves since the last sight of both put it.
-void AssemblyRun::hint_lost_jaw() {
-  const track::TargetState& plus = last_.targets.at(size_t(tg_.plus_jaw));
-  const track::TargetState& minus = last_.targets.at(size_t(tg_.minus_jaw));
-  const stage::StagePosition arm = io_.manipulator->position();
-  if (plus.tracked && minus.tracked) {
-    fix_ = Fix{est_.tip_um,
-               est_.angle_deg,
-               est_.opening_um,
-               arm,
-               io_.manipulator->wrist_angle_deg(),
-               io_.manipulator->jaw_width_um(),
-               true};
-    return;
-  }
-  if (!fix_.valid) return;
-  const double angle = fix_.angle_deg + (io_.manipulator->wrist_angle_deg() - fix_.wrist_deg);
-  // Opened or closed since: the jaws lie as much further apart or nearer (a jaw lost while closing fast).
-  const double opening = fix_.opening_um + (io_.manipulator->jaw_width_um() - fix_.jaw_width_um);
-  const cv::Point2d across = track::jaw_normal(angle) * (opening / 2);
-  cv::Point2d tip = fix_.tip_um + cv::Point2d(arm.x_um - fix_.arm.x_um, arm.y_um - fix_.arm.y_um);
-  double jaw_angle = angle;  // the jaws are parallel: a lost one lies at the other's angle
-  if (plus.tracked) tip = plus.um - across, jaw_angle = plus.angle_deg;
-  if (minus.tracked) tip = minus.um + across, jaw_angle = minus.angle_deg;
-  if (!plus.tracked) tracker_.hint(tg_.plus_jaw, tip + across, opt_.jaw_hint_radius_um, jaw_angle);
-  if (!minus.tracked) tracker_.hint(tg_.minus_jaw, tip - across, opt_.jaw_hint_radius_um, jaw_angle);
-}
+namespace detail {
 
 template <class T>
 bool AssemblyRun::wait_for(std::future<T>& f, T& out) {
@@ -179,22 +22,6 @@ bool AssemblyRun::wait_for(std::future<T>& f, T& out) {
   }
   out = f.get();
   return out.status == stage::MoveStatus::done;
-}
-
-cv::Point2d AssemblyRun::measured_tip(int frames) {
-  cv::Point2d sum(0, 0);
-  double turn = 0;
-  int n = 0;
-  // A jaw lost on the way (it passed over a part) is taken back by the tracker within a few frames.
-  for (int i = 0; i < frames + 15 && n < frames; ++i) {
-    frame();
-    if (est_.jaws_seen != 2) continue;
-    const double off = wrap180(est_.angle_deg - io_.manipulator->wrist_angle_deg());
-    sum += est_.tip_um, turn += off, ++n;
-    offset_sum_deg_ += off, ++offset_n_;
-  }
-  measured_angle_deg_ = n ? io_.manipulator->wrist_angle_deg() + turn / n : NAN;
-  return n ? sum * (1.0 / n) : cv::Point2d(NAN, NAN);
 }
 
 bool AssemblyRun::move_arm(double dx, double dy, double z, std::string& why) {
@@ -389,11 +216,43 @@ bool AssemblyRun::leg(const PlanLeg& l, const AssemblyPlan& plan, const Assembly
   return why = "no such leg: " + l.name, false;
 }
 
-void AssemblyRun::abort_safely(double safe_height_um) {
+void AssemblyRun::abort_safely(const AssemblyPlan& plan) {
   io_.manipulator->stop("assembly aborted");
-  const double z = safe_height_um - io_.mount_z_origin_um - io_.stage->position().z_um;
+  if (gripped_) put_down(plan);
+  const double z = plan.legs.front().to.height_um - io_.mount_z_origin_um - io_.stage->position().z_um;
   std::string ignored;
   if (z > io_.manipulator->position().z_um) move_arm(0, 0, z, ignored);
+}
+
+// Aborted with the part in the jaws: over a place the plan knows is clear (the goal, or where the part was
+// picked from) it is lowered straight down to the plate and let go; anywhere else it stays in the jaws, lifted.
+void AssemblyRun::put_down(const AssemblyPlan& plan) {
+  const auto leg_named = [&](const char* name) {
+    return std::find_if(plan.legs.begin(), plan.legs.end(), [&](const PlanLeg& l) { return l.name == name; });
+  };
+  const auto lower = leg_named("lower"), release = leg_named("release");
+  if (lower == plan.legs.end() || release == plan.legs.end()) return;
+  const double started = t_;
+  frame();
+  const cv::Point2d at = est_.tip_um - stage_xy() - along(est_.angle_deg) * grip_depth_um_;  // the part's centre
+  const double near = 2 * opt_.moved_tolerance_um;
+  const char* where = !est_.tracked                                  ? nullptr
+                      : cv::norm(at - goal_.center_um) <= near       ? "over the goal"
+                      : cv::norm(at - part_plate_.center_um) <= near ? "where it was picked from"
+                                                                     : nullptr;
+  if (!where) {
+    res_.reason += "; the part stays in the jaws: it is not over a place known to be clear";
+    return;
+  }
+  std::string why;
+  stage::JawResult j;
+  const double z = lower->to.height_um - io_.mount_z_origin_um - io_.stage->position().z_um;
+  const bool ok = move_arm(0, 0, z, why) && set_jaws(release->to.jaw_width_um, j, why);
+  if (ok) gripped_ = false, released_ = true;
+  res_.legs.push_back({"put_down", t_ - started, ok, ok ? "" : why});
+  if (io_.leg_ended) io_.leg_ended(res_.legs.back());
+  res_.reason +=
+      ok ? std::string("; the part was put down ") + where + " and let go" : "; putting the part down failed: " + why;
 }
 
 // The part's own target where it tracks the part near the goal (it follows it through the hold, or takes it
@@ -446,7 +305,7 @@ bool AssemblyRun::pick_and_place(const AssemblyGoal& aim) {
     const double started = t_;
     if (io_.leg_started) io_.leg_started(l.name);
     const bool ok = check(l.precondition, why) && leg(l, plan, aim, why);
-    if (!report(l.name, started, ok, why)) return abort_safely(plan.legs.front().to.height_um), false;
+    if (!report(l.name, started, ok, why)) return abort_safely(plan), false;
   }
   return true;
 }
@@ -477,13 +336,13 @@ AssemblyResult AssemblyRun::run(const AssemblyGoal& goal) {
   return res_;
 }
 
-}  // namespace
+}  // namespace detail
 
 AssemblyResult assemble(track::MultiViewTracker& tracker, const AssemblyTargets& targets, const AssemblyGoal& goal,
                         int high_view, AssemblyIO& io, const AssemblyOptions& options) {
   if (!io.capture || !io.wait || !io.stage || !io.manipulator)
     throw InputError("assembly: cameras, wait, stage and manipulator are all required");
-  AssemblyRun run(tracker, targets, high_view, io, options);
+  detail::AssemblyRun run(tracker, targets, high_view, io, options);
   return run.run(goal);
 }
 

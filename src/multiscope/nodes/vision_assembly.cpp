@@ -19,7 +19,7 @@ bool holds_part(const pb::TaskStatus& s) {
   bool held = false;
   for (const pb::AssemblyLeg& l : s.legs()) {
     if (l.name() == "close" && l.ok()) held = true;
-    if (l.name() == "release" && l.ok()) held = false;
+    if ((l.name() == "release" || l.name() == "put_down") && l.ok()) held = false;
   }
   // A leg cut short while closing or after: the jaws may be on the part.
   return held || s.leg() == "close";
