@@ -39,6 +39,12 @@ TEST_F(ServeTest, StartsTheThreeNodesAndTaskCenterCentresThePartThroughThem) {
   const auto config = nlohmann::json::parse(page.body);
   EXPECT_TRUE(config.at("stage").get<bool>()) << page.body;
   EXPECT_TRUE(config.at("vision").get<bool>()) << page.body;
+  // ... and the operator node, whose master is the page's gamepad.
+  EXPECT_TRUE(config.at("operator").get<bool>()) << page.body;
+  EXPECT_EQ(s.endpoints["operator"].at("master"), "the operator page's master (relayed)");
+  const HttpReply op = http_get(url + (url.back() == '/' ? "" : "/") + "api/operator");
+  ASSERT_EQ(op.status, 200) << op.body;
+  EXPECT_FALSE(nlohmann::json::parse(op.body).at("in_control").get<bool>()) << op.body;
   const CliResult r = run_cli({"task", "center", "--part", "IC", "--rig", (dir_ / "rig.json").string(), "--vision",
                                s.endpoints["vision"].at("commands").get<std::string>(), "--json"},
                               dir_);
