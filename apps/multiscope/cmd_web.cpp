@@ -57,6 +57,20 @@ std::string read_token_file(const std::string& path) {
   return token;
 }
 
+// The web node's CURVE client of one node, named "web".
+net::RequestClientOptions web_client(const nodes::ClientSecurity& sec, const std::string& endpoint,
+                                     std::chrono::milliseconds timeout, int attempts) {
+  net::RequestClientOptions c;
+  c.endpoint = endpoint;
+  c.client_name = "web";
+  c.curve = true;
+  c.client_keys = sec.client_keys;
+  c.server_public_z85 = sec.server_public_z85;
+  c.timeout = timeout;
+  c.attempts = attempts;
+  return c;
+}
+
 void run_web_node(const WebArgs& a) {
   const rig::RigConfig r = rig::load_rig(a.rig);
   web::WebNodeOptions o;
@@ -66,16 +80,14 @@ void run_web_node(const WebArgs& a) {
   o.assets_dir = a.assets.empty() ? default_assets() : a.assets;
   o.rig = r;
   o.parts_db = a.parts.empty() ? r.parts_db : a.parts;
+  // The keys only when the node is a client of some node (a rig without keys reads them from --keys-state).
+  const bool client = !a.no_stage || !a.no_vision || !a.operator_node.empty();
+  const nodes::ClientSecurity sec =
+      client ? nodes::client_security(r.network.security, a.keys_state) : nodes::ClientSecurity{};
   if (!a.no_stage) {
-    const nodes::ClientSecurity sec = nodes::client_security(r.network.security, a.keys_state);
     web::StageLinkOptions s;
-    s.commands.endpoint = client_endpoint(a.stage.empty() ? r.network.stage : a.stage, "--stage");
-    s.commands.client_name = "web";
-    s.commands.curve = true;
-    s.commands.client_keys = sec.client_keys;
-    s.commands.server_public_z85 = sec.server_public_z85;
-    s.commands.timeout = std::chrono::milliseconds(500);
-    s.commands.attempts = 2;
+    s.commands = web_client(sec, client_endpoint(a.stage.empty() ? r.network.stage : a.stage, "--stage"),
+                            std::chrono::milliseconds(500), 2);
     s.telemetry.endpoint =
         client_endpoint(a.stage_telemetry.empty() ? r.network.stage_telemetry : a.stage_telemetry, "--stage-telemetry");
     s.telemetry.topics = {"stage."};
@@ -88,15 +100,9 @@ void run_web_node(const WebArgs& a) {
     o.stage = s;
   }
   if (!a.no_vision) {
-    const nodes::ClientSecurity sec = nodes::client_security(r.network.security, a.keys_state);
     web::VisionLinkOptions v;
-    v.commands.endpoint = client_endpoint(a.vision.empty() ? r.network.vision : a.vision, "--vision");
-    v.commands.client_name = "web";
-    v.commands.curve = true;
-    v.commands.client_keys = sec.client_keys;
-    v.commands.server_public_z85 = sec.server_public_z85;
-    v.commands.timeout = std::chrono::milliseconds(1000);
-    v.commands.attempts = 2;
+    v.commands = web_client(sec, client_endpoint(a.vision.empty() ? r.network.vision : a.vision, "--vision"),
+                            std::chrono::milliseconds(1000), 2);
     v.telemetry.endpoint = client_endpoint(a.vision_telemetry.empty() ? r.network.vision_telemetry : a.vision_telemetry,
                                            "--vision-telemetry");
     v.telemetry.topics = {"vision.frame", "vision.images", "vision.task"};
@@ -110,16 +116,9 @@ void run_web_node(const WebArgs& a) {
     o.vision = v;
   }
   if (!a.operator_node.empty()) {
-    const nodes::ClientSecurity sec = nodes::client_security(r.network.security, a.keys_state);
     web::OperatorLinkOptions op;
-    op.commands.endpoint = client_endpoint(a.operator_node, "--operator");
-    op.commands.client_name = "web";
-    op.commands.curve = true;
-    op.commands.client_keys = sec.client_keys;
-    op.commands.server_public_z85 = sec.server_public_z85;
     // A sample late by more than the operator's input timeout is worth nothing: no retry.
-    op.commands.timeout = std::chrono::milliseconds(300);
-    op.commands.attempts = 1;
+    op.commands = web_client(sec, client_endpoint(a.operator_node, "--operator"), std::chrono::milliseconds(300), 1);
     o.operator_node = op;
   }
   o.log = [](const std::string& line) { std::fprintf(stderr, "web node: %s\n", line.c_str()); };

@@ -160,6 +160,16 @@ void OperatorNode::turn() {
 void OperatorNode::note_position(const pb::StagePosition& p) { position_um_ = {p.x_um(), p.y_um(), p.z_um()}; }
 void OperatorNode::note_arm(const pb::ArmState& a) { arm_position_um_ = {a.x_um(), a.y_um(), a.z_um()}; }
 
+// Where the stage and the arm are now: what the next motion starts from.
+void OperatorNode::read_positions() {
+  pb::Envelope g;
+  g.mutable_get_position();
+  const std::optional<pb::Reply> p = stage_->request(g);
+  if (!p || !p->ok()) return;
+  note_position(p->position());
+  if (p->has_arm_state()) note_arm(p->arm_state());
+}
+
 const stage::StageTravel& OperatorNode::target_travel() const {
   return target_ == MasterTarget::arm && options_.arm_travel ? *options_.arm_travel : options_.travel;
 }
@@ -172,13 +182,7 @@ void OperatorNode::switch_target(MasterTarget target) {
   if (moving_)
     stop_motion("the operator switched to the " + std::string(target == MasterTarget::arm ? "arm" : "stage"));
   target_ = target;
-  pb::Envelope g;
-  g.mutable_get_position();
-  const std::optional<pb::Reply> p = stage_->request(g);
-  if (p && p->ok()) {
-    note_position(p->position());
-    if (p->has_arm_state()) note_arm(p->arm_state());
-  }
+  read_positions();
   event("device", target == MasterTarget::arm ? "arm" : "stage");
 }
 
@@ -195,13 +199,7 @@ void OperatorNode::take_over() {
     else if (r->has_task())
       detail = "task " + r->task().task_id() + " " + pb::TaskState_Name(r->task().state()) + ": " + r->task().reason();
   }
-  pb::Envelope g;
-  g.mutable_get_position();
-  const std::optional<pb::Reply> p = stage_->request(g);
-  if (p && p->ok()) {
-    note_position(p->position());
-    if (p->has_arm_state()) note_arm(p->arm_state());
-  }
+  read_positions();
   in_control_ = true;
   event("take_over", detail);
 }

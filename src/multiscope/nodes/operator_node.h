@@ -74,6 +74,7 @@ class OperatorNode {
   cv::Point3d wall_force(const cv::Point3d& v_um_s) const;
   void note_position(const net::pb::StagePosition& p);
   void note_arm(const net::pb::ArmState& a);
+  void read_positions();
   void switch_target(MasterTarget target);
   const stage::StageTravel& target_travel() const;
   cv::Point3d& target_position();
