@@ -138,7 +138,10 @@ AssemblyRun assemble_once(const ExperimentRig& rig, const AssemblyKit& kit, cons
   io.manipulator = &cell.arm();
   int stop_in_frames = -1;  // the injected stop's countdown: frames of the arm moving in the faulty leg
   if (!faults.stop_arm_in_leg.empty()) {
-    io.leg_started = [&](const std::string& leg) { stop_in_frames = leg == faults.stop_arm_in_leg ? 3 : -1; };
+    io.leg_started = [&, starts = 0](const std::string& leg) mutable {
+      const bool faulty = leg == faults.stop_arm_in_leg && ++starts == faults.stop_arm_at_start;
+      stop_in_frames = faulty ? 3 : -1;
+    };
     io.wait = [&](double dt) {
       if (stop_in_frames >= 0 && cell.arm().moving() && stop_in_frames-- == 0)
         cell.arm().stop("injected fault: the arm stopped");

@@ -19,6 +19,7 @@ struct AssemblyFaults {
   double told_outline_width_um = 0;  // the part's outline (and at most body) width the task plans with (0: true)
   double nudge_um = 0;               // the part shoved this far along x as the jaws come below 400 um (0: not)
   std::string stop_arm_in_leg;       // the manipulator stops (a device fault) a few frames into this leg
+  int stop_arm_at_start = 1;         // ... the Nth time it starts (2: a re-placement's)
 };
 
 struct AssemblyRunsOptions {

@@ -42,10 +42,11 @@ void check_runs(const std::string& rig, int runs) {
 TEST(AssemblyExperiment, PicksAndPlacesOnThePaperRig) { check_runs("paper", 2); }
 
 // One run with a fault: the task must stop at the leg where it shows, saying why.
-AssemblyRun faulty_run(const AssemblyFaults& f) {
+AssemblyRun faulty_run(const AssemblyFaults& f, const control::AssemblyOptions& task = {}) {
   AssemblyRunsOptions o;
   o.runs = 1;
   o.faults = f;
+  o.task = task;
   const AssemblyRunsResult r = run_assembly(rig_named("paper"), o);
   print(r);
   return r.list.at(0);
@@ -130,6 +131,26 @@ TEST(AssemblyExperiment, AnAbortWhileLiftingPutsThePartBack) {
   EXPECT_NE(run.task.reason.find("put down where it was picked from"), std::string::npos) << run.task.reason;
   EXPECT_TRUE(saw(run, "released"));
   EXPECT_LE(cv::norm(run.end_um - run.start_um), 50);
+}
+
+// A re-placement whose arm stops before the jaws close on the part: the part lies where the first placement
+// put it, and that placement stands.
+TEST(AssemblyExperiment, AReplacementThatFailsBeforeTheGripLeavesTheFirstPlacement) {
+  control::AssemblyOptions task;
+  task.replace_above_um = 0;  // every placement is picked and placed again once
+  AssemblyFaults f;
+  f.stop_arm_in_leg = "descend";
+  f.stop_arm_at_start = 2;
+  const AssemblyRun run = faulty_run(f, task);
+  EXPECT_TRUE(run.task.succeeded) << run.task.reason;
+  EXPECT_EQ(run.task.replacements, 1);
+  EXPECT_TRUE(run.task.failed_leg.empty()) << run.task.failed_leg;
+  EXPECT_NE(run.task.reason.find("re-placement: descend: the arm's move stopped"), std::string::npos)
+      << run.task.reason;
+  EXPECT_NE(run.task.reason.find("the placement before it stands"), std::string::npos) << run.task.reason;
+  EXPECT_LE(run.truth_error_um, kPlacementGoalUm);
+  EXPECT_LE(run.truth_angle_error_deg, kAngleGoalDeg);
+  EXPECT_NEAR(run.task.placement_error_um, run.truth_error_um, 2.0);
 }
 
 }  // namespace

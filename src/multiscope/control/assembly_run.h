@@ -57,6 +57,7 @@ class AssemblyRun {
   PartFootprint footprint(int target) const;
   bool centre_and_focus(std::string& why);
   void place_check(const AssemblyGoal& goal);
+  bool placement_stands(const AssemblyGoal& goal, const AssemblyResult& before);
   void abort_safely(const AssemblyPlan& plan);
   void put_down(const AssemblyPlan& plan);
   bool report(const std::string& name, double started, bool ok, const std::string& why);

@@ -279,6 +279,21 @@ void AssemblyRun::place_check(const AssemblyGoal& goal) {
   res_.angle_error_deg = std::abs(angle / n);
 }
 
+// A re-placement that failed before the jaws closed on the part left the part where the last placement put
+// it: found there again, not moved, that placement stands.
+bool AssemblyRun::placement_stands(const AssemblyGoal& goal, const AssemblyResult& before) {
+  for (size_t i = before.legs.size(); i < res_.legs.size(); ++i)
+    if (res_.legs[i].name == "close") return false;
+  res_.placement_error_um = NAN;
+  place_check(goal);
+  if (!std::isfinite(res_.placement_error_um) ||
+      cv::norm(res_.placed_plate_um - before.placed_plate_um) > opt_.moved_tolerance_um)
+    return res_.placement_error_um = NAN, false;
+  res_.reason = "re-placement: " + res_.reason + "; the placement before it stands";
+  res_.failed_leg.clear();
+  return true;
+}
+
 bool AssemblyRun::report(const std::string& name, double started, bool ok, const std::string& why) {
   res_.legs.push_back({name, t_ - started, ok, ok ? "" : why});
   if (io_.leg_ended) io_.leg_ended(res_.legs.back());
@@ -321,7 +336,11 @@ AssemblyResult AssemblyRun::run(const AssemblyGoal& goal) {
   // jaws' bias where it was placed) puts it off again by as much.
   AssemblyGoal aim = goal;
   for (int attempt = 0;; ++attempt) {
-    if (!pick_and_place(aim)) return res_.time_s = t_, res_;
+    const AssemblyResult before = res_;
+    if (!pick_and_place(aim)) {
+      if (attempt == 0 || !placement_stands(goal, before)) return res_.time_s = t_, res_;
+      break;
+    }
     place_check(goal);
     if (!std::isfinite(res_.placement_error_um)) break;
     const bool off = res_.placement_error_um > opt_.replace_above_um || res_.angle_error_deg > opt_.replace_above_deg;
