@@ -10,6 +10,10 @@ namespace multiscope::nodes {
 namespace pb = net::pb;
 using namespace std::chrono_literals;
 
+namespace {
+const char* device_name(MasterTarget t) { return t == MasterTarget::arm ? "arm" : "stage"; }
+}  // namespace
+
 OperatorNode::OperatorNode(OperatorNodeOptions options, std::unique_ptr<MasterDevice> master)
     : options_(std::move(options)), master_(std::move(master)), context_(1) {
   if (!master_) throw InputError("operator node: no master device");
@@ -107,7 +111,7 @@ pb::OperatorStatus OperatorNode::status() const {
   s.set_force_z_n(force_n_.z);
   s.set_master(master_->describe());
   s.set_last_stop_reason(last_stop_reason_);
-  s.set_device(target_ == MasterTarget::arm ? "arm" : "stage");
+  s.set_device(device_name(target_));
   if (relayed_) {
     s.set_input_seq(relayed_->last_seq());
     s.set_input_source(relayed_->source());
@@ -174,16 +178,18 @@ const stage::StageTravel& OperatorNode::target_travel() const {
   return target_ == MasterTarget::arm && options_.arm_travel ? *options_.arm_travel : options_.travel;
 }
 cv::Point3d& OperatorNode::target_position() { return target_ == MasterTarget::arm ? arm_position_um_ : position_um_; }
+const cv::Point3d& OperatorNode::target_position() const {
+  return target_ == MasterTarget::arm ? arm_position_um_ : position_um_;
+}
 
 // The motion moves to the other device: the one moving stops first, and the
 // new one starts from where it is.
 void OperatorNode::switch_target(MasterTarget target) {
   if (target == MasterTarget::arm && !options_.arm_travel) return;  // a relayed sample was checked; a script may not
-  if (moving_)
-    stop_motion("the operator switched to the " + std::string(target == MasterTarget::arm ? "arm" : "stage"));
+  if (moving_) stop_motion(std::string("the operator switched to the ") + device_name(target));
   target_ = target;
   read_positions();
-  event("device", target == MasterTarget::arm ? "arm" : "stage");
+  event("device", device_name(target));
 }
 
 void OperatorNode::take_over() {
@@ -268,7 +274,7 @@ void OperatorNode::command_motion(const cv::Point3d& v) {
 void OperatorNode::stop_motion(const std::string& why) {
   pb::Envelope e;
   e.mutable_stop()->set_reason("operator: " + why);
-  if (options_.arm_travel) e.mutable_stop()->set_device(target_ == MasterTarget::arm ? "arm" : "stage");
+  if (options_.arm_travel) e.mutable_stop()->set_device(device_name(target_));
   const std::optional<pb::Reply> r = stage_->request(e);
   if (r && r->ok() && r->has_position()) note_position(r->position());
   if (r && r->ok() && r->has_arm_state()) note_arm(r->arm_state());
@@ -280,7 +286,7 @@ void OperatorNode::stop_motion(const std::string& why) {
 cv::Point3d OperatorNode::wall_force(const cv::Point3d& v) const {
   // A spring pushing back against motion towards a travel limit, from wall_um away.
   const stage::StageTravel& t = target_travel();
-  const cv::Point3d& position_um = target_ == MasterTarget::arm ? arm_position_um_ : position_um_;
+  const cv::Point3d& position_um = target_position();
   auto axis = [&](double p, double vel, double lo, double hi) {
     if (vel > 0 && hi - p < options_.wall_um) return -options_.wall_n_per_um * (options_.wall_um - (hi - p));
     if (vel < 0 && p - lo < options_.wall_um) return options_.wall_n_per_um * (options_.wall_um - (p - lo));

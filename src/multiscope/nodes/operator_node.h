@@ -78,6 +78,7 @@ class OperatorNode {
   void switch_target(MasterTarget target);
   const stage::StageTravel& target_travel() const;
   cv::Point3d& target_position();
+  const cv::Point3d& target_position() const;
   void event(const std::string& name, const std::string& detail = "");
   void log(const std::string& line) const;
 
