@@ -103,3 +103,26 @@ test('the gamepad takes over, drives the stage and the arm while the enabling bu
   await press(1);  // B: hand back
   await page.locator('[data-testid=gamepad][data-in-control=false]').waitFor({ timeout: 5000 });
 });
+
+test('bad gamepad samples get a 400 naming the field, and nothing moves', async () => {
+  await page.getByTestId('gamepad-enable').uncheck();
+  const before = await waitStill();
+  const post = (body) => page.request.post(`${rig.url}api/master`, { data: body });
+  const cases = [
+    [{ scale_um_s: 200 }, /seq, a whole non-negative number, is required/],  // the web node's own check
+    [{ seq: 1, scale_um_s: 200, dead_man: 'yes' }, /dead_man: not true or false/],
+    [{ seq: Date.now() * 2000, vx: 2, scale_um_s: 200, dead_man: true }, /vx 2 is not a deflection in \[-1, 1\]/],
+    [{ seq: Date.now() * 2000, vx: 1, scale_um_s: 1e6, dead_man: true }, /scale_um_s 1e\+06 is not in \(0, 1000\]/],
+    [{ seq: Date.now() * 2000, vx: 1, scale_um_s: 200, device: 'wrist', dead_man: true }, /device 'wrist'/],
+  ];
+  for (const [body, why] of cases) {
+    const r = await post(body);
+    assert.equal(r.status(), 400, JSON.stringify(body));
+    assert.match((await r.json()).error, why);
+  }
+  await page.waitForTimeout(400);
+  const after = await stage();
+  assert.equal(after.x_um, before.x_um);
+  assert.equal(after.y_um, before.y_um);
+  assert.equal(after.arm.z_um, before.arm.z_um);
+});

@@ -25,6 +25,12 @@ test('the page loads with the stage readout, jogs and stops a move', async () =>
     for (const id of ['stage-x', 'stage-y', 'stop', 'parts']) assert.equal(await page.getByTestId(id).count(), 1, id);
     await page.waitForFunction(() => document.querySelector('[data-testid=stage-x]').dataset.um !== undefined);
     const start = await readStage(page);
+    // No operator node linked: the gamepad's routes say so, and the page's gamepad is off.
+    const master = await page.request.post(`${rig.url}api/master`, { data: { seq: 1, scale_um_s: 100 } });
+    assert.equal(master.status(), 503);
+    assert.match((await master.json()).error, /no operator node/);
+    assert.equal((await page.request.get(`${rig.url}api/operator`)).status(), 503);
+    assert.equal(await page.getByTestId('gamepad-enable').isDisabled(), true);
 
     // A 100 µm jog in +x: the readout converges on start + 100.
     await page.getByTestId('jog-step').selectOption('100');
