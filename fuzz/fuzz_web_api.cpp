@@ -32,10 +32,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       case 4:
         w::parse_center(text, 3);
         break;
-      case 5: {  // GET /api/views/N/frame?after=SEQ
+      case 5: {  // GET /api/views/N/frame?after=SEQ, GET /api/frames?after=SEQ&max_age_ms=MS
         httplib::Params params;
         httplib::detail::parse_query_text(text, params);
         w::query_number(params, "after", 0);
+        w::parse_frames_query(params);
         break;
       }
       case 6:

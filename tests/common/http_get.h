@@ -1,6 +1,6 @@
 #pragma once
 // A plain HTTP/1.0 GET to a server on this machine (the web node), for tests
-// that need no browser: the status code and the body.
+// that need no browser: the status code, the headers and the body.
 #include <string>
 
 #include "common/loopback.h"
@@ -8,8 +8,18 @@
 namespace multiscope::testing {
 
 struct HttpReply {
-  int status = 0;  // 0: no connection or no HTTP answer
+  int status = 0;       // 0: no connection or no HTTP answer
+  std::string headers;  // as sent, one "Name: value" a line
   std::string body;
+
+  // The value of header `name` (case as sent), empty when absent.
+  std::string header(const std::string& name) const {
+    const std::string key = "\r\n" + name + ": ";
+    const auto at = headers.find(key);
+    if (at == std::string::npos) return "";
+    const auto from = at + key.size();
+    return headers.substr(from, headers.find("\r\n", from) - from);
+  }
 };
 
 // `url` is http://127.0.0.1:PORT/...; only loopback IPv4 addresses.
@@ -34,6 +44,7 @@ inline HttpReply http_get(const std::string& url) {
   const auto sp = all.find(' '), end = all.find("\r\n\r\n");
   if (all.rfind("HTTP/", 0) != 0 || sp == std::string::npos || end == std::string::npos) return r;
   r.status = std::atoi(all.c_str() + sp + 1);
+  r.headers = all.substr(0, end + 2);
   r.body = all.substr(end + 4);
   return r;
 }

@@ -115,6 +115,15 @@ class VisionNodeCamerasTest : public NodesTest {
     return {204, ""};
   }
 
+  // Every view's frame in one reply (a page's request), the first that is not 204.
+  HttpReply web_frames(int port) {
+    for (int i = 0; i < 60; ++i) {
+      const HttpReply r = http_get("http://127.0.0.1:" + std::to_string(port) + "/api/frames?after=0&max_age_ms=100");
+      if (r.status != 204) return r;
+    }
+    return {};
+  }
+
   std::unique_ptr<NodeProcess> web_;
   double longest_gap_s_ = 0;  // between two frames' telemetry
 
@@ -184,6 +193,24 @@ TEST_F(VisionNodeCamerasTest, ACameraUnpluggedIsReportedTheOthersServedAndItCome
   EXPECT_EQ(code, 503) << body;
   EXPECT_NE(body.find("camera high"), std::string::npos) << body;
   EXPECT_EQ(web_frame(port, 0).first, 200);
+  // A page's one request for all views: the two live views' JPEGs back to
+  // back, the unplugged one named down with its reason and no bytes.
+  const HttpReply set = web_frames(port);
+  ASSERT_EQ(set.status, 200) << set.body;
+  const auto meta = nlohmann::json::parse(set.header("X-Multiscope-Frames"), nullptr, false);
+  ASSERT_TRUE(meta.is_object() && meta["views"].size() == 3) << set.headers;
+  EXPECT_GE(meta["held_ms"].get<double>(), 0);
+  std::size_t offset = 0;
+  for (int view : {0, 1}) {
+    const std::size_t bytes = meta["views"][view]["bytes"];
+    const std::vector<uchar> jpeg(set.body.begin() + long(offset), set.body.begin() + long(offset + bytes));
+    EXPECT_FALSE(cv::imdecode(jpeg, cv::IMREAD_GRAYSCALE).empty()) << "view " << view << ": not a JPEG";
+    offset += bytes;
+  }
+  EXPECT_EQ(offset, set.body.size());
+  EXPECT_TRUE(meta["views"][2].value("down", false)) << meta.dump();
+  EXPECT_EQ(meta["views"][2]["bytes"], 0);
+  EXPECT_NE(meta["views"][2].value("error", "").find("camera high"), std::string::npos) << meta.dump();
 
   // Plugged in again.
   fake.start();

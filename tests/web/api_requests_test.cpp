@@ -114,6 +114,23 @@ TEST(WebApiRequests, QueryAndPathNumbersAreWholeAndBounded) {
   EXPECT_THROW(view_index(""), InputError);
 }
 
+TEST(WebApiRequests, AFramesQueryHasAnAgeLimitOnlyWhenAsked) {
+  const FramesQuery plain = parse_frames_query({{"after", "17"}});
+  EXPECT_EQ(plain.after, 17u);
+  EXPECT_FALSE(plain.max_age_ms);
+  const FramesQuery fresh = parse_frames_query({{"after", "3"}, {"max_age_ms", "10"}});
+  EXPECT_EQ(fresh.max_age_ms, 10u);
+  EXPECT_EQ(parse_frames_query({{"max_age_ms", "60000"}}).max_age_ms, 60000u);
+  try {
+    parse_frames_query({{"max_age_ms", "60001"}});
+    ADD_FAILURE() << "an age limit above a minute was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_age_ms"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(parse_frames_query({{"max_age_ms", "-1"}}), InputError);
+  EXPECT_THROW(parse_frames_query({{"after", "x"}}), InputError);
+}
+
 // Found by fuzz_web_api: a body whose "part" (or "reason") is not a string
 // escaped as nlohmann::json's type_error, an internal error (500).
 TEST(WebApiRequests, FuzzFoundAPartThatIsNotAStringIsAnInputError) {

@@ -47,6 +47,17 @@ std::uint64_t query_number(const std::multimap<std::string, std::string>& params
   return whole_number(it->second, "query parameter " + name);
 }
 
+FramesQuery parse_frames_query(const std::multimap<std::string, std::string>& params) {
+  FramesQuery q;
+  q.after = query_number(params, "after", 0);
+  if (params.count("max_age_ms")) {
+    q.max_age_ms = query_number(params, "max_age_ms", 0);
+    if (*q.max_age_ms > 60000)
+      throw InputError("query parameter max_age_ms: " + std::to_string(*q.max_age_ms) + " is above 60000");
+  }
+  return q;
+}
+
 int view_index(const std::string& text) {
   const std::uint64_t v = whole_number(text, "view");
   if (v > 1000) throw InputError("view " + text + ": no such view");

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 namespace multiscope::web {
@@ -26,6 +27,15 @@ std::uint64_t query_number(const std::multimap<std::string, std::string>& params
                            std::uint64_t fallback);
 // The N of /api/views/N/...: at most 1000 (the route then asks the vision link).
 int view_index(const std::string& text);
+
+// GET /api/frames?after=SEQ&max_age_ms=MS: frames newer than SEQ, and no
+// older than MS when they are sent (a page that wants a fresh frame, not the
+// one that has been waiting); at most a minute, none when absent.
+struct FramesQuery {
+  std::uint64_t after = 0;
+  std::optional<std::uint64_t> max_age_ms;
+};
+FramesQuery parse_frames_query(const std::multimap<std::string, std::string>& params);
 
 struct JogRequest {
   double dx_um = 0, dy_um = 0;

@@ -150,6 +150,7 @@ void VisionLink::on_images(const pb::FrameImages& images) {
       meta["levels"] = {{"black", l->black}, {"white", l->white}};
     latest_[std::size_t(v)] = {images.frame(), image.jpeg(), std::move(meta)};
   }
+  images_received_ = Clock::now();
   frame_cv_.notify_all();
 }
 
@@ -162,6 +163,21 @@ std::optional<ViewFrame> VisionLink::next_frame(int view, std::uint64_t after, s
     return std::nullopt;
   if (quit_) return std::nullopt;
   return latest_[std::size_t(view)];
+}
+
+std::optional<std::vector<ViewFrame>> VisionLink::next_frames(std::uint64_t after,
+                                                              std::optional<std::chrono::milliseconds> max_age,
+                                                              std::chrono::milliseconds wait) {
+  std::unique_lock<std::mutex> lock(mu_);
+  last_watched_ = Clock::now();
+  const auto newer = [&] {
+    if (max_age && Clock::now() - images_received_ > *max_age) return false;
+    for (const ViewFrame& f : latest_)
+      if (f.seq > after) return true;
+    return false;
+  };
+  if (!frame_cv_.wait_for(lock, wait, [&] { return quit_ || newer(); }) || quit_) return std::nullopt;
+  return latest_;
 }
 
 std::pair<std::uint64_t, filter::Histogram> VisionLink::histogram(int view) {

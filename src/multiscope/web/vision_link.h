@@ -54,6 +54,12 @@ class VisionLink {
   std::size_t views() const { return pipelines_.size(); }
   // The first frame of `view` newer than `after`, waiting up to `wait`; nullopt when none came.
   std::optional<ViewFrame> next_frame(int view, std::uint64_t after, std::chrono::milliseconds wait);
+  // Every view's newest frame once one is newer than `after` (the node sends
+  // all views of a frame together) and, with `max_age`, came at most that
+  // long ago (else the next to come), waiting up to `wait`; nullopt when none came.
+  std::optional<std::vector<ViewFrame>> next_frames(std::uint64_t after,
+                                                    std::optional<std::chrono::milliseconds> max_age,
+                                                    std::chrono::milliseconds wait);
   // The grey-level histogram of the view's newest frame (decoded from its
   // JPEG once per frame, only when asked) and that frame's number.
   std::pair<std::uint64_t, filter::Histogram> histogram(int view);
@@ -93,7 +99,8 @@ class VisionLink {
   std::condition_variable frame_cv_;
   std::vector<std::string> pipelines_;
   std::vector<ViewFrame> latest_;
-  std::deque<net::pb::VisionFrame> recent_frames_;  // joined with images by frame number
+  std::chrono::steady_clock::time_point images_received_{};  // when latest_ last changed
+  std::deque<net::pb::VisionFrame> recent_frames_;           // joined with images by frame number
   std::vector<std::pair<std::uint64_t, filter::Histogram>> histograms_;
   std::optional<net::pb::TaskStatus> task_;
   std::chrono::steady_clock::time_point last_watched_{}, stream_renewed_{};

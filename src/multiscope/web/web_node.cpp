@@ -49,6 +49,13 @@ json parts_json(const std::string& path) {
   return out;
 }
 
+// A view's histogram as the page reads it: its frame's number, the 256 bins and their statistics.
+json histogram_json(VisionLink& vision, int view) {
+  const auto [seq, h] = vision.histogram(view);
+  return {{"view", view},         {"seq", seq},       {"bins", h.bins},
+          {"mean", h.stats.mean}, {"p1", h.stats.p1}, {"p99", h.stats.p99}};
+}
+
 // How near a click a part is looked for: within its own length (500 um when it is not in the database).
 double part_radius_um(const std::string& parts_db, const std::string& part) {
   for (const json& p : parts_json(parts_db))
@@ -237,10 +244,45 @@ void WebNode::add_view_routes() {
     res.set_header("X-Multiscope-Frame", f->meta.dump());
     res.set_content(f->jpeg, "image/jpeg");
   });
+  // Every view's newest frame in one reply, once one is newer than ?after= (a
+  // page's one request per frame set): the JPEGs back to back; in
+  // X-Multiscope-Frames each view's overlay data and byte count, in order,
+  // and how long the request was held waiting (the page's pacing, docs/web.md).
+  s.Get("/api/frames", [this](const httplib::Request& req, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    const FramesQuery q = parse_frames_query(req.params);
+    std::optional<std::chrono::milliseconds> max_age;
+    if (q.max_age_ms) max_age = std::chrono::milliseconds(*q.max_age_ms);
+    const auto asked = std::chrono::steady_clock::now();
+    const std::optional<std::vector<ViewFrame>> frames =
+        vision_->next_frames(q.after, max_age, std::chrono::seconds(1));
+    if (!frames) {
+      res.status = 204;
+      return;
+    }
+    const double held_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - asked).count();
+    nlohmann::json views = nlohmann::json::array();
+    std::string body;
+    for (const ViewFrame& f : *frames) {
+      nlohmann::json meta = f.meta.is_object() ? f.meta : nlohmann::json::object();
+      meta["bytes"] = f.jpeg.size();
+      views.push_back(std::move(meta));
+      body += f.jpeg;
+    }
+    res.set_header("Cache-Control", "no-store");
+    res.set_header("X-Multiscope-Frames", nlohmann::json{{"held_ms", held_ms}, {"views", views}}.dump());
+    res.set_content(std::move(body), "application/octet-stream");
+  });
   s.Get(R"(/api/views/(\d+)/histogram)", [this](const httplib::Request& req, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
-    const auto [seq, h] = vision_->histogram(view_of(req));
-    reply_json(res, {{"seq", seq}, {"bins", h.bins}, {"mean", h.stats.mean}, {"p1", h.stats.p1}, {"p99", h.stats.p99}});
+    reply_json(res, histogram_json(*vision_, view_of(req)));
+  });
+  // Every view's histogram in one reply (a page's one request for all of them).
+  s.Get("/api/histograms", [this](const httplib::Request&, httplib::Response& res) {
+    if (!vision_) return reply_error(res, 503, "no vision node");
+    nlohmann::json views = nlohmann::json::array();
+    for (std::size_t v = 0; v < vision_->views(); ++v) views.push_back(histogram_json(*vision_, int(v)));
+    reply_json(res, {{"views", views}});
   });
   s.Post(R"(/api/views/(\d+)/levels)", [this](const httplib::Request& req, httplib::Response& res) {
     if (!vision_) return reply_error(res, 503, "no vision node");
