@@ -13,6 +13,8 @@ foreach(suite stage views centre focus assemble gamepad)
     # Browser and nodes take most of the two cores.
     RUN_SERIAL TRUE LABELS threaded)
 endforeach()
+# The page's pacing on its own: node, no browser.
+add_test(NAME test_web_pacer COMMAND ${MULTISCOPE_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/frame_pacer.test.mjs)
 endif()
 
 multiscope_test(test_web web_units_test.cpp api_requests_test.cpp LINK multiscope::web THREADED)

@@ -30,6 +30,9 @@ const pixels = (i) => page.getByTestId(`view-${i}`).evaluate((c) => {
 test('three views whose frames change over time', async () => {
   for (const i of [0, 1, 2]) await page.waitForFunction((i) => +document.querySelector(`[data-testid=view-${i}]`).dataset.frames >= 3, i);
   const first = await Promise.all([0, 1, 2].map(pixels));
+  // One request brings every view's frame: the three show the same frame.
+  const seqs = await page.evaluate(() => [0, 1, 2].map((i) => +document.querySelector(`[data-testid=view-${i}]`).dataset.seq));
+  assert.ok(seqs[0] > 0 && seqs.every((s) => s === seqs[0]), `one frame in all views: ${seqs}`);
   // The simulator's frames of a still plate may repeat; move the plate under the cameras.
   await page.waitForFunction(() => document.querySelector('[data-testid=stage-x]').dataset.um !== undefined);
   const x0 = +(await page.getByTestId('stage-x').getAttribute('data-um'));
@@ -116,6 +119,9 @@ test('a bad query or view is a 400 that names it, not a 500', async () => {
   for (const [path, names] of [
     ['/api/views/0/frame?after=abc', 'after'],
     ['/api/views/0/frame?after=-1', 'after'],
+    ['/api/frames?after=-1', 'after'],
+    ['/api/frames?max_age_ms=soon', 'max_age_ms'],
+    ['/api/frames?max_age_ms=60001', 'max_age_ms'],
     ['/api/views/99999999999999999999/histogram', 'view'],
     ['/api/views/7/histogram', 'view 7'],
   ]) {

@@ -1,11 +1,8 @@
 // One camera's panel: the live frame with its overlay, the histogram with
 // the black and white references, and the tracking plot.
 //
-// Frames come by long polling: GET /api/views/I/frame?after=SEQ answers with
-// the next JPEG newer than SEQ (its telemetry in the X-Multiscope-Frame
-// header), so the page asks for a frame only when it has drawn the last one
-// and a slow browser never builds a queue (docs/web.md).
-import { getJson, postJson, sleep } from './api.js';
+// Its frames come from frame_feed.js, one request for every view's frame.
+import { postJson } from './api.js';
 import { drawOverlay, drawPaths } from './overlay.js';
 import { HistogramChart } from './histogram_chart.js';
 import { TrackPlot } from './track_plot.js';
@@ -99,43 +96,53 @@ export class LiveView {
     }
   }
 
-  async runFrames() {
-    const i = this.view.index;
-    let windowStart = performance.now(), windowFrames = 0;
-    for (;;) {
-      try {
-        const r = await fetch(`/api/views/${i}/frame?after=${this.seq}`, { cache: 'no-store' });
-        if (r.status === 204) continue;  // no new frame within the node's wait
-        if (!r.ok) throw new Error(`view ${i}: ${r.status} ${await r.text()}`);
-        const meta = JSON.parse(r.headers.get('X-Multiscope-Frame') || '{}');
-        const bitmap = await createImageBitmap(await r.blob());
-        this.ctx.drawImage(bitmap, 0, 0, this.canvas.width, this.canvas.height);
-        bitmap.close();
-        drawOverlay(this.ctx, this.view, meta, this.fields);
-        this.canvas.dataset.pathPoints = drawPaths(this.ctx, this.view, meta.stage_um, this.paths);
-        if (meta.captured_unix_ms) this.recordLatency(Date.now() - meta.captured_unix_ms);
-        this.seq = meta.seq;
-        this.frames += 1;
-        this.canvas.dataset.seq = meta.seq;
-        this.canvas.dataset.frames = this.frames;
-        this.canvas.dataset.targets = JSON.stringify(meta.targets || []);
-        this.setLevels(meta.levels);
-        this.showSharpness(meta);
-        this.plot.add(meta);
-        windowFrames += 1;
-        const now = performance.now();
-        if (now - windowStart >= 1000) {
-          const delay = this.canvas.dataset.latencyMs;
-          this.fps.textContent = `${((1000 * windowFrames) / (now - windowStart)).toFixed(1)} fps` +
-            (delay === undefined ? '' : ` · ${Math.round(delay)} ms`);
-          windowStart = now;
-          windowFrames = 0;
-        }
-      } catch (e) {
-        this.callbacks.onStatus?.(e.message, true);
-        await sleep(500);
-      }
+  // One frame of this view with its overlay data (frame_feed.js decodes
+  // it); a view whose camera is down has no picture and says why. Only the
+  // picture and its overlay: the rest waits for afterSet().
+  show(bitmap, meta) {
+    if (meta.down || !bitmap) {
+      this.callbacks.onStatus?.(`${this.view.name}: ${meta.error || 'no frame'}`, true);
+      return;
     }
+    this.ctx.drawImage(bitmap, 0, 0, this.canvas.width, this.canvas.height);
+    bitmap.close();
+    drawOverlay(this.ctx, this.view, meta, this.fields);
+    this.canvas.dataset.pathPoints = drawPaths(this.ctx, this.view, meta.stage_um, this.paths);
+    if (meta.captured_unix_ms) this.recordLatency(Date.now() - meta.captured_unix_ms);
+    this.shown = meta;
+  }
+
+  // What the last frame changes beside the picture (its numbers, the
+  // tracking plot, a histogram that came), done while the next frame is on
+  // its way: a chart's redraw would otherwise delay the pictures.
+  afterSet() {
+    if (this.pendingHistogram) this.histogram.setBins(this.pendingHistogram.bins, this.pendingHistogram.seq);
+    this.pendingHistogram = null;
+    const meta = this.shown;
+    if (!meta) return;
+    this.shown = null;
+    this.seq = meta.seq;
+    this.frames += 1;
+    this.canvas.dataset.seq = meta.seq;
+    this.canvas.dataset.frames = this.frames;
+    this.canvas.dataset.targets = JSON.stringify(meta.targets || []);
+    this.setLevels(meta.levels);
+    this.showSharpness(meta);
+    this.plot.add(meta);
+    this.countFrame();
+  }
+
+  // The frame rate and the last delay beside the title, once a second.
+  countFrame() {
+    const now = performance.now();
+    this.windowStart ??= now;
+    this.windowFrames = (this.windowFrames ?? 0) + 1;
+    if (now - this.windowStart < 1000) return;
+    const delay = this.canvas.dataset.latencyMs;
+    this.fps.textContent = `${((1000 * this.windowFrames) / (now - this.windowStart)).toFixed(1)} fps` +
+      (delay === undefined ? '' : ` · ${Math.round(delay)} ms`);
+    this.windowStart = now;
+    this.windowFrames = 0;
   }
 
   // An assembly's planned and executed paths ({planned, executed}: plate µm), drawn over every frame from now.
@@ -155,20 +162,10 @@ export class LiveView {
     return stats;
   }
 
-  // Histograms change slower than the eye reads them: a few per second.
-  async runHistogram() {
-    let after = 0;
-    for (;;) {
-      try {
-        const h = await getJson(`/api/views/${this.view.index}/histogram?after=${after}`);
-        if (h.seq) {
-          after = h.seq;
-          this.histogram.setBins(h.bins, h.seq);
-        }
-      } catch (e) {
-        this.callbacks.onStatus?.(e.message, true);
-      }
-      await sleep(200);
-    }
+  // A histogram of this view (frame_feed.js): drawn by afterSet() when it is of a new frame.
+  showHistogram(h) {
+    if (!h.seq || h.seq === this.histogramSeq) return;
+    this.histogramSeq = h.seq;
+    this.pendingHistogram = h;
   }
 }

@@ -4,6 +4,7 @@
 import { getJson, postJson, sleep } from './api.js';
 import { LiveView } from './live_view.js';
 import { AssemblyPanel, showAssembly } from './assembly.js';
+import { FramePacer, runFrameFeed, runHistogramFeed } from './frame_feed.js';
 import { GamepadMaster } from './gamepad.js';
 
 const $ = (id) => document.getElementById(id);
@@ -24,6 +25,13 @@ async function stop() {
   }
 }
 
+// A readout's text and data attributes, written only when they change: a
+// write that changes nothing would still cost the page a layout.
+function setText(el, text, data = {}) {
+  if (el.textContent !== text) el.textContent = text;
+  for (const [k, v] of Object.entries(data)) if (el.dataset[k] !== String(v)) el.dataset[k] = v;
+}
+
 function setupStage(config) {
   $('stop').addEventListener('click', stop);
   document.addEventListener('keydown', (e) => e.key === 'Escape' && stop());
@@ -42,21 +50,18 @@ function setupStage(config) {
     for (;;) {
       try {
         const s = await getJson('/api/stage');
-        $('stage-x').value = s.x_um.toFixed(2);
-        $('stage-y').value = s.y_um.toFixed(2);
-        $('stage-moving').textContent = s.moving ? 'moving' : '';
-        $('stage-x').dataset.um = s.x_um;
-        $('stage-y').dataset.um = s.y_um;
-        const arm = $('arm');
-        arm.textContent = s.arm ? `arm (${s.arm.x_um.toFixed(1)}, ${s.arm.y_um.toFixed(1)}, ${s.arm.z_um.toFixed(1)}) µm, ` +
-          `jaws ${s.arm.jaw_width_um.toFixed(0)} µm${s.arm.moving ? ', moving' : ''}` : '';
-        if (s.arm) Object.assign(arm.dataset, { x: s.arm.x_um, y: s.arm.y_um, z: s.arm.z_um });
-        $('stage-last').textContent = s.last_move ? `last move: ${s.last_move.state} ${s.last_move.reason || ''}` : '';
+        setText($('stage-x'), s.x_um.toFixed(2), { um: s.x_um });
+        setText($('stage-y'), s.y_um.toFixed(2), { um: s.y_um });
+        setText($('stage-moving'), s.moving ? 'moving' : '');
+        setText($('arm'), s.arm ? `arm (${s.arm.x_um.toFixed(1)}, ${s.arm.y_um.toFixed(1)}, ${s.arm.z_um.toFixed(1)}) µm, ` +
+          `jaws ${s.arm.jaw_width_um.toFixed(0)} µm${s.arm.moving ? ', moving' : ''}` : '',
+        s.arm ? { x: s.arm.x_um, y: s.arm.y_um, z: s.arm.z_um } : {});
+        setText($('stage-last'), s.last_move ? `last move: ${s.last_move.state} ${s.last_move.reason || ''}` : '');
       } catch (e) {
         status(`stage: ${e.message}`, true);
         await sleep(500);
       }
-      await sleep(100);
+      await sleep(150);
     }
   })();
 }
@@ -141,7 +146,12 @@ async function main() {
   // For soak and load runs (docs/reliability.md): each view's frames and capture-to-drawn delays.
   window.multiscopeFrameStats = () => views.map((v) => v.takeStats());
   document.body.dataset.ready = 'true';
-  if (config.vision) for (const v of views) v.runFrames(), v.runHistogram();
+  if (config.vision) {
+    const pacer = new FramePacer();
+    window.multiscopePacer = pacer;  // soak and load runs report its gap
+    runFrameFeed(views, status, pacer);
+    runHistogramFeed(views, status);
+  }
   else status('no vision node: views are off', true);
 }
 

@@ -29,7 +29,7 @@ export class TrackPlot {
     this.y.push(target ? target.center_px[1] : null);
     while (this.t.length && this.t[0] < t - kKeepSeconds) this.t.shift(), this.x.shift(), this.y.shift();
     const now = performance.now();
-    if (now - this.lastDraw > 250) {  // a plot redraw per frame would cost more than the frame
+    if (now - this.lastDraw > 500) {  // a plot redraw per frame would cost more than the frame
       this.lastDraw = now;
       const t0 = this.t[this.t.length - 1];
       this.chart.setData([this.t.map((v) => v - t0), this.x, this.y]);
