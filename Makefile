@@ -8,7 +8,7 @@ TSAN := build/tsan
 FUZZ := build/fuzz
 # make fuzz: seconds per libFuzzer target (scripts/fuzz.sh); CI's form is short.
 FUZZ_SECONDS ?= 60
-CI_FUZZ_SECONDS := 10
+CI_FUZZ_SECONDS := 30
 FUZZ_PARSERS := fuzz_filter_pipeline fuzz_model_file fuzz_stage_replies fuzz_ome_tiff fuzz_rig_json \
   fuzz_master_script fuzz_web_api
 BIN := $(BUILD)/bin/multiscope
