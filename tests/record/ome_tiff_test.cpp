@@ -257,5 +257,31 @@ TEST(OmeTiff, AFileNeverClosedKeepsItsPages) {
   fs::remove_all(d);
 }
 
+// Found by fuzz_ome_tiff in CI's 30 s: a page whose header claims 63992 x
+// 65286 pixels made the reader allocate 4 GB before reading a strip.
+TEST(OmeTiff, FuzzFoundAHugePageIsAnInputErrorBeforeAnyAllocation) {
+  const std::string hex =
+      "49492a004000000000254a6f94b9de030b30557a9fc4e90e163b6085aacff41921466b90b5daff242c51769bc0e50a2f"
+      "375c81a6cbf0153a61207061676500000a000001030001000000f8f90000010103000100000006ff0000020103000100"
+      "0000080000000301030047000000000000000601030001000000010000000e0102000700000038000000110104000100"
+      "000008000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000"
+      "000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000000015"
+      "010300010000000100000016010300010000000600000017010400010000003000000000000000";
+  const fs::path d = fresh_dir("huge-page");
+  const fs::path path = d / "huge.ome.tif";
+  {
+    std::ofstream f(path, std::ios::binary);
+    for (size_t i = 0; i + 1 < hex.size(); i += 2) f.put(char(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  }
+  try {
+    OmeTiffReader r(path.string());
+    r.next();
+    ADD_FAILURE() << "a page of 63992 x 65286 pixels was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("63992 x 65286 pixels"), std::string::npos) << e.what();
+  }
+  fs::remove_all(d);
+}
+
 }  // namespace
 }  // namespace multiscope::record

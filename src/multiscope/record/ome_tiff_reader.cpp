@@ -38,6 +38,24 @@ OmeTiffReader::~OmeTiffReader() {
 
 bool OmeTiffReader::bigtiff() const { return TIFFIsBigTIFF(tif_) != 0; }
 
+// A page's size is checked before its pixels are allocated: a header that
+// claims 63992 x 65286 pixels (the fuzzer's) would take 4 GB. More than any
+// camera's frame, or more pixels than an uncompressed file has bytes, is a
+// bad file.
+void OmeTiffReader::check_fits(const std::string& page, uint32_t w, uint32_t h) const {
+  const uint64_t pixels = uint64_t(w) * h;
+  if (pixels > kMaxPagePixels)
+    throw InputError(page + ": " + std::to_string(w) + " x " + std::to_string(h) + " pixels, more than " +
+                     std::to_string(kMaxPagePixels) + " in a page");
+  uint16_t compression = COMPRESSION_NONE;
+  TIFFGetFieldDefaulted(tif_, TIFFTAG_COMPRESSION, &compression);
+  std::error_code ec;
+  const uint64_t bytes = std::filesystem::file_size(path_, ec);
+  if (compression == COMPRESSION_NONE && !ec && pixels > bytes)
+    throw InputError(page + ": " + std::to_string(w) + " x " + std::to_string(h) +
+                     " uncompressed pixels in a file of " + std::to_string(bytes) + " bytes");
+}
+
 std::optional<cv::Mat> OmeTiffReader::next() {
   if (next_ >= pages_) return std::nullopt;
   if (next_ > 0 && !TIFFReadDirectory(tif_))
@@ -54,6 +72,7 @@ std::optional<cv::Mat> OmeTiffReader::next() {
   if (bits != 8 || spp != 1 || photometric != PHOTOMETRIC_MINISBLACK || TIFFIsTiled(tif_))
     throw InputError(page + ": not 8-bit grey in strips");
   if (w == 0 || h == 0 || w > 65536 || h > 65536) throw InputError(page + ": bad size");
+  check_fits(page, w, h);
   cv::Mat img(int(h), int(w), CV_8UC1);
   rows = std::min(std::max(rows, uint32_t(1)), h);
   const uint32_t strips = TIFFNumberOfStrips(tif_);

@@ -30,6 +30,9 @@ class OmeTiffReader {
   std::optional<cv::Mat> next();
 
  private:
+  static constexpr uint64_t kMaxPagePixels = uint64_t(1) << 26;  // 8192 x 8192
+  void check_fits(const std::string& page, uint32_t w, uint32_t h) const;
+
   std::string path_;
   TiffMessages messages_;
   TIFF* tif_ = nullptr;
